@@ -1,0 +1,220 @@
+#include "common/config/check.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "common/model/bounds.h"
+#include "common/util/format.h"
+#include "common/util/json.h"
+
+namespace holdfast::config {
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(4);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+ConfigCheck checkConfig(const LoadedConfig& loaded, const std::string& scenario_name) {
+  const Config& c = loaded.merged;
+  ConfigCheck r;
+  r.file = loaded.file();
+  const ScenarioSpec sc = scenario(c, scenario_name);
+  r.scenario = sc.name;
+  const Actuators act = actuators(c);
+  r.thrusters = act.count();
+  r.allocation_from_geometry = act.from_geometry;
+  r.u_max = act.max_thrust_n;
+
+  const model::AllocationAnalysis an = model::analyseAllocation(act.allocation, act.rank_tolerance);
+  r.rank_s = an.rank;
+  r.rank_sst = an.rank_sst;
+  r.singular_values = an.singular_values;
+  r.condition_number = an.condition_number;
+  r.pinv = an.pinv;
+  r.j_plus = an.j_plus;
+  r.tau_max = r.j_plus > 0.0 ? r.u_max / r.j_plus : 0.0;  // (27) with equality
+  r.max_axis_force = model::maxAxisForce(act.allocation, act.max_thrust_n);
+  if (r.rank_sst < 6) {
+    r.problems.push_back("P-5 fails: S S^T has rank " + std::to_string(r.rank_sst) +
+                         " < 6, so S^+ = S^T (S S^T)^-1 (26) does not exist and " +
+                         std::to_string(6 - r.rank_s) + " direction(s) of generalised force " +
+                         "cannot be produced (paper E4)");
+  }
+
+  const model::VehicleParams plant = plantVehicle(c, sc);
+  model::VehicleParams physical = plant;
+  physical.restoring_forces = true;
+  r.plant_restoring_forces = plant.restoring_forces;
+  r.g_bar = model::restoringBound(plant).maxCoeff();
+  r.g_bar_physical = model::restoringBound(physical).maxCoeff();
+  if (!(r.tau_max > r.g_bar)) {
+    r.problems.push_back("Assumption 2 fails: tau_max = " + num(r.tau_max) + " N <= g_bar = " +
+                         num(r.g_bar) + " N (30)");
+  }
+  if (!r.plant_restoring_forces && r.g_bar_physical >= r.tau_max) {
+    r.notes.push_back("restoring forces are off (as in the paper); with them on, g_bar = " +
+                      num(r.g_bar_physical) + " N would exceed tau_max = " + num(r.tau_max) +
+                      " N (paper E10)");
+  }
+
+  r.gains = pidGains(c);
+  r.gain_mode = c.control().secondary_law().gains();
+  r.kp_bar = r.gains.kp.maxCoeff();
+  r.kd_bar = r.gains.kd.maxCoeff();
+  r.ki_bar = r.gains.ki.maxCoeff();
+  const double s2 = std::sqrt(2.0), s3 = std::sqrt(3.0);
+  r.theorem1_lhs = r.kp_bar + s2 * r.kd_bar + r.ki_bar;
+  r.theorem1_rhs = (r.tau_max - r.g_bar) / s2;
+  r.theorem1_margin = r.theorem1_rhs - r.theorem1_lhs;
+  r.theorem1_lhs_3d = r.kp_bar + s3 * r.kd_bar + r.ki_bar;  // ||R||_inf <= sqrt(3) in 3D (E13)
+  r.theorem1_rhs_3d = (r.tau_max - r.g_bar) / s3;
+  r.theorem1_margin_3d = r.theorem1_rhs_3d - r.theorem1_lhs_3d;
+  r.roa_radius = r.theorem1_lhs > 0.0 ? std::max(0.0, r.tau_max - r.g_bar) / (s2 * r.theorem1_lhs) : 0.0;
+  r.roa_radius_3d =
+      r.theorem1_lhs_3d > 0.0 ? std::max(0.0, r.tau_max - r.g_bar) / (s3 * r.theorem1_lhs_3d) : 0.0;
+  model::State err;
+  err << model::poseError(sc.initial_eta, sc.setpoint_eta), sc.initial_nu;
+  r.start_error_norm = err.norm();
+  r.start_inside_roa = r.start_error_norm <= r.roa_radius;
+
+  // (a) per axis, rest to rest, no turning: the plant's inertia and drag.
+  for (int i = 0; i < 6; ++i) {
+    r.axis_distance(i) = std::abs(err(i));
+    const model::Axis1D ax{r.max_axis_force(i), plant.inertia(i), plant.linear_drag(i),
+                           plant.quadratic_drag(i)};
+    r.min_time_axis_s(i) = model::minTimeRestToRest(r.axis_distance(i), ax);
+  }
+  r.min_time_bound_s = r.min_time_axis_s.maxCoeff();
+  // (b) turning allowed: best force direction, least inertia, least drag.
+  r.translation_distance_m = err.head<3>().norm();
+  r.max_translational_force_n = model::maxNormOverBox(act.allocation.topRows<3>(), act.max_thrust_n);
+  const model::Axis1D best{r.max_translational_force_n, plant.inertia.head<3>().minCoeff(),
+                           plant.linear_drag.head<3>().minCoeff(),
+                           plant.quadratic_drag.head<3>().minCoeff() / s3};
+  r.lower_bound_turning_s = model::minTimeRestToRest(r.translation_distance_m, best);
+  return r;
+}
+
+namespace {
+
+std::string vec(const model::Vec6& v, int prec = 4) {
+  std::ostringstream o;
+  o.precision(prec);
+  o << "[";
+  for (int i = 0; i < 6; ++i) o << (i ? ", " : "") << v(i);
+  o << "]";
+  return o.str();
+}
+
+}  // namespace
+
+std::string toText(const ConfigCheck& r) {
+  std::ostringstream o;
+  o.precision(4);
+  const char* axes[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
+  o << "config:     " << r.file << "\n";
+  o << "scenario:   " << r.scenario << "\n";
+  o << "thrusters:  " << r.thrusters << (r.allocation_from_geometry ? " (S computed from geometry)"
+                                                                     : " (S given literally)")
+    << ", |u| <= " << r.u_max << " N\n\n";
+  o << "Allocation (P-5, (26)-(28))\n";
+  o << "  rank S = " << r.rank_s << ", rank S S^T = " << r.rank_sst << "  -> P-5 "
+    << (r.rank_sst == 6 ? "holds" : "FAILS") << "\n";
+  o << "  singular values of S: [";
+  for (size_t i = 0; i < r.singular_values.size(); ++i) {
+    o << (i ? ", " : "") << r.singular_values[i];
+  }
+  o << "]  condition number " << (std::isfinite(r.condition_number) ? num(r.condition_number) : "inf")
+    << "\n";
+  o << "  per-axis maximum generalised force (u_max * sum_j |S_ij|):\n";
+  for (int i = 0; i < 6; ++i) {
+    o << "    " << axes[i] << ": " << r.max_axis_force(i) << (i < 3 ? " N" : " N m") << "\n";
+  }
+  o << "  J+ = ||S^+||_inf = " << r.j_plus << ", tau_max = u_max / J+ = " << r.tau_max << "\n\n";
+  o << "Restoring forces (Assumption 2, (30))\n";
+  o << "  plant restoring forces " << (r.plant_restoring_forces ? "on" : "off (as in the paper)")
+    << ": g_bar = " << r.g_bar << " (physical g_bar = " << r.g_bar_physical << ")  -> "
+    << (r.tau_max > r.g_bar ? "holds" : "FAILS") << "\n\n";
+  o << "Secondary-law gains (" << r.gain_mode << ")\n";
+  o << "  Kp = " << vec(r.gains.kp) << "\n  Kd = " << vec(r.gains.kd) << "\n  Ki = " << vec(r.gains.ki)
+    << "\n";
+  o << "Theorem 1 (31): kp + sqrt2 kd + ki = " << r.theorem1_lhs << " <= (tau_max - g_bar)/sqrt2 = "
+    << r.theorem1_rhs << "  margin " << r.theorem1_margin << (r.theorem1_margin >= 0 ? " (holds)" : " (violated)")
+    << "\n";
+  o << "  3D form (sqrt3, paper E13): " << r.theorem1_lhs_3d << " <= " << r.theorem1_rhs_3d << "  margin "
+    << r.theorem1_margin_3d << "\n";
+  o << "Region of attraction (40): radius " << r.roa_radius << " (3D form " << r.roa_radius_3d
+    << "); start error ||lambda~(0)|| = " << r.start_error_norm << " -> start "
+    << (r.start_inside_roa ? "inside" : "outside") << "\n\n";
+  o << "Minimum time, start to setpoint (thrust and drag only)\n";
+  o << "  (a) per axis, rest to rest, bang-bang, no turning:\n";
+  for (int i = 0; i < 6; ++i) {
+    o << "    " << axes[i] << ": distance " << r.axis_distance(i) << (i < 3 ? " m" : " rad") << " -> "
+      << r.min_time_axis_s(i) << " s\n";
+  }
+  o << "  min_time_bound_s (max of (a)) = " << r.min_time_bound_s << " s\n";
+  o << "  (b) turning allowed: " << r.translation_distance_m << " m at up to " << r.max_translational_force_n
+    << " N -> lower_bound_turning_s = " << r.lower_bound_turning_s << " s\n";
+  o << "      no controller can settle faster than this.\n";
+  for (const auto& n : r.notes) o << "\nnote: " << n << "\n";
+  if (r.problems.empty()) {
+    o << "\nresult: usable\n";
+  } else {
+    o << "\nresult: NOT usable as configured\n";
+    for (const auto& p : r.problems) o << "  - " << p << "\n";
+  }
+  return o.str();
+}
+
+std::string toJson(const ConfigCheck& r) {
+  JsonWriter j;
+  j.beginObject();
+  j.field("config", r.file).field("scenario", r.scenario).field("thrusters", r.thrusters);
+  j.field("allocation_from_geometry", r.allocation_from_geometry).field("u_max", r.u_max);
+  j.field("rank_S", r.rank_s).field("rank_SST", r.rank_sst);
+  j.key("singular_values").array(r.singular_values);
+  j.field("condition_number", r.condition_number);
+  j.key("max_axis_force").array(std::vector<double>(r.max_axis_force.begin(), r.max_axis_force.end()));
+  j.key("S_pinv").beginArray();
+  for (Eigen::Index i = 0; i < r.pinv.rows(); ++i) {
+    j.beginArray();
+    for (Eigen::Index k = 0; k < r.pinv.cols(); ++k) j.value(r.pinv(i, k));
+    j.endArray();
+  }
+  j.endArray();
+  j.field("J_plus", r.j_plus).field("tau_max", r.tau_max);
+  j.field("p5_holds", r.rank_sst == 6);
+  j.field("plant_restoring_forces", r.plant_restoring_forces);
+  j.field("g_bar", r.g_bar).field("g_bar_physical", r.g_bar_physical);
+  j.field("assumption2_holds", r.tau_max > r.g_bar);
+  j.field("gain_mode", r.gain_mode);
+  j.key("kp").array(std::vector<double>(r.gains.kp.begin(), r.gains.kp.end()));
+  j.key("kd").array(std::vector<double>(r.gains.kd.begin(), r.gains.kd.end()));
+  j.key("ki").array(std::vector<double>(r.gains.ki.begin(), r.gains.ki.end()));
+  j.field("theorem1_lhs", r.theorem1_lhs).field("theorem1_rhs", r.theorem1_rhs);
+  j.field("theorem1_margin", r.theorem1_margin);
+  j.field("theorem1_lhs_3d", r.theorem1_lhs_3d).field("theorem1_rhs_3d", r.theorem1_rhs_3d);
+  j.field("theorem1_margin_3d", r.theorem1_margin_3d);
+  j.field("roa_radius", r.roa_radius).field("roa_radius_3d", r.roa_radius_3d);
+  j.field("start_error_norm", r.start_error_norm).field("start_inside_roa", r.start_inside_roa);
+  j.key("axis_distance").array(std::vector<double>(r.axis_distance.begin(), r.axis_distance.end()));
+  j.key("min_time_axis_s").array(std::vector<double>(r.min_time_axis_s.begin(), r.min_time_axis_s.end()));
+  j.field("min_time_bound_s", r.min_time_bound_s);
+  j.field("translation_distance_m", r.translation_distance_m);
+  j.field("max_translational_force_n", r.max_translational_force_n);
+  j.field("lower_bound_turning_s", r.lower_bound_turning_s);
+  j.field("usable", r.problems.empty());
+  j.key("problems").array(r.problems);
+  j.key("notes").array(r.notes);
+  j.endObject();
+  return j.str();
+}
+
+}  // namespace holdfast::config

@@ -1,0 +1,81 @@
+// Loads a Holdfast configuration: a Protobuf text-format file that may name a
+// base profile in the same directory (`base: "sasuv6"`). The file's fields
+// override the base's: singular fields replace, repeated fields replace as a
+// whole, messages merge recursively, and setting one member of a oneof drops
+// the base's other member. Every error names the file, line, field and value
+// (ConfigError); callers exit with status 2.
+#pragma once
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
+#include "idl/config.pb.h"
+
+namespace holdfast::config {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// One element of a field path: the field and, for repeated fields, the index
+// (-1 for a singular field or for the repeated field as a whole).
+struct PathElement {
+  const google::protobuf::FieldDescriptor* field = nullptr;
+  int index = -1;
+};
+using FieldPath = std::vector<PathElement>;
+
+std::string pathToString(const FieldPath& path);
+
+// Where a field got its value: the file and line (1-based; 0 when unknown).
+struct Location {
+  std::string file;
+  int line = 0;
+  std::string toString() const;  // "file:line" or "file"
+};
+
+struct ConfigLayer {
+  std::string file;
+  std::string text;
+  std::unique_ptr<Config> message;
+  std::unique_ptr<google::protobuf::TextFormat::ParseInfoTree> tree;
+};
+
+class LoadedConfig {
+ public:
+  Config merged;
+  // layers[0] is the file that was named, then its base, its base's base...
+  std::vector<ConfigLayer> layers;
+  // Overrides applied after loading: (field path prefix, the flag that set it),
+  // so that an error in an overridden value names the flag, not a file.
+  std::vector<std::pair<std::string, std::string>> overrides;
+
+  // The most-derived place that sets the field at `path`.
+  Location locate(const FieldPath& path) const;
+  // Merged configuration as text (what a log records).
+  std::string mergedText() const;
+  const std::string& file() const { return layers.front().file; }
+};
+
+// Reads, merges and validates. Throws ConfigError.
+LoadedConfig loadConfig(const std::string& path);
+
+// Parses text (no base resolution; `base` must be unset) and validates it.
+// `name` is used in messages. For tests and for configs embedded in logs.
+LoadedConfig loadConfigText(const std::string& text, const std::string& name);
+
+// deploy/config/NAME.pbtxt under the configuration directory.
+std::string profilePath(const std::string& profile);
+// $HOLDFAST_CONFIG_DIR, else the source tree's deploy/config.
+std::string configDirectory();
+
+// Validates `loaded.merged` (throws ConfigError); loadConfig calls it.
+void validate(const LoadedConfig& loaded);
+
+}  // namespace holdfast::config

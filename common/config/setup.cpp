@@ -1,0 +1,125 @@
+#include "common/config/setup.h"
+
+namespace holdfast::config {
+
+namespace {
+
+model::Vec6 vec6(const google::protobuf::RepeatedField<double>& r) {
+  model::Vec6 v = model::Vec6::Zero();
+  for (int i = 0; i < 6 && i < r.size(); ++i) v(i) = r.Get(i);
+  return v;
+}
+
+model::Vec3 vec3(const google::protobuf::RepeatedField<double>& r) {
+  model::Vec3 v = model::Vec3::Zero();
+  for (int i = 0; i < 3 && i < r.size(); ++i) v(i) = r.Get(i);
+  return v;
+}
+
+}  // namespace
+
+model::VehicleParams nominalVehicle(const Config& c) {
+  const Vehicle& v = c.vehicle();
+  model::VehicleParams p;
+  p.inertia = vec6(v.inertia());
+  p.linear_drag = vec6(v.linear_drag());        // magnitudes (paper E1), checked >= 0 at load
+  p.quadratic_drag = vec6(v.quadratic_drag());
+  p.weight_n = v.weight_n();
+  p.buoyancy_n = v.buoyancy_n();
+  p.cg_m = vec3(v.center_of_gravity_m());
+  p.cb_m = vec3(v.center_of_buoyancy_m());
+  p.restoring_forces = c.plant().restoring_forces();
+  p.kinematics = model::Kinematics::kFull;
+  return p;
+}
+
+model::VehicleParams controllerModel(const Config& c) {
+  model::VehicleParams p = nominalVehicle(c);
+  p.restoring_forces = c.control().model_restoring_forces();
+  p.kinematics = c.control().prediction_kinematics() == "simplified" ? model::Kinematics::kSimplified
+                                                                     : model::Kinematics::kFull;
+  return p;
+}
+
+model::VehicleParams plantVehicle(const Config& c, const ScenarioSpec& s) {
+  return nominalVehicle(c).scaled(s.mass_scale, s.damping_scale);
+}
+
+Actuators actuators(const Config& c) {
+  const Actuation& a = c.actuation();
+  Actuators out;
+  if (a.has_matrix()) {
+    const int n = a.matrix().columns();
+    out.allocation.resize(6, n);
+    for (int r = 0; r < 6; ++r) {
+      for (int k = 0; k < n; ++k) out.allocation(r, k) = a.matrix().row_major(r * n + k);
+    }
+    for (int k = 0; k < n; ++k) {
+      std::string name("T");
+      name += std::to_string(k + 1);
+      out.names.push_back(std::move(name));
+    }
+    out.from_geometry = false;
+  } else {
+    std::vector<model::ThrusterGeometry> geo;
+    for (const auto& t : a.geometry().thruster()) {
+      const model::Vec3 pos = t.position_m_size() > 0 ? vec3(t.position_m())
+                                                      : model::Vec3(vec3(t.position_arms()) * c.vehicle().arm_m());
+      geo.push_back({t.name(), pos, vec3(t.direction())});
+      out.names.push_back(t.name());
+    }
+    out.allocation = model::allocationFromGeometry(geo);  // paper E4
+  }
+  out.max_thrust_n = a.max_thrust_n();
+  out.slew_rate_n_per_s = a.slew_rate_n_per_s();
+  out.rank_tolerance = a.rank_tolerance();
+  out.command_timeout_s = a.command_timeout_s();
+  return out;
+}
+
+control::PidGains pidGains(const Config& c) {
+  const SecondaryLaw& s = c.control().secondary_law();
+  if (s.gains() == "paper") {
+    return control::PidGains{vec6(s.kp()), vec6(s.kd()), vec6(s.ki())};
+  }
+  return control::scaledGains(nominalVehicle(c).inertia, vec6(s.natural_frequency_rad_s()),
+                              vec6(s.damping_ratio()), vec6(s.integral_rate()));
+}
+
+std::vector<std::string> scenarioNames(const Config& c) {
+  std::vector<std::string> names;
+  for (const auto& s : c.scenario()) names.push_back(s.name());
+  return names;
+}
+
+ScenarioSpec scenario(const Config& c, const std::string& name) {
+  const std::string want = name.empty() ? c.default_scenario() : name;
+  for (const auto& s : c.scenario()) {
+    if (s.name() != want) continue;
+    ScenarioSpec out;
+    out.name = s.name();
+    out.description = s.description();
+    out.initial_eta = vec6(s.initial_eta());
+    out.initial_nu = vec6(s.initial_nu());
+    out.setpoint_eta = vec6(s.setpoint_eta());
+    out.mass_scale = s.mass_scale();
+    out.damping_scale = s.damping_scale();
+    out.duration_s = s.duration_s();
+    out.paper_lbmpc_settle_s = s.paper_lbmpc_settle_s();
+    out.paper_others_settle = s.paper_others_settle();
+    const Disturbance& d = s.disturbance();
+    out.disturbance.kind = d.kind();
+    out.disturbance.force_inertial = vec6(d.force_inertial());
+    out.disturbance.gm_sigma = vec6(d.gm_sigma());
+    out.disturbance.gm_time_constant_s = d.has_gm_time_constant_s() ? d.gm_time_constant_s() : 1.0;
+    out.disturbance.sin_amplitude = vec6(d.sin_amplitude());
+    out.disturbance.sin_period_s = d.has_sin_period_s() ? d.sin_period_s() : 1.0;
+    out.disturbance.seed = d.has_seed() ? d.seed() : 1;
+    return out;
+  }
+  std::string list;
+  for (const auto& n : scenarioNames(c)) list += (list.empty() ? "" : ", ") + n;
+  throw ConfigError("scenario \"" + want + "\" does not exist; the configuration has: " + list);
+}
+
+}  // namespace holdfast::config

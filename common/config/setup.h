@@ -1,0 +1,67 @@
+// From a validated configuration to the plain structs the model and the
+// controllers take (they never see Protobuf).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/config/loader.h"
+#include "common/control/gains.h"
+#include "common/model/allocation.h"
+#include "common/model/dynamics.h"
+
+namespace holdfast::config {
+
+struct Actuators {
+  model::AllocMatrix allocation;  // S, 6 x n
+  std::vector<std::string> names;
+  bool from_geometry = true;      // false: typed in literally (profile `paper`)
+  double max_thrust_n = 0.0;      // umax
+  double slew_rate_n_per_s = 0.0;
+  double rank_tolerance = 1e-9;
+  double command_timeout_s = 0.06;
+  int count() const { return static_cast<int>(allocation.cols()); }
+};
+
+struct DisturbanceSpec {
+  std::string kind = "none";          // none | constant | gauss_markov | sinusoidal
+  model::Vec6 force_inertial = model::Vec6::Zero();
+  model::Vec6 gm_sigma = model::Vec6::Zero();
+  double gm_time_constant_s = 1.0;
+  model::Vec6 sin_amplitude = model::Vec6::Zero();
+  double sin_period_s = 1.0;
+  unsigned long long seed = 1;
+};
+
+struct ScenarioSpec {
+  std::string name;
+  std::string description;
+  model::Vec6 initial_eta = model::Vec6::Zero();
+  model::Vec6 initial_nu = model::Vec6::Zero();
+  model::Vec6 setpoint_eta = model::Vec6::Zero();
+  DisturbanceSpec disturbance;
+  double mass_scale = 1.0;
+  double damping_scale = 1.0;
+  double duration_s = 60.0;
+  double paper_lbmpc_settle_s = 0.0;  // 0: the paper gives no figure
+  std::string paper_others_settle;
+};
+
+// The nominal vehicle from Tables 3 and 4 (what the controller's model uses,
+// with its own restoring-force and kinematics switches).
+model::VehicleParams nominalVehicle(const Config& c);
+// The controller's prediction model.
+model::VehicleParams controllerModel(const Config& c);
+// The simulated vehicle for a scenario: nominal scaled by the model error,
+// full kinematics (paper R1), restoring forces per plant.restoring_forces.
+model::VehicleParams plantVehicle(const Config& c, const ScenarioSpec& s);
+
+Actuators actuators(const Config& c);
+control::PidGains pidGains(const Config& c);
+
+// The named scenario, or the config's default when name is empty. Throws
+// ConfigError listing the scenarios that exist.
+ScenarioSpec scenario(const Config& c, const std::string& name);
+std::vector<std::string> scenarioNames(const Config& c);
+
+}  // namespace holdfast::config

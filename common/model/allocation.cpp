@@ -1,0 +1,84 @@
+#include "common/model/allocation.h"
+
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace holdfast::model {
+
+AllocMatrix allocationFromGeometry(const std::vector<ThrusterGeometry>& thrusters) {
+  if (thrusters.empty() || thrusters.size() > static_cast<size_t>(kMaxThrusters)) {
+    throw std::invalid_argument("allocationFromGeometry: thruster count must be 1.." +
+                                std::to_string(kMaxThrusters));
+  }
+  AllocMatrix s(6, static_cast<Eigen::Index>(thrusters.size()));
+  for (size_t i = 0; i < thrusters.size(); ++i) {
+    const Vec3 d = thrusters[i].direction.normalized();
+    s.col(static_cast<Eigen::Index>(i)) << d, thrusters[i].position_m.cross(d);  // paper E4
+  }
+  return s;
+}
+
+AllocationAnalysis analyseAllocation(const AllocMatrix& s, double rank_tolerance) {
+  AllocationAnalysis a;
+  const Eigen::MatrixXd sm = s;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(sm, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const double smax = sv.size() > 0 ? sv(0) : 0.0;
+  const double tol = rank_tolerance * smax;
+  Eigen::MatrixXd sigma_plus = Eigen::MatrixXd::Zero(sm.cols(), sm.rows());
+  for (Eigen::Index i = 0; i < sv.size(); ++i) {
+    a.singular_values.push_back(sv(i));
+    if (sv(i) > tol && sv(i) > 0.0) {
+      ++a.rank;
+      sigma_plus(i, i) = 1.0 / sv(i);
+    }
+  }
+  a.pinv = svd.matrixV() * sigma_plus * svd.matrixU().transpose();
+  a.condition_number = a.rank == 6 ? smax / sv(5) : std::numeric_limits<double>::infinity();
+  // rank of S S^T from its own SVD (mathematically equal to rank S; computed
+  // separately because P-5 is stated for S S^T).
+  const Eigen::MatrixXd sst = sm * sm.transpose();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd2(sst);
+  const Eigen::VectorXd sv2 = svd2.singularValues();
+  // Squaring S squares its singular values, but S S^T is only known to
+  // rounding (~eps sigma_max), so the tolerance cannot go below that.
+  const double rel2 = std::max(rank_tolerance * rank_tolerance,
+                               64.0 * std::numeric_limits<double>::epsilon());
+  const double tol2 = rel2 * (sv2.size() ? sv2(0) : 0.0);
+  for (Eigen::Index i = 0; i < sv2.size(); ++i) {
+    if (sv2(i) > tol2 && sv2(i) > 0.0) ++a.rank_sst;
+  }
+  a.j_plus = a.pinv.cwiseAbs().rowwise().sum().maxCoeff();
+  return a;
+}
+
+Vec6 maxAxisForce(const AllocMatrix& s, double u_max) {
+  return u_max * s.cwiseAbs().rowwise().sum();
+}
+
+double maxNormOverBox(const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxThrusters>& a,
+                      double u_max) {
+  const int n = static_cast<int>(a.cols());
+  double best = 0.0;
+  for (unsigned mask = 0; mask < (1u << n); ++mask) {
+    Vec3 f = Vec3::Zero();
+    for (int j = 0; j < n; ++j) f += a.col(j) * (((mask >> j) & 1u) ? u_max : -u_max);
+    best = std::max(best, f.norm());
+  }
+  return best;
+}
+
+AllocMatrix withHealth(const AllocMatrix& s, const std::vector<bool>& healthy) {
+  AllocMatrix out = s;
+  for (Eigen::Index j = 0; j < s.cols(); ++j) {
+    if (static_cast<size_t>(j) < healthy.size() && !healthy[static_cast<size_t>(j)]) {
+      out.col(j).setZero();
+    }
+  }
+  return out;
+}
+
+}  // namespace holdfast::model

@@ -1,0 +1,46 @@
+// Thrust allocation: tau = S u. S is computed from thruster geometry (paper
+// E4: the printed S is singular) or given literally (profile `paper`).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "common/model/types.h"
+
+namespace holdfast::model {
+
+struct ThrusterGeometry {
+  std::string name;
+  Vec3 position_m = Vec3::Zero();  // body frame
+  Vec3 direction = Vec3::UnitX();  // unit vector of positive thrust, body frame
+};
+
+// Column i = [d_i; r_i x d_i] (paper E4).
+AllocMatrix allocationFromGeometry(const std::vector<ThrusterGeometry>& thrusters);
+
+// Moore-Penrose pseudo-inverse by truncated SVD: singular values below
+// rank_tolerance * sigma_max are treated as zero, so a rank-deficient S (the
+// paper's, rank 5) gets the minimum-norm least-squares inverse instead of
+// S^T (S S^T)^-1 (26), which does not exist for it.
+struct AllocationAnalysis {
+  int rank = 0;                         // rank of S
+  int rank_sst = 0;                     // rank of S S^T (P-5 needs 6)
+  std::vector<double> singular_values;  // of S, descending, min(6, n) values
+  double condition_number = 0.0;        // sigma_max / sigma_min; inf when rank < 6
+  PinvMatrix pinv;                      // S^+ (n x 6)
+  double j_plus = 0.0;                  // J+ = ||S^+||_inf (27)
+};
+AllocationAnalysis analyseAllocation(const AllocMatrix& s, double rank_tolerance);
+
+// Largest |tau_i| one axis can get alone with |u| <= u_max: u_max * sum_j |S_ij|.
+Vec6 maxAxisForce(const AllocMatrix& s, double u_max);
+
+// max ||A u||_2 over the box |u_i| <= u_max (a convex maximum: attained at a
+// vertex, so the vertices are enumerated; A has at most kMaxThrusters columns).
+double maxNormOverBox(const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxThrusters>& a,
+                      double u_max);
+
+// S with the columns of failed thrusters zeroed (health[i] == false).
+AllocMatrix withHealth(const AllocMatrix& s, const std::vector<bool>& healthy);
+
+}  // namespace holdfast::model

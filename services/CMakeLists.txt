@@ -1,0 +1,8 @@
+find_package(CLI11 REQUIRED)
+
+# `holdfast-cli`: the subcommands behind tools/holdfast that run in one process.
+add_executable(holdfast_cli
+  cli/main.cpp
+  cli/config_command.cpp)
+set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
+target_link_libraries(holdfast_cli PRIVATE holdfast_config holdfast_util CLI11::CLI11 holdfast_warnings)

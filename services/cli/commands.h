@@ -1,0 +1,19 @@
+// Subcommands of holdfast-cli. Each add* function registers its CLI11
+// subcommands and the function to run when one of them was given.
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace holdfast::cli {
+
+struct Command {
+  CLI::App* app = nullptr;
+  std::function<int()> run;
+};
+
+void addConfigCommands(CLI::App& root, std::vector<Command>& out);
+
+}  // namespace holdfast::cli

@@ -1,0 +1,26 @@
+# Unit tests (label unit), integration tests that run real binaries (label
+# integration), and slow ones (label slow).
+
+function(holdfast_test name)
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest_main holdfast_warnings)
+  target_compile_definitions(${name} PRIVATE
+    HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    HOLDFAST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+holdfast_test(holdfast_model_test LABEL unit
+  SOURCES model/dynamics_test.cpp model/allocation_test.cpp model/plant_test.cpp
+          model/integrator_test.cpp model/bounds_test.cpp
+  LIBS holdfast_model)
+
+holdfast_test(holdfast_config_test LABEL unit
+  SOURCES config/loader_test.cpp config/check_test.cpp
+  LIBS holdfast_config)
+
+holdfast_test(holdfast_config_cli_test LABEL integration
+  SOURCES config/config_cli_test.cpp
+  LIBS holdfast_config)
+add_dependencies(holdfast_config_cli_test holdfast_cli)

@@ -1,0 +1,107 @@
+#include "common/model/allocation.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+namespace holdfast::model {
+namespace {
+
+AllocMatrix sasuv6() {
+  const double l = 0.211;
+  return allocationFromGeometry({{"x_starboard", {0, l, 0}, {1, 0, 0}},
+                                 {"x_port", {0, -l, 0}, {1, 0, 0}},
+                                 {"y_bottom", {0, 0, l}, {0, 1, 0}},
+                                 {"y_top", {0, 0, -l}, {0, 1, 0}},
+                                 {"z_fore", {l, 0, 0}, {0, 0, 1}},
+                                 {"z_aft", {-l, 0, 0}, {0, 0, 1}}});
+}
+
+AllocMatrix printed() {
+  AllocMatrix s(6, 6);
+  s << 0.07974, 0.08643, 0.08127, 0.08270, 0, 0,  //
+      0.06032, 0.05029, -0.05824, -0.05610, 0, 0,   //
+      0.02945, -0.03302, -0.02847, 0.03505, 0, 0,   //
+      0, 0, 0, 0, 0.02945, -0.03302,                //
+      0, 0, 0, 0, -0.03302, -0.02847,               //
+      0, 0, 0, 0, -0.02847, 0.03505;
+  return s;
+}
+
+TEST(Allocation, GeometryColumnsAreForceAndMoment) {  // paper E4
+  const AllocMatrix s = sasuv6();
+  // Body frame x forward, y starboard, z down. The starboard x thruster
+  // pushing forward turns the bow to port: r x d = (0, l, 0) x (1, 0, 0) = (0, 0, -l).
+  EXPECT_NEAR(s(0, 0), 1.0, 1e-15);
+  EXPECT_NEAR(s(5, 0), -0.211, 1e-15);
+  EXPECT_NEAR(s(3, 2), -0.211, 1e-15);  // pushing starboard below the centre lifts starboard
+  EXPECT_NEAR(s(4, 4), -0.211, 1e-15);  // pushing down at the bow pitches the nose down
+}
+
+TEST(Allocation, PseudoInverseRoundTripsOnSasuv6) {
+  const AllocMatrix s = sasuv6();
+  const AllocationAnalysis a = analyseAllocation(s, 1e-9);
+  EXPECT_EQ(a.rank, 6);
+  EXPECT_EQ(a.rank_sst, 6);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> d(-5.0, 5.0);
+  for (int k = 0; k < 100; ++k) {
+    Vec6 tau;
+    for (int i = 0; i < 6; ++i) tau(i) = d(rng);
+    EXPECT_LT((s * (a.pinv * tau) - tau).norm(), 1e-12 * (1 + tau.norm()));
+  }
+  EXPECT_TRUE(std::isfinite(a.condition_number));
+}
+
+TEST(Allocation, PrintedMatrixHasRankFiveAndAFiniteInverse) {  // paper E4
+  const AllocationAnalysis a = analyseAllocation(printed(), 1e-9);
+  EXPECT_EQ(a.rank, 5);
+  EXPECT_EQ(a.rank_sst, 5);
+  ASSERT_EQ(a.singular_values.size(), 6u);
+  const double expect[6] = {0.165, 0.113, 0.063, 0.063, 0.044, 0.0};
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(a.singular_values[static_cast<size_t>(i)], expect[i], 1e-3);
+  EXPECT_TRUE(std::isinf(a.condition_number));
+  EXPECT_TRUE(a.pinv.allFinite());
+  EXPECT_NEAR(a.j_plus, 32.07, 0.01);
+  // The pseudo-inverse is still the Moore-Penrose one: S S+ S = S.
+  const AllocMatrix s = printed();
+  EXPECT_LT((s * a.pinv * s - s).cwiseAbs().maxCoeff(), 1e-12);
+}
+
+TEST(Allocation, PrintedMatrixPerAxisAuthorityIsBelowThePapersCurrents) {  // paper E4
+  const Vec6 f = maxAxisForce(printed(), 8.0);
+  EXPECT_NEAR(f(0), 2.64, 0.01);
+  EXPECT_NEAR(f(1), 1.80, 0.01);
+  EXPECT_NEAR(f(2), 1.01, 0.01);
+  EXPECT_LT(f(2), 2.0);  // less than the moderate experiment's 2 N current
+}
+
+TEST(Allocation, PrintedMatrixIsNotMadeOfThrusters) {  // docs/paper-errata.md E15
+  const AllocMatrix s = printed();
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(s.col(i).head<3>().norm(), 0.105, 0.002) << i;  // not 1
+  for (int i = 4; i < 6; ++i) {
+    EXPECT_EQ(s.col(i).head<3>().norm(), 0.0) << i;  // a pure couple
+    EXPECT_GT(s.col(i).tail<3>().norm(), 0.05) << i;
+  }
+  // Every geometric column has a unit force part.
+  const AllocMatrix g = sasuv6();
+  for (int i = 0; i < 6; ++i) EXPECT_NEAR(g.col(i).head<3>().norm(), 1.0, 1e-15);
+}
+
+TEST(Allocation, FailedThrusterColumnIsRemoved) {
+  std::vector<bool> healthy(6, true);
+  healthy[4] = false;
+  const AllocMatrix s = withHealth(sasuv6(), healthy);
+  EXPECT_EQ(s.col(4).norm(), 0.0);
+  // One of a pair lost: heave and pitch are now tied together, rank 5.
+  EXPECT_EQ(analyseAllocation(s, 1e-9).rank, 5);
+}
+
+TEST(Allocation, MaxNormOverBoxFindsTheCorner) {
+  const AllocMatrix s = sasuv6();
+  // All six thrusters contribute to three orthogonal axes: |(16, 16, 16)|.
+  EXPECT_NEAR(maxNormOverBox(s.topRows<3>(), 8.0), 16.0 * std::sqrt(3.0), 1e-12);
+}
+
+}  // namespace
+}  // namespace holdfast::model
