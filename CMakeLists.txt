@@ -16,6 +16,12 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # headers included as SYSTEM stay quiet and our own code stays clean.
 add_library(holdfast_warnings INTERFACE)
 target_compile_options(holdfast_warnings INTERFACE -Wall -Wextra -Wpedantic)
+# GCC 12 at -O3 reports -Wmaybe-uninitialized inside Eigen's vectorised
+# kernels for dynamic-size matrices with a fixed maximum size (our stack-only
+# ThrustVec): the unused tail of the fixed storage. False positives; off.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(holdfast_warnings INTERFACE -Wno-maybe-uninitialized)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)

@@ -8,19 +8,48 @@ target_link_libraries(holdfast_util PRIVATE holdfast_warnings)
 add_library(holdfast_model STATIC
   model/allocation.cpp
   model/bounds.cpp
+  model/disturbance.cpp
   model/dynamics.cpp
+  model/jacobian.cpp
   model/plant.cpp)
 target_include_directories(holdfast_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_model PUBLIC Eigen3::Eigen PRIVATE holdfast_warnings)
 
+find_package(Ceres REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(holdfast_control STATIC
+  control/allocator.cpp
+  control/controller.cpp
+  control/mpc.cpp
+  control/observer.cpp
+  control/secondary_law.cpp
+  control/types.cpp)
+target_include_directories(holdfast_control PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(holdfast_control
+  PUBLIC holdfast_model Threads::Threads
+  PRIVATE Ceres::ceres holdfast_warnings)
+
 add_library(holdfast_config STATIC
   config/check.cpp
   config/loader.cpp
+  config/overrides.cpp
   config/setup.cpp
   config/validate.cpp)
+
 target_include_directories(holdfast_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_config
-  PUBLIC holdfast_config_proto holdfast_model
+  PUBLIC holdfast_config_proto holdfast_model holdfast_control
   PRIVATE holdfast_util holdfast_warnings)
 target_compile_definitions(holdfast_config PRIVATE
   HOLDFAST_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/config")
+
+# The closed loop in one process (sim, compare, bench) and its figures.
+add_library(holdfast_sim STATIC
+  sim/closed_loop.cpp
+  sim/metrics.cpp
+  sim/report.cpp)
+target_include_directories(holdfast_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(holdfast_sim
+  PUBLIC holdfast_config holdfast_control holdfast_model
+  PRIVATE holdfast_util holdfast_warnings)

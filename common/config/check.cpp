@@ -84,20 +84,38 @@ ConfigCheck checkConfig(const LoadedConfig& loaded, const std::string& scenario_
   r.start_error_norm = err.norm();
   r.start_inside_roa = r.start_error_norm <= r.roa_radius;
 
-  // (a) per axis, rest to rest, no turning: the plant's inertia and drag.
+  // External constant forces at the start attitude, inertial frame: the
+  // scenario's mean current minus the restoring force (g is on the left of (11)).
+  const model::Mat3 r0 = model::rotation(sc.initial_eta(3), sc.initial_eta(4), sc.initial_eta(5));
+  const model::Vec6 g0 = model::restoringForce<double>(plant, sc.initial_eta);
+  model::Vec6 ext;
+  ext << sc.disturbance.mean.head<3>() - r0 * g0.head<3>(), sc.disturbance.mean.tail<3>() - r0 * g0.tail<3>();
+  r.external_force = ext;
+
+  // (a) per axis, rest to rest, no turning, at the start attitude: the force
+  // an inertial axis gets from the thrusters, the inertia and drag of the body
+  // axis most aligned with it, and the external force along the motion.
+  const model::AllocMatrix rs = (model::Mat6() << r0, model::Mat3::Zero(), model::Mat3::Zero(), r0).finished() *
+                                act.allocation;
   for (int i = 0; i < 6; ++i) {
     r.axis_distance(i) = std::abs(err(i));
-    const model::Axis1D ax{r.max_axis_force(i), plant.inertia(i), plant.linear_drag(i),
-                           plant.quadratic_drag(i)};
+    const int block = i < 3 ? 0 : 3;
+    Eigen::Index body = 0;
+    r0.row(i % 3).cwiseAbs().maxCoeff(&body);
+    const int b = i < 3 ? static_cast<int>(body) + block : i;  // rotations: the body axis itself
+    const double force = i < 3 ? act.max_thrust_n * rs.row(i).cwiseAbs().sum() : r.max_axis_force(i);
+    const double dir = err(i) > 0 ? -1.0 : 1.0;  // travel towards the setpoint
+    const model::Axis1D ax{force, plant.inertia(b), plant.linear_drag(b), plant.quadratic_drag(b), dir * ext(i)};
     r.min_time_axis_s(i) = model::minTimeRestToRest(r.axis_distance(i), ax);
   }
   r.min_time_bound_s = r.min_time_axis_s.maxCoeff();
-  // (b) turning allowed: best force direction, least inertia, least drag.
+  // (b) turning allowed: best force direction plus all of the external force,
+  // least inertia, least drag (the quadratic coefficient over sqrt 3).
   r.translation_distance_m = err.head<3>().norm();
   r.max_translational_force_n = model::maxNormOverBox(act.allocation.topRows<3>(), act.max_thrust_n);
-  const model::Axis1D best{r.max_translational_force_n, plant.inertia.head<3>().minCoeff(),
-                           plant.linear_drag.head<3>().minCoeff(),
-                           plant.quadratic_drag.head<3>().minCoeff() / s3};
+  const model::Axis1D best{r.max_translational_force_n + ext.head<3>().norm(), plant.inertia.head<3>().minCoeff(),
+                           plant.linear_drag.head<3>().minCoeff(), plant.quadratic_drag.head<3>().minCoeff() / s3,
+                           0.0};
   r.lower_bound_turning_s = model::minTimeRestToRest(r.translation_distance_m, best);
   return r;
 }
@@ -153,8 +171,9 @@ std::string toText(const ConfigCheck& r) {
   o << "Region of attraction (40): radius " << r.roa_radius << " (3D form " << r.roa_radius_3d
     << "); start error ||lambda~(0)|| = " << r.start_error_norm << " -> start "
     << (r.start_inside_roa ? "inside" : "outside") << "\n\n";
-  o << "Minimum time, start to setpoint (thrust and drag only)\n";
-  o << "  (a) per axis, rest to rest, bang-bang, no turning:\n";
+  o << "Minimum time, start to setpoint (thrust, drag, net buoyancy and the scenario's mean current)\n";
+  o << "  external force at the start, inertial: " << vec(r.external_force) << "\n";
+  o << "  (a) per axis, rest to rest, bang-bang, no turning (start attitude):\n";
   for (int i = 0; i < 6; ++i) {
     o << "    " << axes[i] << ": distance " << r.axis_distance(i) << (i < 3 ? " m" : " rad") << " -> "
       << r.min_time_axis_s(i) << " s\n";
@@ -207,6 +226,7 @@ std::string toJson(const ConfigCheck& r) {
   j.key("axis_distance").array(std::vector<double>(r.axis_distance.begin(), r.axis_distance.end()));
   j.key("min_time_axis_s").array(std::vector<double>(r.min_time_axis_s.begin(), r.min_time_axis_s.end()));
   j.field("min_time_bound_s", r.min_time_bound_s);
+  j.key("external_force").array(std::vector<double>(r.external_force.begin(), r.external_force.end()));
   j.field("translation_distance_m", r.translation_distance_m);
   j.field("max_translational_force_n", r.max_translational_force_n);
   j.field("lower_bound_turning_s", r.lower_bound_turning_s);

@@ -86,6 +86,58 @@ control::PidGains pidGains(const Config& c) {
                               vec6(s.damping_ratio()), vec6(s.integral_rate()));
 }
 
+control::ControllerOptions controllerOptions(const Config& c) {
+  control::ControllerOptions o;
+  if (!control::parseControllerKind(c.control().controller(), &o.kind)) {
+    throw ConfigError("control.controller = \"" + c.control().controller() + "\": unknown controller");
+  }
+  const Actuators act = actuators(c);
+  o.model = controllerModel(c);
+  o.s = act.allocation;
+  o.u_max = act.max_thrust_n;
+  o.sample_period_s = c.control().sample_period_s();
+  const SecondaryLaw& law = c.control().secondary_law();
+  o.law.gains = pidGains(c);
+  o.law.integral_limit = vec6(law.integral_limit());
+  o.law.integral_zone = vec6(law.integral_zone());
+  if (!control::parseFeedforward(law.disturbance_feedforward(), &o.feedforward)) {
+    throw ConfigError("control.secondary_law.disturbance_feedforward = \"" + law.disturbance_feedforward() +
+                      "\": unknown");
+  }
+  o.observer_bandwidth_rad_s = law.observer_bandwidth_rad_s();
+  const Mpc& m = c.control().mpc();
+  o.mpc.horizon = m.horizon();
+  o.mpc.sample_period_s = o.sample_period_s;
+  o.mpc.substeps = m.prediction_substeps();
+  for (int i = 0; i < 12; ++i) {
+    o.mpc.state_weight(i) = m.state_weight(i);
+    o.mpc.terminal_weight(i) = m.terminal_weight(i);
+  }
+  o.mpc.input_weight = m.input_weight();
+  o.mpc.terminal_cost_to_go = m.terminal_cost() == "secondary_law";
+  o.mpc.terminal_factor = control::terminalCostToGo(o.model.inertia, o.model.linear_drag, o.law.gains.kp,
+                                                    o.law.gains.kd, o.mpc.state_weight);
+  o.mpc.bounds = m.bound_handling() == "ceres_bounds" ? control::BoundHandling::kCeresBounds
+                 : m.bound_handling() == "saturation" ? control::BoundHandling::kSaturation
+                                                      : control::BoundHandling::kPenalty;
+  o.mpc.bound_penalty_weight = m.bound_penalty_weight();
+  o.mpc.bound_backoff_n = m.bound_backoff_n();
+  o.mpc.contraction_penalty_weight = m.contraction_penalty_weight();
+  o.mpc.contraction_backoff_n = m.contraction_backoff_n();
+  o.mpc.contraction_smoothing_n = m.contraction_smoothing_n();
+  o.mpc.derivatives = m.derivatives() == "autodiff" ? control::Derivatives::kAutodiff
+                                                    : control::Derivatives::kAnalytic;
+  o.mpc.max_iterations = m.max_iterations();
+  o.mpc.max_solver_time_s = m.max_solver_time_s();
+  o.mpc.function_tolerance = m.function_tolerance();
+  o.mpc.normal_cholesky = m.linear_solver() == "dense_normal_cholesky";
+  o.mpc.backend = m.solver() == "problem" ? control::SolverBackend::kProblem : control::SolverBackend::kTiny;
+  o.mpc.initial_trust_region_radius = m.initial_trust_region_radius();
+  o.deadline_s = m.deadline_s();
+  o.mpc_integral_disturbance = m.integral_disturbance();
+  return o;
+}
+
 std::vector<std::string> scenarioNames(const Config& c) {
   std::vector<std::string> names;
   for (const auto& s : c.scenario()) names.push_back(s.name());
@@ -109,7 +161,7 @@ ScenarioSpec scenario(const Config& c, const std::string& name) {
     out.paper_others_settle = s.paper_others_settle();
     const Disturbance& d = s.disturbance();
     out.disturbance.kind = d.kind();
-    out.disturbance.force_inertial = vec6(d.force_inertial());
+    out.disturbance.mean = vec6(d.force_inertial());
     out.disturbance.gm_sigma = vec6(d.gm_sigma());
     out.disturbance.gm_time_constant_s = d.has_gm_time_constant_s() ? d.gm_time_constant_s() : 1.0;
     out.disturbance.sin_amplitude = vec6(d.sin_amplitude());

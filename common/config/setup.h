@@ -6,8 +6,10 @@
 #include <vector>
 
 #include "common/config/loader.h"
+#include "common/control/controller.h"
 #include "common/control/gains.h"
 #include "common/model/allocation.h"
+#include "common/model/disturbance.h"
 #include "common/model/dynamics.h"
 
 namespace holdfast::config {
@@ -23,23 +25,13 @@ struct Actuators {
   int count() const { return static_cast<int>(allocation.cols()); }
 };
 
-struct DisturbanceSpec {
-  std::string kind = "none";          // none | constant | gauss_markov | sinusoidal
-  model::Vec6 force_inertial = model::Vec6::Zero();
-  model::Vec6 gm_sigma = model::Vec6::Zero();
-  double gm_time_constant_s = 1.0;
-  model::Vec6 sin_amplitude = model::Vec6::Zero();
-  double sin_period_s = 1.0;
-  unsigned long long seed = 1;
-};
-
 struct ScenarioSpec {
   std::string name;
   std::string description;
   model::Vec6 initial_eta = model::Vec6::Zero();
   model::Vec6 initial_nu = model::Vec6::Zero();
   model::Vec6 setpoint_eta = model::Vec6::Zero();
-  DisturbanceSpec disturbance;
+  model::DisturbanceParams disturbance;
   double mass_scale = 1.0;
   double damping_scale = 1.0;
   double duration_s = 60.0;
@@ -58,6 +50,9 @@ model::VehicleParams plantVehicle(const Config& c, const ScenarioSpec& s);
 
 Actuators actuators(const Config& c);
 control::PidGains pidGains(const Config& c);
+// Everything the controller needs, from the config (its kind from
+// control.controller).
+control::ControllerOptions controllerOptions(const Config& c);
 
 // The named scenario, or the config's default when name is empty. Throws
 // ConfigError listing the scenarios that exist.

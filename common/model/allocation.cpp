@@ -82,3 +82,93 @@ AllocMatrix withHealth(const AllocMatrix& s, const std::vector<bool>& healthy) {
 }
 
 }  // namespace holdfast::model
+
+namespace holdfast::model {
+
+BoundedAllocation allocateBounded(const AllocMatrix& s, const Vec6& tau, const ThrustVec& lower,
+                                  const ThrustVec& upper, const Vec6& axis_weight,
+                                  double regularization) {
+  using SquareN = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxThrusters, kMaxThrusters>;
+  const Eigen::Index n = s.cols();
+  const Vec6 w2 = axis_weight.cwiseProduct(axis_weight);
+  // q(u) = 1/2 u^T Q u - c^T u
+  SquareN q = s.transpose() * w2.asDiagonal() * s;
+  double diag_max = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) diag_max = std::max(diag_max, q(i, i));
+  for (Eigen::Index i = 0; i < n; ++i) q(i, i) += regularization * (1.0 + diag_max);
+  const ThrustVec c = s.transpose() * w2.asDiagonal() * tau;
+
+  BoundedAllocation out;
+  ThrustVec u = q.ldlt().solve(c);
+  Eigen::Matrix<bool, Eigen::Dynamic, 1, 0, kMaxThrusters, 1> active(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    u(i) = std::clamp(u(i), lower(i), upper(i));
+    active(i) = u(i) <= lower(i) || u(i) >= upper(i);
+  }
+  const double tol = 1e-12 * (1.0 + c.cwiseAbs().maxCoeff());
+  const int max_iter = static_cast<int>(4 * n + 10);
+  int it = 0;
+  for (; it < max_iter; ++it) {
+    const ThrustVec g = q * u - c;
+    // Newton step on the free variables.
+    Eigen::Matrix<Eigen::Index, Eigen::Dynamic, 1, 0, kMaxThrusters, 1> free_idx(n);
+    Eigen::Index nf = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (!active(i)) free_idx(nf++) = i;
+    }
+    ThrustVec p = ThrustVec::Zero(n);
+    if (nf > 0) {
+      SquareN qff(nf, nf);
+      ThrustVec gf(nf);
+      for (Eigen::Index a = 0; a < nf; ++a) {
+        gf(a) = g(free_idx(a));
+        for (Eigen::Index b = 0; b < nf; ++b) qff(a, b) = q(free_idx(a), free_idx(b));
+      }
+      const ThrustVec pf = qff.ldlt().solve(-gf);
+      for (Eigen::Index a = 0; a < nf; ++a) p(free_idx(a)) = pf(a);
+    }
+    if (p.cwiseAbs().maxCoeff() <= 1e-13 * (1.0 + u.cwiseAbs().maxCoeff())) {
+      // Stationary on the free set: release the bound with the worst multiplier.
+      Eigen::Index release = -1;
+      double worst = tol;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        if (!active(i) || lower(i) >= upper(i)) continue;
+        const double viol = u(i) <= lower(i) ? -g(i) : g(i);  // > 0: wants to leave the bound
+        if (viol > worst) {
+          worst = viol;
+          release = i;
+        }
+      }
+      if (release < 0) break;
+      active(release) = false;
+      continue;
+    }
+    double alpha = 1.0;
+    Eigen::Index blocking = -1;
+    for (Eigen::Index a = 0; a < nf; ++a) {
+      const Eigen::Index i = free_idx(a);
+      if (p(i) < 0.0 && (lower(i) - u(i)) / p(i) < alpha) {
+        alpha = (lower(i) - u(i)) / p(i);
+        blocking = i;
+      } else if (p(i) > 0.0 && (upper(i) - u(i)) / p(i) < alpha) {
+        alpha = (upper(i) - u(i)) / p(i);
+        blocking = i;
+      }
+    }
+    u += alpha * p;
+    if (blocking >= 0) {
+      u(blocking) = p(blocking) < 0.0 ? lower(blocking) : upper(blocking);
+      active(blocking) = true;
+    }
+  }
+  for (Eigen::Index i = 0; i < n; ++i) u(i) = std::clamp(u(i), lower(i), upper(i));
+  out.u = u;
+  out.unallocated = tau - s * u;
+  out.iterations = it;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (lower(i) < upper(i) && (u(i) <= lower(i) || u(i) >= upper(i))) out.saturated = true;
+  }
+  return out;
+}
+
+}  // namespace holdfast::model

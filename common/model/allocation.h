@@ -40,6 +40,19 @@ Vec6 maxAxisForce(const AllocMatrix& s, double u_max);
 double maxNormOverBox(const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxThrusters>& a,
                       double u_max);
 
+// Bounded allocation of a wrench: minimise ||W (S u - tau)||^2 + eps ||u||^2
+// subject to lower <= u <= upper, by a primal active-set method (exact, finite,
+// no heap allocation). A failed thruster has lower = upper = 0.
+struct BoundedAllocation {
+  ThrustVec u;
+  Vec6 unallocated = Vec6::Zero();  // tau - S u
+  bool saturated = false;           // some thruster ended on a bound
+  int iterations = 0;
+};
+BoundedAllocation allocateBounded(const AllocMatrix& s, const Vec6& tau, const ThrustVec& lower,
+                                  const ThrustVec& upper, const Vec6& axis_weight = Vec6::Ones(),
+                                  double regularization = 1e-9);
+
 // S with the columns of failed thrusters zeroed (health[i] == false).
 AllocMatrix withHealth(const AllocMatrix& s, const std::vector<bool>& healthy);
 

@@ -20,7 +20,7 @@ Motion accelerate(double t1, const Axis1D& ax) {
   constexpr int kSteps = 4000;
   const double h = t1 / kSteps;
   const auto a = [&](double v) {
-    return (ax.force - ax.linear_drag * v - ax.quadratic_drag * v * std::abs(v)) / ax.mass;
+    return (ax.force + ax.assist - ax.linear_drag * v - ax.quadratic_drag * v * std::abs(v)) / ax.mass;
   };
   double x = 0.0, v = 0.0;
   for (int i = 0; i < kSteps; ++i) {
@@ -44,7 +44,7 @@ Motion brake(double v0, const Axis1D& ax) {
   for (int i = 0; i <= kIntervals; ++i) {
     const double v = i * h;
     const double w = (i == 0 || i == kIntervals) ? 1.0 : (i % 2 ? 4.0 : 2.0);
-    const double q = ax.force + ax.linear_drag * v + ax.quadratic_drag * v * v;
+    const double q = ax.force - ax.assist + ax.linear_drag * v + ax.quadratic_drag * v * v;
     t += w * ax.mass / q;
     x += w * ax.mass * v / q;
   }
@@ -55,13 +55,15 @@ Motion brake(double v0, const Axis1D& ax) {
 
 double minTimeRestToRest(double distance, const Axis1D& ax) {
   if (!(distance > 0.0)) return 0.0;
-  if (!(ax.force > 0.0) || !(ax.mass > 0.0)) return std::numeric_limits<double>::infinity();
+  if (!(ax.force + ax.assist > 0.0) || !(ax.force - ax.assist > 0.0) || !(ax.mass > 0.0)) {
+    return std::numeric_limits<double>::infinity();
+  }
   const auto covered = [&](double t1) {
     const Motion m = accelerate(t1, ax);
     return m.distance + brake(m.speed, ax).distance;
   };
   // Bracket the switching time, then bisect on the distance covered.
-  double hi = std::sqrt(distance * ax.mass / ax.force);
+  double hi = std::sqrt(distance * ax.mass / (ax.force + ax.assist));
   for (int i = 0; i < 200 && covered(hi) < distance; ++i) hi *= 2.0;
   double lo = 0.0;
   for (int i = 0; i < 100 && hi - lo > 1e-12 * hi; ++i) {

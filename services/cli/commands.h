@@ -15,5 +15,7 @@ struct Command {
 };
 
 void addConfigCommands(CLI::App& root, std::vector<Command>& out);
+void addSimCommand(CLI::App& root, std::vector<Command>& out);
+void addCompareCommand(CLI::App& root, std::vector<Command>& out);
 
 }  // namespace holdfast::cli

@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::vector<holdfast::cli::Command> commands;
   holdfast::cli::addConfigCommands(app, commands);
+  holdfast::cli::addSimCommand(app, commands);
+  holdfast::cli::addCompareCommand(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -61,8 +61,8 @@ TEST(Profiles, ScenariosInheritFromEachOther) {
   EXPECT_EQ(nominal.initial_eta, moderate.initial_eta);
   EXPECT_EQ(nominal.initial_eta, heavy.initial_eta);
   EXPECT_DOUBLE_EQ(nominal.initial_eta(5), -1.5707963267948966);  // paper E8
-  EXPECT_DOUBLE_EQ(moderate.disturbance.force_inertial(0), 2.0);
-  EXPECT_DOUBLE_EQ(heavy.disturbance.force_inertial(2), 4.0);
+  EXPECT_DOUBLE_EQ(moderate.disturbance.mean(0), 2.0);
+  EXPECT_DOUBLE_EQ(heavy.disturbance.mean(2), 4.0);
   EXPECT_DOUBLE_EQ(moderate.mass_scale, 1.2);
   EXPECT_DOUBLE_EQ(moderate.damping_scale, 1.2);
   EXPECT_DOUBLE_EQ(heavy.mass_scale, 1.2);

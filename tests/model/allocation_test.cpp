@@ -105,3 +105,63 @@ TEST(Allocation, MaxNormOverBoxFindsTheCorner) {
 
 }  // namespace
 }  // namespace holdfast::model
+
+namespace holdfast::model {
+namespace {
+
+ThrustVec box(int n, double v) { return ThrustVec::Constant(n, v); }
+
+TEST(BoundedAllocation, InsideTheBoxItIsThePseudoInverse) {
+  const AllocMatrix s = sasuv6();
+  const AllocationAnalysis a = analyseAllocation(s, 1e-9);
+  Vec6 tau;
+  tau << 3, -2, 1, 0.2, -0.3, 0.1;
+  const BoundedAllocation b = allocateBounded(s, tau, box(6, -8), box(6, 8));
+  EXPECT_LT((b.u - a.pinv * tau).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_LT(b.unallocated.norm(), 1e-6);
+  EXPECT_FALSE(b.saturated);
+}
+
+TEST(BoundedAllocation, NeverExceedsTheLimitsAndIsOptimalOnTheBox) {
+  const AllocMatrix s = sasuv6();
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> d(-40, 40), t(-1, 1);
+  for (int k = 0; k < 500; ++k) {
+    Vec6 tau;
+    for (int i = 0; i < 6; ++i) tau(i) = i < 3 ? d(rng) : 5 * t(rng);
+    const BoundedAllocation b = allocateBounded(s, tau, box(6, -8), box(6, 8));
+    ASSERT_LE(b.u.cwiseAbs().maxCoeff(), 8.0);
+    // KKT: no feasible coordinate move lowers the residual.
+    const double r0 = (s * b.u - tau).squaredNorm();
+    for (int i = 0; i < 6; ++i) {
+      for (double step : {-1e-4, 1e-4}) {
+        ThrustVec v = b.u;
+        v(i) = std::clamp(v(i) + step, -8.0, 8.0);
+        EXPECT_GE((s * v - tau).squaredNorm(), r0 - 1e-9) << k << " " << i;
+      }
+    }
+  }
+}
+
+TEST(BoundedAllocation, FailedThrusterStaysAtZeroAndTheOthersCarryOn) {
+  const AllocMatrix s = sasuv6();
+  ThrustVec lo = box(6, -8), hi = box(6, 8);
+  lo(0) = hi(0) = 0.0;  // x_starboard failed
+  Vec6 tau = Vec6::Zero();
+  tau(0) = 6.0;  // surge
+  const BoundedAllocation b = allocateBounded(s, tau, lo, hi);
+  EXPECT_EQ(b.u(0), 0.0);
+  // The other x thruster gives the surge with a yaw moment it cannot cancel;
+  // least squares balances the two: u = 6 / (1 + l^2).
+  EXPECT_NEAR(b.u(1), 6.0 / (1 + 0.211 * 0.211), 1e-6);
+  EXPECT_NEAR(b.unallocated(0), 6.0 - b.u(1), 1e-9);
+}
+
+TEST(BoundedAllocation, RankDeficientPaperMatrixStaysFinite) {
+  const BoundedAllocation b = allocateBounded(printed(), (Vec6() << 5, 5, 5, 1, 1, 1).finished(), box(6, -8), box(6, 8));
+  EXPECT_TRUE(b.u.allFinite());
+  EXPECT_LE(b.u.cwiseAbs().maxCoeff(), 8.0);
+}
+
+}  // namespace
+}  // namespace holdfast::model

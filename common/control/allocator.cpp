@@ -1,0 +1,71 @@
+#include "common/control/allocator.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace holdfast::control {
+
+Allocator::Allocator(AllocatorOptions options) : options_(std::move(options)) {
+  last_ = ThrustVec::Zero(options_.s.cols());
+  setHealth(std::vector<bool>(static_cast<size_t>(options_.s.cols()), true));
+}
+
+void Allocator::setHealth(const std::vector<bool>& healthy) {
+  const Eigen::Index n = options_.s.cols();
+  healthy_.assign(static_cast<size_t>(n), true);
+  for (size_t i = 0; i < healthy.size() && i < healthy_.size(); ++i) healthy_[i] = healthy[i];
+  s_health_ = model::withHealth(options_.s, healthy_);
+  lower_ = ThrustVec::Constant(n, -options_.u_max);
+  upper_ = ThrustVec::Constant(n, options_.u_max);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!healthy_[static_cast<size_t>(i)]) lower_(i) = upper_(i) = 0.0;
+  }
+}
+
+void Allocator::failThruster(int index) {
+  if (index < 0 || index >= thrusters()) return;
+  std::vector<bool> h = healthy_;
+  h[static_cast<size_t>(index)] = false;
+  setHealth(h);
+}
+
+ActuatorOutput Allocator::apply(CommandMode mode, const ThrustVec& thrust, const Vec6& wrench) {
+  if (mode == CommandMode::kWrench) {
+    return limit(model::allocateBounded(s_health_, wrench, lower_, upper_).u, wrench);
+  }
+  if (thrust.size() != options_.s.cols() || !thrust.allFinite()) return timeout();
+  return limit(thrust, s_health_ * thrust);
+}
+
+ActuatorOutput Allocator::limit(const ThrustVec& requested, const Vec6& requested_wrench) {
+  const Eigen::Index n = options_.s.cols();
+  ActuatorOutput out;
+  out.u = ThrustVec::Zero(n);
+  out.saturated.assign(static_cast<size_t>(n), false);
+  const double max_step = options_.slew_rate_n_per_s * options_.sample_period_s;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    double u = std::clamp(requested(i), lower_(i), upper_(i));
+    bool sat = u != requested(i) || (lower_(i) < upper_(i) && std::abs(u) >= options_.u_max);
+    const double lo = last_(i) - max_step, hi = last_(i) + max_step;
+    if (u < lo || u > hi) {
+      u = std::clamp(u, lo, hi);
+      sat = true;
+    }
+    out.u(i) = u;
+    out.saturated[static_cast<size_t>(i)] = sat;
+  }
+  out.unallocated = requested_wrench - options_.s * out.u;
+  last_ = out.u;
+  return out;
+}
+
+ActuatorOutput Allocator::timeout() {
+  ActuatorOutput out;
+  out.u = ThrustVec::Zero(options_.s.cols());
+  out.saturated.assign(static_cast<size_t>(options_.s.cols()), false);
+  out.timed_out = true;
+  last_ = out.u;
+  return out;
+}
+
+}  // namespace holdfast::control

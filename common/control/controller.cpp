@@ -1,0 +1,274 @@
+#include "common/control/controller.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/model/allocation.h"
+
+namespace holdfast::control {
+
+namespace {
+
+SecondaryLawOptions lawFor(ControllerKind kind, SecondaryLawOptions law) {
+  // LMPC's secondary law is PD (Shi et al. 2023); PD is PID without the integral.
+  law.integral = !(kind == ControllerKind::kPd || kind == ControllerKind::kLmpc);
+  return law;
+}
+
+MpcOptions mpcFor(ControllerKind kind, MpcOptions mpc) {
+  mpc.contraction = kind == ControllerKind::kLmpc || kind == ControllerKind::kLbmpc;
+  return mpc;
+}
+
+}  // namespace
+
+Controller::Controller(ControllerOptions options)
+    : options_(std::move(options)),
+      law_(options_.model, lawFor(options_.kind, options_.law)),
+      observer_(options_.model, options_.s, options_.observer_bandwidth_rad_s, options_.sample_period_s) {
+  options_.law = law_.options();
+  options_.mpc = mpcFor(options_.kind, options_.mpc);
+  setHealth(std::vector<bool>(static_cast<size_t>(options_.s.cols()), true));
+  const size_t plan_size = static_cast<size_t>(options_.mpc.horizon * options_.s.cols());
+  warm_.assign(plan_size, 0.0);
+  job_.warm.assign(plan_size, 0.0);
+  result_.plan.assign(plan_size, 0.0);
+  result_plan_.assign(plan_size, 0.0);
+  if (usesOptimizer(options_.kind)) {
+    mpc_ = std::make_unique<Mpc>(options_.model, static_cast<int>(options_.s.cols()), options_.mpc);
+    worker_ = std::thread([this] { workerLoop(); });
+  }
+}
+
+Controller::~Controller() {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+    abort_ = true;
+  }
+  job_cv_.notify_all();
+  if (worker_.joinable()) worker_.join();
+}
+
+void Controller::setHealth(const std::vector<bool>& healthy) {
+  const Eigen::Index n = options_.s.cols();
+  healthy_.assign(static_cast<size_t>(n), true);
+  for (size_t i = 0; i < healthy.size() && i < healthy_.size(); ++i) healthy_[i] = healthy[i];
+  s_health_ = model::withHealth(options_.s, healthy_);
+  lower_ = ThrustVec::Constant(n, -options_.u_max);
+  upper_ = ThrustVec::Constant(n, options_.u_max);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!healthy_[static_cast<size_t>(i)]) lower_(i) = upper_(i) = 0.0;
+  }
+}
+
+void Controller::setSolveHook(std::function<void(long long)> hook) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  hook_ = std::move(hook);
+}
+
+void Controller::reset() {
+  law_.reset();
+  observer_.reset();
+  have_prev_ = false;
+  have_warm_ = false;
+}
+
+void Controller::shiftInto(const std::vector<double>& plan) {
+  const size_t n = static_cast<size_t>(options_.s.cols());
+  if (plan.size() < n) return;
+  for (size_t i = 0; i + n < plan.size(); ++i) warm_[i] = plan[i + n];
+  for (size_t i = plan.size() - n; i < plan.size(); ++i) warm_[i] = plan[i];  // last stage repeated
+}
+
+double Controller::contractionMargin(const model::AllocMatrix& s, const State& x, const ThrustVec& u0,
+                                     const ThrustVec& u_omega) {
+  return x.tail<6>().dot(s * (u_omega - u0));
+}
+
+ThrustVec Controller::secondaryThrust(const Vec6& wrench, bool* saturated) const {
+  const model::BoundedAllocation a = model::allocateBounded(s_health_, wrench, lower_, upper_);
+  *saturated = a.saturated;
+  return a.u;
+}
+
+ControlOutput Controller::fallback(ControlOutput out, StepStatus status, const char* detail) {
+  out.mode = CommandMode::kThrust;
+  out.thrust = out.u_secondary;
+  out.law = ActiveLaw::kSecondary;
+  out.status = status;
+  out.detail = detail;
+  return out;
+}
+
+ControlOutput Controller::step(const ControlInput& in, Clock::time_point received) {
+  ControlOutput out;
+  out.step = in.step;
+  const Eigen::Index n = options_.s.cols();
+  out.thrust = ThrustVec::Zero(n);
+  out.u_secondary = ThrustVec::Zero(n);
+  if (!in.x.allFinite() || !in.eta_d.allFinite() || !in.tau_e_inertial.allFinite()) {
+    out.law = ActiveLaw::kHold;
+    out.status = StepStatus::kNonFiniteState;
+    out.detail = "non-finite state, setpoint or disturbance: zero thrust";
+    if (have_warm_) shiftInto(warm_);
+    return out;
+  }
+
+  // Disturbance feedforward (paper-notes "Feedforward").
+  if (options_.feedforward == Feedforward::kObserver && have_prev_ && in.has_applied && in.u_applied.size() == n) {
+    observer_.update(x_prev_, in.u_applied, in.x);
+  }
+  const Vec6 eta = in.x.head<6>();
+  Vec6 tau_e_body = Vec6::Zero();
+  if (options_.feedforward == Feedforward::kTruth) {
+    tau_e_body = model::inertialToBody<double>(eta, in.tau_e_inertial);
+    out.disturbance_estimate = in.tau_e_inertial;
+  } else if (options_.feedforward == Feedforward::kObserver) {
+    tau_e_body = observer_.estimateBody(eta);
+    out.disturbance_estimate = observer_.estimateInertial();
+  }
+
+  out.wrench = law_.wrench(in.x, in.eta_d, tau_e_body);
+  bool saturated = false;
+  out.u_secondary = secondaryThrust(out.wrench, &saturated);
+  out.lyapunov = law_.lyapunov(in.x, in.eta_d);
+  out.integral = law_.integral();
+
+  if (!usesOptimizer(options_.kind)) {
+    out.mode = CommandMode::kWrench;  // the allocator maps it with a bounded allocation
+    out.thrust = out.u_secondary;
+    out.law = ActiveLaw::kSecondary;
+  } else {
+    if (!have_warm_) {
+      // The first solve starts from the secondary law held over the horizon.
+      for (size_t i = 0; i < warm_.size(); ++i) warm_[i] = out.u_secondary(static_cast<Eigen::Index>(i % static_cast<size_t>(n)));
+      have_warm_ = true;
+    }
+    bool finished = false;
+    if (in.force_fallback) {
+      out = fallback(out, StepStatus::kDeadlineMissed, "replayed deadline miss: secondary law");
+    } else {
+      const bool wait_forever = !(options_.deadline_s > 0.0);
+      const auto deadline = received + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(options_.deadline_s));
+      {
+        std::unique_lock<std::mutex> lock(mutex_);
+        job_.id = in.step;
+        job_.input.x0 = in.x;
+        job_.input.eta_d = in.eta_d;
+        job_.input.tau_e_body = tau_e_body;
+        if (options_.mpc_integral_disturbance) job_.input.tau_e_body += law_.integralForce(eta);
+        job_.input.u_omega = out.u_secondary;
+        job_.input.lower = lower_;
+        job_.input.upper = upper_;
+        job_.input.s = s_health_;
+        std::copy(warm_.begin(), warm_.end(), job_.warm.begin());
+        job_pending_ = true;  // replaces a job the worker has not started
+        result_ready_ = false;
+        job_cv_.notify_one();
+        const auto ready = [&] { return result_ready_ && result_.id == in.step; };
+        if (wait_forever) {
+          done_cv_.wait(lock, ready);
+        } else {
+          done_cv_.wait_until(lock, deadline, ready);
+        }
+        if (ready() && (wait_forever || result_.finished <= deadline)) {
+          finished = true;
+          out.solve = result_.summary;
+          std::copy(result_.plan.begin(), result_.plan.end(), result_plan_.begin());
+          result_ready_ = false;
+        } else {
+          // Late: never apply it. Drop the job if it has not started, else abort it.
+          if (job_pending_ && job_.id == in.step) job_pending_ = false;
+          if (running_id_ == in.step) abort_ = true;
+          result_ready_ = false;
+        }
+      }
+      if (!finished) {
+        out = fallback(out, StepStatus::kDeadlineMissed, "solver missed the deadline: secondary law");
+      } else if (!out.solve.usable) {
+        out = fallback(out, StepStatus::kSolverFailed, "solver returned no usable solution: secondary law");
+      } else {
+        ThrustVec u0(n);
+        for (Eigen::Index i = 0; i < n; ++i) u0(i) = result_plan_[static_cast<size_t>(i)];
+        const double tol = options_.projection_tolerance * options_.u_max;
+        bool bounds_ok = u0.allFinite();
+        for (Eigen::Index i = 0; i < n; ++i) {
+          if (u0(i) > upper_(i) && u0(i) - upper_(i) <= tol) u0(i) = upper_(i);
+          if (u0(i) < lower_(i) && lower_(i) - u0(i) <= tol) u0(i) = lower_(i);
+          if (u0(i) > upper_(i) || u0(i) < lower_(i)) bounds_ok = false;
+        }
+        bool contraction_ok = true;
+        if (options_.mpc.contraction) {
+          // (18) as written (paper E9): Wdot(omega) - Wdot(u0) on the model...
+          out.contraction_margin = law_.lyapunovRate(in.x, in.eta_d, s_health_ * out.u_secondary + tau_e_body) -
+                                   law_.lyapunovRate(in.x, in.eta_d, s_health_ * u0 + tau_e_body);
+          // ...checked in its exact reduced form nu^T S (u_omega - u0) >= 0 (E12),
+          // to rounding.
+          const double reduced = contractionMargin(s_health_, in.x, u0, out.u_secondary);
+          const double scale = (s_health_.transpose() * in.x.tail<6>()).cwiseAbs().sum() * options_.u_max;
+          contraction_ok = reduced >= -1e-12 * (1.0 + scale);
+        }
+        if (!bounds_ok) {
+          out = fallback(out, StepStatus::kBoundViolated, "first move outside the thrust box: secondary law");
+        } else if (!contraction_ok) {
+          out = fallback(out, StepStatus::kContractionViolated, "first move violates (18): secondary law");
+        } else {
+          out.mode = CommandMode::kThrust;
+          out.thrust = u0;
+          out.law = ActiveLaw::kOptimizer;
+          out.status = StepStatus::kOk;
+          out.solved = true;
+        }
+      }
+    }
+    // Next warm start: the finished solve's plan, else the last warm start, shifted.
+    if (finished && out.solve.usable) {
+      shiftInto(result_plan_);
+    } else {
+      shiftInto(warm_);
+    }
+  }
+
+  law_.integrate(in.x, in.eta_d, options_.sample_period_s, saturated);  // paper E5
+  x_prev_ = in.x;
+  have_prev_ = true;
+  return out;
+}
+
+void Controller::workerLoop() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    job_cv_.wait(lock, [&] { return stop_ || job_pending_; });
+    if (stop_) return;
+    job_pending_ = false;
+    const long long id = job_.id;
+    running_id_ = id;
+    abort_ = false;
+    const std::function<void(long long)> hook = hook_;
+    MpcInput input = job_.input;
+    mpc_->setPlan(job_.warm);
+    lock.unlock();
+
+    if (hook) hook(id);
+    const auto started = Clock::now();
+    MpcSummary summary = mpc_->solve(input, &abort_);
+    // The watchdog's own measure, the same for both solver back ends.
+    summary.solve_time_s = std::chrono::duration<double>(Clock::now() - started).count();
+    const auto finished = Clock::now();
+
+    lock.lock();
+    running_id_ = -1;
+    if (!abort_.load()) {  // a late result is discarded
+      result_.id = id;
+      result_.summary = summary;
+      std::copy(mpc_->plan().begin(), mpc_->plan().end(), result_.plan.begin());
+      result_.finished = finished;
+      result_ready_ = true;
+      done_cv_.notify_all();
+    }
+  }
+}
+
+}  // namespace holdfast::control

@@ -1,0 +1,144 @@
+// The receding-horizon least-squares problem (14)-(18) on Ceres, shared by
+// MPC, LMPC and LBMPC. Decision variables: N x n piecewise-constant thrusts
+// (the paper's u). Residuals:
+//   * sqrt(mu X) (lambda_k - lambda_d) at every node k = 1..N and
+//     sqrt(Z) (lambda_N - lambda_d), the model (15) rolled out with RK4 from
+//     the measured state (16);
+//   * sqrt(mu Y) u_k per stage;
+//   * the thrust box (17) as a penalty with a small back-off (or Ceres'
+//     parameter bounds);
+//   * for LMPC and LBMPC the contraction constraint (18), which is linear in
+//     the first move (paper E12): a^T (u_0 - u_omega) <= 0 with a = S^T nu,
+//     as a penalty on the signed distance to that hyperplane, with a back-off.
+// The problem is built once; every solve only updates its data and warm start.
+// No clocks, no I/O: the solve time is Ceres' own figure.
+#pragma once
+
+#include <atomic>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/model/dynamics.h"
+
+namespace ceres {
+class CostFunction;
+class Problem;
+}
+
+namespace holdfast::control {
+
+using model::State;
+using model::ThrustVec;
+using model::Vec6;
+using Vec12 = Eigen::Matrix<double, 12, 1>;
+
+// kPenalty: (17) as penalty residuals (the design's); kCeresBounds: Ceres'
+// parameter bounds; kSaturation: u = c + h tanh(z) over the box, which no
+// solver step can leave.
+enum class BoundHandling { kPenalty, kCeresBounds, kSaturation };
+enum class Derivatives { kAnalytic, kAutodiff };
+// kTiny: ceres::TinySolver on the same residuals (dense LM, no per-solve
+// preprocessing); kProblem: a ceres::Problem (needed for parameter bounds).
+enum class SolverBackend { kTiny, kProblem };
+
+struct MpcOptions {
+  int horizon = 5;                 // N
+  double sample_period_s = 0.02;   // mu
+  int substeps = 1;                // RK4 steps per sample in the rollout
+  Vec12 state_weight = Vec12::Ones();     // X diagonal
+  Vec12 terminal_weight = Vec12::Ones();  // Z diagonal (terminal_cost_to_go false)
+  // Terminal cost: the diagonal Z on (e, nu) of (14), or the cost-to-go of the
+  // secondary law: r = T (e, eta_dot) with T^T T the Lyapunov-equation cost
+  // of the linearised closed loop per axis (see terminalCostToGo()).
+  bool terminal_cost_to_go = false;
+  Eigen::Matrix<double, 12, 12> terminal_factor = Eigen::Matrix<double, 12, 12>::Zero();
+  double input_weight = 1e-2;             // Y = y I
+  bool contraction = true;                // LMPC / LBMPC; false: plain MPC
+  BoundHandling bounds = BoundHandling::kPenalty;
+  double bound_penalty_weight = 1e4;
+  double bound_backoff_n = 0.01;          // the penalty acts from u_max - backoff
+  double contraction_penalty_weight = 1e4;
+  double contraction_backoff_n = 0.01;    // distance kept from the (18) hyperplane, N
+  double contraction_smoothing_n = 0.0;   // softplus width of the (18) penalty; 0: plain hinge
+  Derivatives derivatives = Derivatives::kAnalytic;
+  int max_iterations = 20;
+  double max_solver_time_s = 0.0;         // <= 0: no wall-clock limit (lockstep determinism)
+  double function_tolerance = 1e-10;
+  SolverBackend backend = SolverBackend::kTiny;
+  bool normal_cholesky = false;           // DENSE_NORMAL_CHOLESKY instead of DENSE_QR
+  double initial_trust_region_radius = 1e4;
+};
+
+// What one solve needs: the measured state and everything held over the horizon.
+struct MpcInput {
+  State x0 = State::Zero();
+  Vec6 eta_d = Vec6::Zero();
+  Vec6 tau_e_body = Vec6::Zero();   // disturbance estimate, held in the body frame
+  ThrustVec u_omega;                // thrust of the secondary law (18)
+  ThrustVec lower, upper;           // per-thruster bounds (a failed thruster: 0, 0)
+  model::AllocMatrix s;             // allocation matrix with failed columns zeroed
+};
+
+struct MpcSummary {
+  int iterations = 0;
+  double initial_cost = 0.0;
+  double cost = 0.0;
+  const char* termination = "";  // Ceres' termination type (static string)
+  double solve_time_s = 0.0;   // Ceres' total time (wall clock, for reports only)
+  bool usable = false;         // Ceres returned a solution that can be checked
+  bool time_limit_hit = false; // max_solver_time_s ended the solve (not deterministic)
+  bool aborted = false;        // the abort flag ended it
+};
+
+// The factor T (12 x 12, acting on (e, eta_dot)) of the secondary law's
+// cost-to-go: per axis, P solves A^T P + P A = -Q for the linearised closed
+// loop m e'' = -kp e - (kd + d) e' with Q = diag(X_e, X_v), and T_i = chol(P).
+// Axes with kp <= 0 get a zero block. `inertia` and `linear_drag` are the
+// model's, `state_weight` is X.
+Eigen::Matrix<double, 12, 12> terminalCostToGo(const Vec6& inertia, const Vec6& linear_drag, const Vec6& kp,
+                                               const Vec6& kd, const Vec12& state_weight);
+
+class Mpc {
+ public:
+  Mpc(model::VehicleParams model, int thrusters, MpcOptions options);
+  ~Mpc();
+  Mpc(const Mpc&) = delete;
+  Mpc& operator=(const Mpc&) = delete;
+
+  // Solves from the current warm start. `abort` (may be null) is polled
+  // between iterations; setting it ends the solve early.
+  MpcSummary solve(const MpcInput& input, const std::atomic<bool>* abort);
+
+  // The plan (N x n, stage-major) after a solve.
+  const std::vector<double>& plan() const { return plan_; }
+  ThrustVec firstMove() const;
+
+  // Warm starts: the shifted previous plan after a step that applied it, or a
+  // constant plan (the applied thrust after a fallback step).
+  void shiftWarmStart();
+  void setWarmStart(const ThrustVec& u);
+  void setPlan(const std::vector<double>& plan) { plan_ = plan; }
+
+  const MpcOptions& options() const { return options_; }
+  int thrusters() const { return n_; }
+
+  struct Shared;  // the data the cost functions read (defined in mpc.cpp)
+
+ private:
+  void makeWarmStartFeasible();
+  MpcSummary solveTiny(const std::atomic<bool>* abort);
+  MpcSummary solveProblem(const std::atomic<bool>* abort);
+  model::VehicleParams model_;
+  int n_;
+  MpcOptions options_;
+  std::vector<double> plan_;
+  std::unique_ptr<Shared> shared_;
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
+  std::vector<std::vector<int>> cost_blocks_;  // stage indices each cost reads
+  std::unique_ptr<ceres::Problem> problem_;
+  struct Tiny;
+  std::unique_ptr<Tiny> tiny_;
+};
+
+}  // namespace holdfast::control

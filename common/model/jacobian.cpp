@@ -1,0 +1,129 @@
+#include "common/model/jacobian.h"
+
+#include <cmath>
+
+namespace holdfast::model {
+
+namespace {
+
+// dR/dphi, dR/dtheta, dR/dpsi of R = Rz(psi) Ry(theta) Rx(phi), closed form.
+void dRotation(double cf, double sf, double ct, double st, double cp, double sp, Mat3* dphi, Mat3* dtheta,
+               Mat3* dpsi) {
+  *dphi << 0, sp * sf + cp * st * cf, sp * cf - cp * sf * st,  //
+      0, -cp * sf + st * sp * cf, -cp * cf - st * sp * sf,     //
+      0, ct * cf, -ct * sf;
+  *dtheta << -cp * st, cp * ct * sf, cp * cf * ct,  //
+      -sp * st, sf * ct * sp, ct * sp * cf,         //
+      -ct, -st * sf, -st * cf;
+  *dpsi << -sp * ct, -cp * cf - sp * st * sf, cp * sf - sp * cf * st,  //
+      cp * ct, -sp * cf + sf * st * cp, sp * sf + st * cp * cf,        //
+      0, 0, 0;
+}
+
+}  // namespace
+
+Mat12 stateJacobian(const VehicleParams& p, const State& x) {
+  const double phi = x(3), theta = x(4), psi = x(5);
+  const Vec3 v1 = x.segment<3>(6), v2 = x.segment<3>(9);
+  Mat12 j = Mat12::Zero();
+
+  // Kinematics: d(R v1)/dTheta and R; d(T v2)/dTheta and T.
+  const double cf0 = std::cos(phi), sf0 = std::sin(phi), ct0 = std::cos(theta), st0 = std::sin(theta),
+               cp0 = std::cos(psi), sp0 = std::sin(psi);
+  Mat3 dphi, dtheta, dpsi;
+  dRotation(cf0, sf0, ct0, st0, cp0, sp0, &dphi, &dtheta, &dpsi);
+  j.block<3, 1>(0, 3) = dphi * v1;
+  j.block<3, 1>(0, 4) = dtheta * v1;
+  j.block<3, 1>(0, 5) = dpsi * v1;
+  j.block<3, 3>(0, 6) = rotation(phi, theta, psi);
+  if (p.kinematics == Kinematics::kFull) {
+    const double sf = std::sin(phi), cf = std::cos(phi), ct = std::cos(theta), tt = std::tan(theta);
+    const double sec2 = 1.0 / (ct * ct);
+    Mat3 dtf, dtt;
+    dtf << 0, cf * tt, -sf * tt,  //
+        0, -sf, -cf,              //
+        0, cf / ct, -sf / ct;
+    dtt << 0, sf * sec2, cf * sec2,  //
+        0, 0, 0,                     //
+        0, sf * tt / ct, cf * tt / ct;
+    j.block<3, 1>(3, 3) = dtf * v2;
+    j.block<3, 1>(3, 4) = dtt * v2;
+    j.block<3, 3>(3, 9) = eulerRate(phi, theta);
+  } else {
+    j.block<3, 3>(3, 9) = Mat3::Identity();
+  }
+
+  // Dynamics: nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta)).
+  Eigen::Matrix<double, 6, 12> dn = Eigen::Matrix<double, 6, 12>::Zero();
+  if (p.restoring_forces) {
+    const double sf = std::sin(phi), cf = std::cos(phi), st = std::sin(theta), ct = std::cos(theta);
+    const double w = p.weight_n, b = p.buoyancy_n, wb = w - b;
+    const double xs = p.cg_m(0) * w - p.cb_m(0) * b;
+    const double ys = p.cg_m(1) * w - p.cb_m(1) * b;
+    const double zs = p.cg_m(2) * w - p.cb_m(2) * b;
+    Eigen::Matrix<double, 6, 2> dg;  // columns: d/dphi, d/dtheta
+    dg << 0, wb * ct,                                    //
+        -wb * ct * cf, wb * st * sf,                     //
+        wb * ct * sf, wb * st * cf,                      //
+        ys * ct * sf + zs * ct * cf, ys * st * cf - zs * st * sf,  //
+        -xs * ct * sf, zs * ct - xs * st * cf,           //
+        -xs * ct * cf, xs * st * sf - ys * ct;
+    dn.block<6, 2>(0, 3) = -dg;
+  }
+  const Vec3 m1v1 = p.inertia.head<3>().cwiseProduct(v1);
+  const Vec3 m2v2 = p.inertia.tail<3>().cwiseProduct(v2);
+  const Mat3 m1 = p.inertia.head<3>().asDiagonal();
+  const Mat3 m2 = p.inertia.tail<3>().asDiagonal();
+  // -C(nu) nu = [(M1 v1) x v2; (M1 v1) x v1 + (M2 v2) x v2] (paper E3)
+  Mat6 dc;
+  dc.block<3, 3>(0, 0) = -skew<double>(v2) * m1;
+  dc.block<3, 3>(0, 3) = skew<double>(m1v1);
+  dc.block<3, 3>(3, 0) = skew<double>(m1v1) - skew<double>(v1) * m1;
+  dc.block<3, 3>(3, 3) = skew<double>(m2v2) - skew<double>(v2) * m2;
+  dn.block<6, 6>(0, 6) = dc;
+  for (int i = 0; i < 6; ++i) {
+    dn(i, 6 + i) -= p.linear_drag(i) + 2.0 * p.quadratic_drag(i) * std::abs(x(6 + i));
+  }
+  for (int i = 0; i < 6; ++i) j.row(6 + i) = dn.row(i) / p.inertia(i);
+  return j;
+}
+
+State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const State& x,
+                           const ThrustVec& u, const Vec6& tau_body, double h, Mat12* phi,
+                           Mat12xN* gamma) {
+  const Vec6 tau = s * u + tau_body;
+  const auto f = [&](const State& xs) { return derivative<double>(p, xs, tau); };
+  const State k1 = f(x);
+  const State x2 = x + 0.5 * h * k1;
+  const State k2 = f(x2);
+  const State x3 = x + 0.5 * h * k2;
+  const State k3 = f(x3);
+  const State x4 = x + h * k3;
+  const State k4 = f(x4);
+  const State next = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  if (phi == nullptr && gamma == nullptr) return next;
+
+  const Mat12 f1 = stateJacobian(p, x), f2 = stateJacobian(p, x2), f3 = stateJacobian(p, x3),
+              f4 = stateJacobian(p, x4);
+  if (phi != nullptr) {
+    const Mat12 i12 = Mat12::Identity();
+    const Mat12 k1x = f1;
+    const Mat12 k2x = f2 * (i12 + 0.5 * h * k1x);
+    const Mat12 k3x = f3 * (i12 + 0.5 * h * k2x);
+    const Mat12 k4x = f4 * (i12 + h * k3x);
+    *phi = i12 + (h / 6.0) * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+  }
+  if (gamma != nullptr) {
+    // df/du = [0; M^-1 S], the same at every stage.
+    Mat12xN g = Mat12xN::Zero(12, s.cols());
+    for (int i = 0; i < 6; ++i) g.row(6 + i) = s.row(i) / p.inertia(i);
+    const Mat12xN k1u = g;
+    const Mat12xN k2u = f2 * (0.5 * h * k1u) + g;
+    const Mat12xN k3u = f3 * (0.5 * h * k2u) + g;
+    const Mat12xN k4u = f4 * (h * k3u) + g;
+    *gamma = (h / 6.0) * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
+  }
+  return next;
+}
+
+}  // namespace holdfast::model

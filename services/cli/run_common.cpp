@@ -1,0 +1,97 @@
+#include "services/cli/run_common.h"
+
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace holdfast::cli {
+
+namespace {
+
+template <typename T>
+void optionalNumber(CLI::App* app, const std::string& name, std::optional<T>* out, const std::string& help) {
+  app->add_option_function<T>(name, [out](const T& v) { *out = v; }, help);
+}
+
+void optionalString(CLI::App* app, const std::string& name, std::optional<std::string>* out, const std::string& help) {
+  app->add_option_function<std::string>(name, [out](const std::string& v) { *out = v; }, help);
+}
+
+}  // namespace
+
+void addRunFlags(CLI::App* app, RunFlags* f) {
+  app->add_option("--config", f->config_file, "Configuration file (default: the --profile)");
+  app->add_option("--profile", f->profile, "Profile under deploy/config/")->capture_default_str();
+  auto& o = f->overrides;
+  optionalString(app, "--controller", &o.controller, "pd | pid | mpc | lmpc | lbmpc");
+  optionalString(app, "--scenario", &o.scenario, "nominal | moderate | heavy (or any in the config)");
+  optionalString(app, "--initial", &o.initial, "Start pose x,y,z,phi,theta,psi (m, rad); starts at rest");
+  optionalString(app, "--setpoint", &o.setpoint, "Setpoint x,y,z,phi,theta,psi (m, rad)");
+  optionalString(app, "--disturbance", &o.disturbance, "Constant current X,Y,Z,K,M,N (N, N m, inertial)");
+  optionalString(app, "--feedforward", &o.feedforward, "none | truth | observer");
+  optionalNumber(app, "--mass-scale", &o.mass_scale, "Plant M = this x the model's (model error)");
+  optionalNumber(app, "--damping-scale", &o.damping_scale, "Plant D = this x the model's");
+  optionalNumber(app, "--duration", &o.duration_s, "Simulated seconds (default: the scenario's, 60)");
+  optionalNumber(app, "--deadline-ms", &o.deadline_ms, "Watchdog deadline from state receipt; 0 waits");
+  optionalNumber(app, "--seed", &o.seed, "Seed of the disturbance generator");
+  optionalNumber(app, "--horizon", &o.horizon, "MPC horizon N");
+  app->add_flag("--json", f->json, "Print the summary as one JSON object (progress goes to stderr)");
+  app->add_flag("--no-plot", f->no_plot, "Skip the PNG plot");
+  app->add_option("--csv", f->csv, "Also write the per-step CSV here");
+}
+
+std::string sourcePath(const std::string& rel) { return std::string(HOLDFAST_SOURCE_DIR) + "/" + rel; }
+
+std::string runsDirectory() {
+  if (const char* e = std::getenv("HOLDFAST_RUNS_DIR"); e != nullptr && *e) return e;
+  return sourcePath("runs");
+}
+
+std::string newRunId(const std::string& prefix) {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char ts[32];
+  std::strftime(ts, sizeof ts, "%Y%m%dT%H%M%S", &tm);
+  std::random_device rd;
+  char id[96];
+  std::snprintf(id, sizeof id, "%s-%s-%06x", prefix.c_str(), ts, rd() & 0xffffffu);
+  return id;
+}
+
+std::string makeRunDir(const std::string& id) {
+  const std::filesystem::path dir = std::filesystem::path(runsDirectory()) / id;
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+std::string pythonInterpreter() {
+  if (const char* e = std::getenv("HOLDFAST_PYTHON"); e != nullptr && *e) return e;
+  return "/usr/bin/python3";  // Debian's, with python3-matplotlib (toolchain-notes.md)
+}
+
+bool writeText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  return static_cast<bool>(out);
+}
+
+bool plotRun(const std::string& csv, const std::string& summary_json, const std::string& png) {
+  const std::string cmd = "'" + pythonInterpreter() + "' '" + sourcePath("tools/plot_run.py") + "' '" + csv + "' '" +
+                          summary_json + "' '" + png + "'";
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) {
+    std::fprintf(stderr, "holdfast: the plot failed (%s exited %d); the CSV is at %s\n", "tools/plot_run.py",
+                 WIFEXITED(rc) ? WEXITSTATUS(rc) : rc, csv.c_str());
+    return false;
+  }
+  return true;
+}
+
+}  // namespace holdfast::cli
