@@ -25,3 +25,16 @@ holdfast_test(holdfast_config_cli_test LABEL integration
   SOURCES config/config_cli_test.cpp
   LIBS holdfast_config)
 add_dependencies(holdfast_config_cli_test holdfast_cli)
+
+holdfast_test(holdfast_control_test LABEL unit
+  SOURCES control/controller_test.cpp control/allocator_test.cpp
+  LIBS holdfast_config holdfast_control holdfast_sim)
+
+holdfast_test(holdfast_closed_loop_test LABEL unit
+  SOURCES control/closed_loop_test.cpp sim/metrics_test.cpp
+  LIBS holdfast_sim)
+
+holdfast_test(holdfast_sim_cli_test LABEL integration
+  SOURCES sim/sim_cli_test.cpp
+  LIBS holdfast_config)
+add_dependencies(holdfast_sim_cli_test holdfast_cli)

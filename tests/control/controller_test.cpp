@@ -1,0 +1,221 @@
+// The controller's checks and its deadline watchdog.
+#include "common/control/controller.h"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "common/config/setup.h"
+#include "tests/support/runs.h"
+
+namespace holdfast::control {
+namespace {
+
+ControllerOptions options(const std::string& kind, double deadline_s = 0.0) {
+  config::RunOverrides o;
+  o.controller = kind;
+  o.deadline_ms = deadline_s * 1e3;
+  const config::LoadedConfig lc =
+      config::loadForRun(holdfast::testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+  return config::controllerOptions(lc.merged);
+}
+
+State moving() {
+  State x = State::Zero();
+  x.head<6>() << 2.0, -1.0, 1.5, 0.1, -0.1, 0.7;
+  x.tail<6>() << 0.3, -0.2, 0.25, 0.1, 0.05, -0.2;  // V != 0
+  return x;
+}
+
+ControlInput input(long long step, const State& x) {
+  ControlInput in;
+  in.step = step;
+  in.x = x;
+  return in;
+}
+
+TEST(Contraction, ReducedFormEqualsTheConstraintAsWritten) {  // paper E9, E12
+  const ControllerOptions o = options("lbmpc");
+  SecondaryLaw law(o.model, o.law);
+  law.setIntegral((Vec6() << 0.1, -0.2, 0.05, 0.01, 0.0, -0.02).finished());
+  const State x = moving();
+  const Vec6 eta_d = Vec6::Zero(), tau_e = (Vec6() << 0.3, -0.1, 0.2, 0, 0, 0).finished();
+  ThrustVec u0(6), uw(6);
+  u0 << 3, -2, 1, 4, -5, 2;
+  uw << -1, 2, 0.5, 1, 2, -3;
+  const double as_written = law.lyapunovRate(x, eta_d, o.s * uw + tau_e) - law.lyapunovRate(x, eta_d, o.s * u0 + tau_e);
+  EXPECT_NEAR(as_written, Controller::contractionMargin(o.s, x, u0, uw), 1e-12);
+  EXPECT_NE(as_written, 0.0);  // with V != 0 the constraint has content
+}
+
+TEST(Contraction, IsVacuousAtRest) {  // paper E12
+  const ControllerOptions o = options("lbmpc");
+  State x = moving();
+  x.tail<6>().setZero();
+  ThrustVec u0 = ThrustVec::Constant(6, 8.0), uw = ThrustVec::Constant(6, -8.0);
+  EXPECT_EQ(Controller::contractionMargin(o.s, x, u0, uw), 0.0);
+}
+
+TEST(Contraction, AWeakPenaltyIsCaughtByTheExactCheck) {
+  // With almost no penalty the solver ignores (18); the exact check must
+  // catch it and apply the secondary law.
+  ControllerOptions o = options("lbmpc");
+  o.mpc.contraction_penalty_weight = 1e-12;
+  o.mpc.contraction_backoff_n = 0.0;
+  Controller c(o);
+  int violated = 0;
+  State x = moving();
+  for (int k = 0; k < 20; ++k) {
+    const ControlOutput out = c.step(input(k, x), Clock::now());
+    if (out.status == StepStatus::kContractionViolated) {
+      ++violated;
+      EXPECT_EQ(out.law, ActiveLaw::kSecondary);
+      EXPECT_EQ(out.thrust, out.u_secondary);
+    } else {
+      EXPECT_GE(Controller::contractionMargin(o.s, x, out.thrust, out.u_secondary), -1e-9);
+    }
+    x.tail<6>() *= -1.0;  // turn the constraint round
+  }
+  EXPECT_GT(violated, 0);
+}
+
+TEST(Bounds, AWeakPenaltyIsCaughtByTheExactCheck) {
+  ControllerOptions o = options("mpc");
+  o.mpc.bound_penalty_weight = 1e-9;
+  o.mpc.bound_backoff_n = 0.0;
+  Controller c(o);
+  State x = moving();
+  x.head<3>() << 40, -40, 30;  // far away: the unconstrained optimum is far outside the box
+  const ControlOutput out = c.step(input(0, x), Clock::now());
+  EXPECT_EQ(out.status, StepStatus::kBoundViolated) << out.detail;
+  EXPECT_EQ(out.law, ActiveLaw::kSecondary);
+  EXPECT_LE(out.thrust.cwiseAbs().maxCoeff(), 8.0);
+}
+
+TEST(Bounds, TheDefaultPenaltyKeepsEveryMoveInsideTheBox) {
+  for (const char* kind : {"mpc", "lbmpc"}) {
+    Controller c(options(kind));
+    State x = moving();
+    x.head<3>() << 40, -40, 30;  // far away: every thruster wants more than 8 N
+    for (int k = 0; k < 10; ++k) {
+      const ControlOutput out = c.step(input(k, x), Clock::now());
+      EXPECT_NE(out.status, StepStatus::kBoundViolated) << kind << ": " << out.detail;
+      EXPECT_LE(out.thrust.cwiseAbs().maxCoeff(), 8.0) << kind;
+      if (std::string(kind) == "mpc") {
+        EXPECT_EQ(out.status, StepStatus::kOk) << out.detail;
+      }
+    }
+  }
+}
+
+TEST(Watchdog, ASlowSolveFallsBackInThatPeriodEveryTimeAndIsNeverApplied) {
+  Controller c(options("lbmpc", 0.010));
+  // The injected delay is in the solver's path (the worker), not in the test.
+  c.setSolveHook([](long long) { std::this_thread::sleep_for(std::chrono::milliseconds(30)); });
+  State x = moving();
+  for (int k = 0; k < 15; ++k) {
+    const ControlOutput out = c.step(input(k, x), Clock::now());
+    ASSERT_EQ(out.step, k);
+    ASSERT_EQ(out.status, StepStatus::kDeadlineMissed) << "step " << k;
+    ASSERT_EQ(out.law, ActiveLaw::kSecondary);
+    ASSERT_EQ(out.thrust, out.u_secondary) << "a late solver result was applied at step " << k;
+    ASSERT_FALSE(out.solved);
+  }
+}
+
+TEST(Watchdog, OnlyTheSlowPeriodsFallBack) {
+  Controller c(options("mpc", 0.010));  // no (18): every fallback here is the watchdog's
+  c.setSolveHook([](long long step) {
+    if (step % 3 == 1) std::this_thread::sleep_for(std::chrono::milliseconds(40));
+  });
+  State x = moving();
+  for (int k = 0; k < 12; ++k) {
+    // A new state arrives a sample later; the slow solve must not block it
+    // beyond its own deadline, and the next fast solve must be used.
+    const ControlOutput out = c.step(input(k, x), Clock::now());
+    if (k % 3 == 1) {
+      EXPECT_EQ(out.status, StepStatus::kDeadlineMissed) << k;
+      EXPECT_EQ(out.thrust, out.u_secondary);
+    } else if (k % 3 == 0 && k > 0) {
+      // The worker may still be finishing the aborted solve: either it
+      // finished in time (OK) or this step fell back too; never a late result.
+      if (out.status == StepStatus::kOk) {
+        EXPECT_TRUE(out.solved);
+      } else {
+        EXPECT_EQ(out.status, StepStatus::kDeadlineMissed);
+        EXPECT_EQ(out.thrust, out.u_secondary);
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // the sample period
+  }
+}
+
+TEST(Watchdog, NonFiniteStateGivesZeroThrust) {
+  Controller c(options("lbmpc"));
+  State x = moving();
+  x(7) = std::numeric_limits<double>::quiet_NaN();
+  const ControlOutput out = c.step(input(0, x), Clock::now());
+  EXPECT_EQ(out.status, StepStatus::kNonFiniteState);
+  EXPECT_EQ(out.law, ActiveLaw::kHold);
+  EXPECT_EQ(out.thrust.norm(), 0.0);
+}
+
+TEST(SecondaryLaw, PdHasNoIntegralAndPidClampsIt) {
+  const ControllerOptions o = options("pid");
+  SecondaryLawOptions lo = o.law;
+  lo.integral = true;
+  lo.integral_zone = Vec6::Constant(1e9);
+  SecondaryLaw pid(o.model, lo);
+  State x = State::Zero();
+  x.head<3>() << 1.0, 1.0, 1.0;
+  for (int k = 0; k < 100000; ++k) pid.integrate(x, Vec6::Zero(), 0.02, false);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_LE(std::abs(lo.gains.ki(i) * pid.integral()(i)), lo.integral_limit(i) + 1e-12);  // paper E5
+  }
+  EXPECT_GT(pid.integral()(0), 0.0);
+  lo.integral = false;
+  SecondaryLaw pd(o.model, lo);
+  pd.integrate(x, Vec6::Zero(), 0.02, false);
+  EXPECT_EQ(pd.integral().norm(), 0.0);
+}
+
+TEST(SecondaryLaw, SaturatedAxesDoNotWindUp) {
+  const ControllerOptions o = options("pid");
+  SecondaryLawOptions lo = o.law;
+  lo.integral_zone = Vec6::Constant(1e9);
+  SecondaryLaw pid(o.model, lo);
+  State x = State::Zero();
+  x(0) = 0.5;
+  pid.integrate(x, Vec6::Zero(), 0.02, /*saturated=*/true);
+  EXPECT_EQ(pid.integral()(0), 0.0);
+  pid.integrate(x, Vec6::Zero(), 0.02, false);
+  EXPECT_GT(pid.integral()(0), 0.0);
+  x(0) = -0.5;  // unwinding is allowed while saturated
+  const double before = pid.integral()(0);
+  pid.integrate(x, Vec6::Zero(), 0.02, true);
+  EXPECT_LT(pid.integral()(0), before);
+}
+
+TEST(Observer, EstimatesAConstantCurrent) {
+  const ControllerOptions o = options("pid");
+  model::VehicleParams p = o.model;
+  const model::Plant plant(p, o.s, {0.02, 0.001});
+  DisturbanceObserver obs(p, o.s, 2.0, 0.02);
+  const Vec6 current = (Vec6() << 2.0, -1.0, 1.5, 0, 0, 0).finished();
+  State x = State::Zero();
+  x(5) = 0.8;  // heading north-east: the current is not along a body axis
+  ThrustVec u = ThrustVec::Zero(6);
+  for (int k = 0; k < 300; ++k) {
+    State next;
+    ASSERT_EQ(plant.step(x, u, current, &next), model::PlantStatus::kOk);
+    obs.update(x, u, next);
+    x = next;
+  }
+  // The estimate includes the restoring force the model also has, so compare
+  // with what the model cannot explain: the current.
+  EXPECT_LT((obs.estimateInertial() - current).norm(), 0.05 * current.norm()) << obs.estimateInertial().transpose();
+}
+
+}  // namespace
+}  // namespace holdfast::control

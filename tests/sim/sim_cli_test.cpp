@@ -1,0 +1,78 @@
+// `holdfast-cli sim` through the real binary: JSON fields, exit codes, files.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "tests/support/process.h"
+#include "tests/support/temp_dir.h"
+
+namespace holdfast {
+namespace {
+
+using testing::binary;
+using testing::runCommand;
+
+std::string sim(const testing::TempDir& runs, const std::string& args) {
+  return "HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + binary("holdfast-cli") + " sim --no-plot " + args;
+}
+
+TEST(SimCli, JsonHasEveryFieldOfTheArchitecture) {
+  testing::TempDir runs;
+  const auto r = runCommand(sim(runs, "--controller lbmpc --duration 3 --json"), /*merge_stderr=*/false);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_FALSE(r.output.empty());
+  EXPECT_EQ(r.output.front(), '{');
+  EXPECT_EQ(r.output.find('\n'), r.output.size() - 1) << "one JSON object on one line";
+  for (const char* k : {"settle_time_s", "final_pos_err_m", "final_att_err_rad", "iae_pos", "iae_att", "iae",
+                        "thrust_impulse_ns", "max_abs_u", "solve_ms_p50", "solve_ms_p99", "fallback_count",
+                        "deadline_misses", "dropped_messages", "wall_s", "realtime_factor"}) {
+    EXPECT_NE(r.output.find(std::string("\"") + k + "\":"), std::string::npos) << k;
+  }
+  // It wrote the run directory it names.
+  const auto pos = r.output.find("\"output_dir\":\"");
+  ASSERT_NE(pos, std::string::npos);
+  const std::string dir = r.output.substr(pos + 14, r.output.find('"', pos + 14) - pos - 14);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/sim.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/config.pbtxt"));
+}
+
+TEST(SimCli, FlagsTakeBothFormsAndNegativeNumbers) {
+  testing::TempDir runs;
+  const auto r = runCommand(sim(runs, "--controller=pd --duration 1 --initial -1,-2,0.5,0,0,-0.3 --setpoint=0,0,0,0,0,0 --json"),
+                            false);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"controller\":\"pd\""), std::string::npos);
+}
+
+TEST(SimCli, BadFlagsExitTwoNamingTheFlag) {
+  testing::TempDir runs;
+  struct Case {
+    const char* args;
+    const char* expect;
+  } cases[] = {
+      {"--controller lqr", "control.controller = \"lqr\": must be one of"},
+      {"--initial 1,2,3", "--initial = '1,2,3': expected 6 comma-separated numbers, got 3"},
+      {"--initial 1,2,x,0,0,0", "'x' is not a finite number"},
+      {"--mass-scale -1", "--mass-scale: scenario[0].mass_scale = -1: must be greater than 0"},
+      {"--duration nan", "--duration = nan: must be finite"},
+      {"--scenario storm", "--scenario = 'storm': no such scenario"},
+      {"--initial 0,0,0,0,1.5,0", "pitch must stay within +-1.4 rad"},
+      {"--frobnicate", "frobnicate"},
+  };
+  for (const auto& c : cases) {
+    const auto r = runCommand(sim(runs, c.args));
+    EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << ": " << r.output;
+  }
+}
+
+TEST(SimCli, PaperProfileWarnsAboutP5AndRuns) {
+  testing::TempDir runs;
+  const auto r = runCommand(sim(runs, "--profile paper --controller lbmpc --duration 2"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: P-5 fails"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace holdfast
