@@ -38,3 +38,13 @@ holdfast_test(holdfast_sim_cli_test LABEL integration
   SOURCES sim/sim_cli_test.cpp
   LIBS holdfast_config)
 add_dependencies(holdfast_sim_cli_test holdfast_cli)
+
+# Benchmarks (not tests): run by `tools/holdfast bench`.
+find_package(benchmark REQUIRED)
+add_executable(holdfast_bench bench/control_bench.cpp)
+target_link_libraries(holdfast_bench PRIVATE holdfast_sim benchmark::benchmark holdfast_warnings)
+target_compile_definitions(holdfast_bench PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+holdfast_test(holdfast_slow_test LABEL slow
+  SOURCES control/slow_test.cpp
+  LIBS holdfast_sim)

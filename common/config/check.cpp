@@ -91,6 +91,7 @@ ConfigCheck checkConfig(const LoadedConfig& loaded, const std::string& scenario_
   model::Vec6 ext;
   ext << sc.disturbance.mean.head<3>() - r0 * g0.head<3>(), sc.disturbance.mean.tail<3>() - r0 * g0.tail<3>();
   r.external_force = ext;
+  r.external_force_body << r0.transpose() * ext.head<3>(), r0.transpose() * ext.tail<3>();
 
   // (a) per axis, rest to rest, no turning, at the start attitude: the force
   // an inertial axis gets from the thrusters, the inertia and drag of the body

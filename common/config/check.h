@@ -40,7 +40,8 @@ struct ConfigCheck {
   double start_error_norm = 0.0;
   bool start_inside_roa = false;
   // Minimum time from the scenario's start to its setpoint.
-  model::Vec6 external_force = model::Vec6::Zero();  // current - g at the start, inertial
+  model::Vec6 external_force = model::Vec6::Zero();       // current - g at the start, inertial
+  model::Vec6 external_force_body = model::Vec6::Zero();  // the same in the body frame
   model::Vec6 axis_distance = model::Vec6::Zero();
   model::Vec6 min_time_axis_s = model::Vec6::Zero();  // (a) per axis, no turning
   double min_time_bound_s = 0.0;                      // max of (a)

@@ -478,7 +478,7 @@ void Mpc::setWarmStart(const ThrustVec& u) {
   }
 }
 
-MpcSummary Mpc::solve(const MpcInput& input, const std::atomic<bool>* abort) {
+void Mpc::prepare(const MpcInput& input) {
   Shared& s = *shared_;
   s.in = input;
   // (18) reduces to a^T (u0 - u_omega) <= 0 with a = S^T nu (paper E12).
@@ -497,8 +497,33 @@ MpcSummary Mpc::solve(const MpcInput& input, const std::atomic<bool>* abort) {
     slack += s.a_unit(i) * input.u_omega(i) - std::min(s.a_unit(i) * lo, s.a_unit(i) * hi);
   }
   s.contraction_backoff = std::clamp(0.5 * slack, 0.0, options_.contraction_backoff_n);
+}
+
+MpcSummary Mpc::solve(const MpcInput& input, const std::atomic<bool>* abort) {
+  prepare(input);
   makeWarmStartFeasible();
   return options_.backend == SolverBackend::kTiny ? solveTiny(abort) : solveProblem(abort);
+}
+
+bool Mpc::evaluate(const MpcInput& input, Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) {
+  prepare(input);
+  Tiny::Function fn;
+  fn.mpc = this;
+  size_t scratch = 0;
+  for (const auto& c : costs_) {
+    fn.residuals += c->num_residuals();
+    scratch = std::max(scratch, static_cast<size_t>(c->num_residuals() * n_) * c->parameter_block_sizes().size());
+  }
+  fn.parameters = options_.horizon * n_;
+  fn.block_jacobian.assign(scratch, 0.0);
+  fn.u_sat.assign(plan_.size(), 0.0);
+  fn.du_dz.assign(plan_.size(), 0.0);
+  residuals->resize(fn.residuals);
+  jacobian->resize(fn.residuals, fn.parameters);
+  if (options_.bounds == BoundHandling::kSaturation) {
+    return false;  // the plan is in u, the function in z
+  }
+  return fn(plan_.data(), residuals->data(), jacobian->data());
 }
 
 void Mpc::makeWarmStartFeasible() {

@@ -123,9 +123,14 @@ class Mpc {
   const MpcOptions& options() const { return options_; }
   int thrusters() const { return n_; }
 
+  // All residuals and their Jacobian (rows x N n, column-major) at the
+  // current plan for this input: for tests and diagnostics.
+  bool evaluate(const MpcInput& input, Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian);
+
   struct Shared;  // the data the cost functions read (defined in mpc.cpp)
 
  private:
+  void prepare(const MpcInput& input);  // the per-solve data of the cost functions
   void makeWarmStartFeasible();
   MpcSummary solveTiny(const std::atomic<bool>* abort);
   MpcSummary solveProblem(const std::atomic<bool>* abort);

@@ -66,6 +66,7 @@ int runCompare(const CompareFlags& f) {
     sim::RunSetup setup;
   };
   std::vector<Plan> plans;
+  std::string notes;  // what the configuration can and cannot do, per scenario
   try {
     for (const auto& sc : f.scenarios) {
       config::RunOverrides base;
@@ -91,7 +92,23 @@ int runCompare(const CompareFlags& f) {
           plans.push_back(std::move(p));
         }
       }
-      for (const auto& prob : check.problems) std::fprintf(stderr, "holdfast compare: warning (%s): %s\n", sc.c_str(), prob.c_str());
+      for (const auto& prob : check.problems) {
+        std::fprintf(stderr, "holdfast compare: warning (%s): %s\n", sc.c_str(), prob.c_str());
+        notes += "- " + sc + ": " + prob + "\n";
+      }
+      // Can the thrusters hold station against this scenario's current at all?
+      const char* axes[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
+      std::string short_axes;
+      for (int i = 0; i < 6; ++i) {
+        if (std::abs(check.external_force_body(i)) > check.max_axis_force(i)) {
+          short_axes += std::string(short_axes.empty() ? "" : ", ") + axes[i] + " (needs " +
+                        fmt(std::abs(check.external_force_body(i))) + ", has " + fmt(check.max_axis_force(i)) + ")";
+        }
+      }
+      if (!short_axes.empty()) {
+        notes += "- " + sc + ": the thrusters cannot hold station against the current and net buoyancy here: " +
+                 short_axes + " N or N m, body frame at the start attitude; no controller can hold that attitude there.\n";
+      }
     }
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "holdfast compare: %s\n", e.what());
@@ -144,6 +161,7 @@ int runCompare(const CompareFlags& f) {
         "(architecture.md). The paper does not define \"reaches DP\"; its claims are quoted beside ours. "
         "`xbound` is settle time over `min_time_bound_s` (per axis, no turning) and `xturn` over "
         "`lower_bound_turning_s` from `holdfast config check`.\n\n";
+  if (!notes.empty()) md << "## What this configuration can do\n\n" << notes << "\n";
   std::string verdicts;
   for (const auto& sc : f.scenarios) {
     for (const auto& ff : f.feedforwards) {

@@ -1,11 +1,18 @@
 // Each law on a short closed loop, on the real plant and profiles.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
+
+#include "common/model/allocation.h"
 
 #include "tests/support/runs.h"
 
 namespace holdfast {
+using control::ThrustVec;
+using model::State;
+using model::Vec6;
 namespace {
 
 using testing::overrides;
@@ -66,6 +73,46 @@ TEST(Lbmpc, SettlesTheHeavyScenarioWithinTheThrustLimits) {
   const sim::RunResult r = sim::runClosedLoop(setupFor(o));
   ASSERT_TRUE(r.metrics.settle_time_s.has_value());
   EXPECT_LE(r.metrics.max_abs_u, 8.0);
+}
+
+}  // namespace
+}  // namespace holdfast
+
+namespace holdfast {
+namespace {
+
+TEST(Mpc, AnalyticJacobianMatchesAutomaticDifferentiation) {
+  for (const char* terminal : {"diagonal", "secondary_law"}) {
+    config::RunOverrides o = testing::overrides("lbmpc", "1,1,1,0,0,0", 1.0);
+    config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+    lc.merged.mutable_control()->mutable_mpc()->set_terminal_cost(terminal);
+    const control::ControllerOptions co = config::controllerOptions(lc.merged);
+    State x = State::Zero();
+    x.head<6>() << 1.0, -0.5, 0.8, 0.1, -0.05, 0.6;
+    x.tail<6>() << 0.2, 0.1, -0.1, 0.05, 0.02, -0.1;
+    control::MpcInput in;
+    in.x0 = x;
+    in.s = co.s;
+    in.lower = ThrustVec::Constant(6, -8.0);
+    in.upper = ThrustVec::Constant(6, 8.0);
+    in.tau_e_body << 0.5, -0.2, 0.3, 0, 0, 0.01;
+    control::SecondaryLaw law(co.model, co.law);
+    in.u_omega = model::allocateBounded(co.s, law.wrench(x, Vec6::Zero(), Vec6::Zero()), in.lower, in.upper).u;
+    std::vector<double> plan(static_cast<size_t>(co.mpc.horizon * 6));
+    for (size_t i = 0; i < plan.size(); ++i) plan[i] = 7.5 * std::sin(1.0 + static_cast<double>(i));  // some at the bounds
+    Eigen::VectorXd r[2];
+    Eigen::MatrixXd j[2];
+    for (int d = 0; d < 2; ++d) {
+      control::MpcOptions mo = co.mpc;
+      mo.derivatives = d == 0 ? control::Derivatives::kAnalytic : control::Derivatives::kAutodiff;
+      control::Mpc mpc(co.model, 6, mo);
+      mpc.setPlan(plan);
+      ASSERT_TRUE(mpc.evaluate(in, &r[d], &j[d])) << terminal;
+    }
+    EXPECT_LT((r[0] - r[1]).cwiseAbs().maxCoeff(), 1e-9) << terminal;
+    EXPECT_LT((j[0] - j[1]).cwiseAbs().maxCoeff(), 1e-8 * (1.0 + j[1].cwiseAbs().maxCoeff())) << terminal;
+    EXPECT_GT(j[0].cwiseAbs().maxCoeff(), 0.0);
+  }
 }
 
 }  // namespace

@@ -1,0 +1,165 @@
+// Google Benchmark targets behind `tools/holdfast bench`. Each solver
+// benchmark replays the states of a recorded closed-loop transient (the
+// nominal scenario, where solves are hardest) and times every solve, so the
+// reported figures are per-step distributions: p50 and p99 as counters.
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <map>
+#include <string>
+
+#include "common/config/overrides.h"
+#include "common/config/setup.h"
+#include "common/model/allocation.h"
+#include "common/sim/closed_loop.h"
+#include "common/sim/metrics.h"
+
+namespace {
+
+using namespace holdfast;
+using Clock = std::chrono::steady_clock;
+using model::ThrustVec;
+using model::Vec6;
+
+std::string profile() { return std::string(HOLDFAST_SOURCE_DIR) + "/deploy/config/sasuv6.pbtxt"; }
+
+config::LoadedConfig load(const std::string& controller, int horizon, double duration,
+                          const std::string& mpc_extra = "") {
+  config::RunOverrides o;
+  o.controller = controller;
+  o.horizon = horizon;
+  o.duration_s = duration;
+  o.deadline_ms = 0.0;  // a benchmark waits for every solve
+  config::LoadedConfig lc = config::loadForRun(profile(), "", o);
+  if (!mpc_extra.empty()) {
+    // "key=value;..." applied to control.mpc for variants.
+    auto* m = lc.merged.mutable_control()->mutable_mpc();
+    if (mpc_extra.find("bounds=ceres") != std::string::npos) m->set_bound_handling("ceres_bounds");
+    if (mpc_extra.find("bounds=saturation") != std::string::npos) m->set_bound_handling("saturation");
+    if (mpc_extra.find("autodiff") != std::string::npos) m->set_derivatives("autodiff");
+    if (mpc_extra.find("problem") != std::string::npos) m->set_solver("problem");
+    config::validate(lc);
+  }
+  return lc;
+}
+
+// The states of a closed loop run with the same controller (cached per key).
+const std::vector<sim::StepRecord>& trajectory(const std::string& controller, int horizon, double duration) {
+  static std::map<std::string, std::vector<sim::StepRecord>> cache;
+  const std::string key = controller + "/" + std::to_string(horizon) + "/" + std::to_string(duration);
+  auto it = cache.find(key);
+  if (it == cache.end()) {
+    const sim::RunSetup setup = sim::makeRunSetup(load(controller, horizon, duration).merged);
+    it = cache.emplace(key, sim::runClosedLoop(setup).steps).first;
+  }
+  return it->second;
+}
+
+void report(benchmark::State& state, std::vector<double> ms) {
+  state.counters["p50_ms"] = sim::percentile(ms, 50);
+  state.counters["p99_ms"] = sim::percentile(ms, 99);
+  double mx = 0;
+  for (double v : ms) mx = std::max(mx, v);
+  state.counters["max_ms"] = mx;
+  state.counters["solves"] = static_cast<double>(ms.size());
+}
+
+// Solve the MPC problem at each recorded state; warm: from the previous
+// solve's shifted plan (as the controller does), cold: from the secondary
+// law's thrust held over the horizon.
+void solverBench(benchmark::State& state, const std::string& controller, bool warm, const std::string& variant) {
+  const int horizon = static_cast<int>(state.range(0));
+  const double duration = horizon >= 20 ? 6.0 : 10.0;
+  const auto& steps = trajectory(controller, horizon, duration);
+  const config::LoadedConfig lc = load(controller, horizon, duration, variant);
+  control::ControllerOptions o = config::controllerOptions(lc.merged);
+  o.mpc.contraction = controller != "mpc";
+  control::SecondaryLawOptions law = o.law;
+  law.integral = controller != "lmpc";
+  const ThrustVec lo = ThrustVec::Constant(o.s.cols(), -o.u_max), hi = ThrustVec::Constant(o.s.cols(), o.u_max);
+  std::vector<double> ms;
+  for (auto _ : state) {
+    control::Mpc mpc(o.model, static_cast<int>(o.s.cols()), o.mpc);
+    control::SecondaryLaw sl(o.model, law);
+    bool first = true;
+    for (const auto& s : steps) {
+      control::MpcInput in;
+      in.x0 = s.x;
+      in.eta_d = s.eta_d;
+      in.tau_e_body = Vec6::Zero();
+      in.u_omega = model::allocateBounded(o.s, sl.wrench(s.x, s.eta_d, Vec6::Zero()), lo, hi).u;
+      in.lower = lo;
+      in.upper = hi;
+      in.s = o.s;
+      if (!warm || first) {
+        mpc.setWarmStart(in.u_omega);
+      } else {
+        mpc.shiftWarmStart();
+      }
+      first = false;
+      const auto t0 = Clock::now();
+      const control::MpcSummary sum = mpc.solve(in, nullptr);
+      ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      benchmark::DoNotOptimize(sum.cost);
+      sl.integrate(s.x, s.eta_d, o.sample_period_s, false);
+    }
+  }
+  report(state, ms);
+}
+
+void BM_LbmpcSolveWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, ""); }
+void BM_LbmpcSolveCold(benchmark::State& s) { solverBench(s, "lbmpc", false, ""); }
+void BM_MpcSolveWarm(benchmark::State& s) { solverBench(s, "mpc", true, ""); }
+void BM_LmpcSolveWarm(benchmark::State& s) { solverBench(s, "lmpc", true, ""); }
+void BM_LbmpcSolveCeresBounds(benchmark::State& s) { solverBench(s, "lbmpc", true, "bounds=ceres"); }
+void BM_LbmpcSolveSaturation(benchmark::State& s) { solverBench(s, "lbmpc", true, "bounds=saturation"); }
+void BM_LbmpcSolveAutodiff(benchmark::State& s) { solverBench(s, "lbmpc", true, "autodiff"); }
+void BM_LbmpcSolveCeresProblem(benchmark::State& s) { solverBench(s, "lbmpc", true, "problem"); }
+
+BENCHMARK(BM_LbmpcSolveWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LbmpcSolveCold)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MpcSolveWarm)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LmpcSolveWarm)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LbmpcSolveCeresBounds)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LbmpcSolveSaturation)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LbmpcSolveAutodiff)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LbmpcSolveCeresProblem)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// The whole controller step of the PID law (bounded allocation included).
+void BM_PidStep(benchmark::State& state) {
+  const control::ControllerOptions o = config::controllerOptions(load("pid", 5, 10).merged);
+  control::Controller c(o);
+  const auto& steps = trajectory("pid", 5, 10.0);
+  std::vector<double> ms;
+  size_t k = 0;
+  for (auto _ : state) {
+    control::ControlInput in;
+    in.step = static_cast<long long>(k);
+    in.x = steps[k % steps.size()].x;
+    const auto t0 = Clock::now();
+    const control::ControlOutput out = c.step(in, t0);
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    benchmark::DoNotOptimize(out.thrust.data());
+    ++k;
+  }
+  report(state, ms);
+}
+BENCHMARK(BM_PidStep)->Unit(benchmark::kMicrosecond);
+
+// One full 60 s `sim` run of LBMPC, nominal, with the default 10 ms deadline.
+void BM_Sim60s(benchmark::State& state) {
+  config::RunOverrides o;
+  o.controller = "lbmpc";
+  const sim::RunSetup setup = sim::makeRunSetup(config::loadForRun(profile(), "", o).merged);
+  for (auto _ : state) {
+    const sim::RunResult r = sim::runClosedLoop(setup);
+    state.counters["realtime_factor"] = r.metrics.realtime_factor;
+    state.counters["deadline_misses"] = static_cast<double>(r.metrics.deadline_misses);
+    state.counters["solve_p99_ms"] = r.metrics.solve_ms_p99.value_or(0.0);
+  }
+}
+BENCHMARK(BM_Sim60s)->Iterations(1)->Unit(benchmark::kSecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
