@@ -53,3 +53,10 @@ target_include_directories(holdfast_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_sim
   PUBLIC holdfast_config holdfast_control holdfast_model
   PRIVATE holdfast_util holdfast_warnings)
+
+# The only code that includes Fast DDS headers.
+add_library(holdfast_transport STATIC
+  transport/security.cpp
+  transport/transport.cpp)
+target_include_directories(holdfast_transport PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(holdfast_transport PUBLIC holdfast_msgs PRIVATE holdfast_warnings)

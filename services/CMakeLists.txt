@@ -5,8 +5,28 @@ add_executable(holdfast_cli
   cli/compare_command.cpp
   cli/config_command.cpp
   cli/main.cpp
+  cli/recorder.cpp
   cli/run_common.cpp
-  cli/sim_command.cpp)
+  cli/sil_command.cpp
+  cli/sim_command.cpp
+  cli/supervisor.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
-target_link_libraries(holdfast_cli PRIVATE holdfast_sim holdfast_config holdfast_util CLI11::CLI11 holdfast_warnings)
+target_link_libraries(holdfast_cli PRIVATE holdfast_sim holdfast_service holdfast_config holdfast_util CLI11::CLI11 holdfast_warnings)
 target_compile_definitions(holdfast_cli PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Shared by the service mains: flags, config, participant, signals, READY/STATS.
+find_package(spdlog REQUIRED)
+add_library(holdfast_service STATIC
+  common/messages.cpp
+  common/service.cpp)
+target_link_libraries(holdfast_service
+  PUBLIC holdfast_transport holdfast_config holdfast_control CLI11::CLI11 spdlog::spdlog
+  PRIVATE holdfast_util holdfast_warnings)
+target_compile_definitions(holdfast_service PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The five processes of the design, named exactly holdfast-<service>.
+foreach(svc plant disturbance controller allocator logger)
+  add_executable(holdfast_${svc} ${svc}/main.cpp ${svc}/${svc}_node.cpp)
+  set_target_properties(holdfast_${svc} PROPERTIES OUTPUT_NAME holdfast-${svc})
+  target_link_libraries(holdfast_${svc} PRIVATE holdfast_service holdfast_sim holdfast_util holdfast_warnings)
+endforeach()

@@ -2,6 +2,7 @@
 
 #include <Eigen/SVD>
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -69,6 +70,32 @@ double maxNormOverBox(const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxT
     best = std::max(best, f.norm());
   }
   return best;
+}
+
+std::string describeLostDirections(const AllocMatrix& s, double rank_tolerance) {
+  const Eigen::MatrixXd sm = s;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(sm, Eigen::ComputeFullU);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const double smax = sv.size() ? sv(0) : 0.0;
+  const char* axes[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
+  std::string out;
+  for (Eigen::Index k = 0; k < 6; ++k) {
+    const bool zero = k >= sv.size() || !(sv(k) > rank_tolerance * smax) || sv(k) == 0.0;
+    if (!zero) continue;
+    Eigen::VectorXd v = svd.matrixU().col(k);
+    Eigen::Index big = 0;  // sign: the largest component positive
+    v.cwiseAbs().maxCoeff(&big);
+    if (v(big) < 0) v = -v;
+    std::string part;
+    for (int i = 0; i < 6; ++i) {
+      if (std::abs(v(i)) < 0.05) continue;
+      char buf[48];
+      std::snprintf(buf, sizeof buf, "%s%s %.2f", part.empty() ? "" : ", ", axes[i], v(i));
+      part += buf;
+    }
+    out += (out.empty() ? "" : "; ") + part;
+  }
+  return out;
 }
 
 AllocMatrix withHealth(const AllocMatrix& s, const std::vector<bool>& healthy) {

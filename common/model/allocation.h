@@ -53,6 +53,11 @@ BoundedAllocation allocateBounded(const AllocMatrix& s, const Vec6& tau, const T
                                   const ThrustVec& upper, const Vec6& axis_weight = Vec6::Ones(),
                                   double regularization = 1e-9);
 
+// The generalised-force directions S can no longer produce (left singular
+// vectors of zero singular values), named by their largest components, e.g.
+// "heave 0.98, pitch -0.21"; "" when S has rank 6.
+std::string describeLostDirections(const AllocMatrix& s, double rank_tolerance);
+
 // S with the columns of failed thrusters zeroed (health[i] == false).
 AllocMatrix withHealth(const AllocMatrix& s, const std::vector<bool>& healthy);
 

@@ -26,6 +26,8 @@ class JsonWriter {
   JsonWriter& value(const std::string& v);
   JsonWriter& value(const char* v) { return value(std::string(v)); }
   JsonWriter& null();
+  // Already-encoded JSON (an object or array built elsewhere).
+  JsonWriter& raw(const std::string& json);
   template <typename Range>
   JsonWriter& array(const Range& r) {
     beginArray();

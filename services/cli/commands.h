@@ -17,5 +17,6 @@ struct Command {
 void addConfigCommands(CLI::App& root, std::vector<Command>& out);
 void addSimCommand(CLI::App& root, std::vector<Command>& out);
 void addCompareCommand(CLI::App& root, std::vector<Command>& out);
+void addSilCommand(CLI::App& root, std::vector<Command>& out);
 
 }  // namespace holdfast::cli

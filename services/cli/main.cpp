@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   holdfast::cli::addConfigCommands(app, commands);
   holdfast::cli::addSimCommand(app, commands);
   holdfast::cli::addCompareCommand(app, commands);
+  holdfast::cli::addSilCommand(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,394 @@
+#include "common/transport/transport.h"
+
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/log/Log.hpp>
+#include <fastdds/dds/log/StdoutErrConsumer.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <set>
+
+#include "common/transport/security.h"
+#include "idl/ActuatorCommandPubSubTypes.h"
+#include "idl/AllocatorStatusPubSubTypes.h"
+#include "idl/ControllerStatusPubSubTypes.h"
+#include "idl/DisturbancePubSubTypes.h"
+#include "idl/SetpointPubSubTypes.h"
+#include "idl/ThrustCommandPubSubTypes.h"
+#include "idl/VehicleStatePubSubTypes.h"
+
+namespace holdfast::transport {
+
+namespace dds = eprosima::fastdds::dds;
+using namespace holdfast::msg;
+
+// ---------------------------------------------------------------- validation
+
+namespace {
+
+template <size_t N>
+bool finite(const std::array<double, N>& a) {
+  for (double v : a) {
+    if (!std::isfinite(v)) return false;
+  }
+  return true;
+}
+
+template <typename T>
+struct TypeOf;
+#define HOLDFAST_TOPIC_TYPE(T) \
+  template <>                  \
+  struct TypeOf<T> {           \
+    using PubSub = T##PubSubType; \
+  };
+HOLDFAST_TOPIC_TYPE(VehicleState)
+HOLDFAST_TOPIC_TYPE(Disturbance)
+HOLDFAST_TOPIC_TYPE(Setpoint)
+HOLDFAST_TOPIC_TYPE(ThrustCommand)
+HOLDFAST_TOPIC_TYPE(ActuatorCommand)
+HOLDFAST_TOPIC_TYPE(ControllerStatus)
+HOLDFAST_TOPIC_TYPE(AllocatorStatus)
+#undef HOLDFAST_TOPIC_TYPE
+
+}  // namespace
+
+template <>
+bool allFinite(const VehicleState& s) {
+  return std::isfinite(s.sim_time_s()) && finite(s.eta()) && finite(s.nu());
+}
+template <>
+bool allFinite(const Disturbance& s) {
+  return std::isfinite(s.sim_time_s()) && finite(s.tau_e()) && finite(s.current_velocity());
+}
+template <>
+bool allFinite(const Setpoint& s) {
+  return std::isfinite(s.sim_time_s()) && finite(s.eta_d());
+}
+template <>
+bool allFinite(const ThrustCommand& s) {
+  return std::isfinite(s.sim_time_s()) && finite(s.thrust()) && finite(s.wrench()) && std::isfinite(s.solve_time_ms());
+}
+template <>
+bool allFinite(const ActuatorCommand& s) {
+  return std::isfinite(s.sim_time_s()) && finite(s.thrust());
+}
+template <>
+bool allFinite(const ControllerStatus& s) {
+  return std::isfinite(s.sim_time_s()) && std::isfinite(s.cost()) && std::isfinite(s.contraction_margin()) &&
+         std::isfinite(s.lyapunov()) && std::isfinite(s.solve_time_ms()) && finite(s.disturbance_estimate()) &&
+         finite(s.integral()) && finite(s.eta_d()) && std::isfinite(s.setpoint_age_s());
+}
+template <>
+bool allFinite(const AllocatorStatus& s) {
+  return std::isfinite(s.sim_time_s()) && finite(s.unallocated()) && std::isfinite(s.command_age_s());
+}
+
+// ---------------------------------------------------------------- notifier
+
+void Notifier::notify() {
+  {
+    std::lock_guard<std::mutex> lock(m_);
+    pending_ = true;
+  }
+  cv_.notify_all();
+}
+
+bool Notifier::waitUntil(std::chrono::steady_clock::time_point deadline) {
+  std::unique_lock<std::mutex> lock(m_);
+  const bool got = cv_.wait_until(lock, deadline, [&] { return pending_; });
+  pending_ = false;
+  return got;
+}
+
+// ---------------------------------------------------------------- participant
+
+struct Participant::Impl {
+  dds::DomainParticipant* participant = nullptr;
+  dds::Publisher* publisher = nullptr;
+  dds::Subscriber* subscriber = nullptr;
+  std::map<std::string, dds::Topic*> topics;
+  std::set<std::string> types;
+  std::mutex mutex;
+
+  template <typename T>
+  dds::Topic* topicFor(const std::string& name) {
+    std::lock_guard<std::mutex> lock(mutex);
+    dds::TypeSupport type(new typename TypeOf<T>::PubSub());
+    if (!types.count(type.get_type_name())) {
+      if (type.register_type(participant) != ReturnCode_t::RETCODE_OK) {
+        throw TransportError("cannot register type " + type.get_type_name());
+      }
+      types.insert(type.get_type_name());
+    }
+    auto it = topics.find(name);
+    if (it != topics.end()) return it->second;
+    dds::Topic* t = participant->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
+    if (t == nullptr) throw TransportError("cannot create topic " + name);
+    topics.emplace(name, t);
+    return t;
+  }
+};
+
+namespace {
+
+// Fast DDS logs to stdout by default; stdout carries the services' READY and
+// STATS lines, so everything it says goes to stderr, warnings and worse only.
+void routeFastDdsLog() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    dds::Log::ClearConsumers();
+    auto consumer = std::make_unique<dds::StdoutErrConsumer>();
+    consumer->stderr_threshold(dds::Log::Kind::Info);
+    dds::Log::RegisterConsumer(std::move(consumer));
+    dds::Log::SetVerbosity(dds::Log::Kind::Warning);
+  });
+}
+
+void loadProfiles(const std::string& file) {
+  static std::mutex m;
+  static std::set<std::string> loaded;
+  std::lock_guard<std::mutex> lock(m);
+  if (file.empty() || loaded.count(file)) return;
+  if (dds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(file) != ReturnCode_t::RETCODE_OK) {
+    throw TransportError("cannot load the DDS profiles file '" + file + "' (missing or not valid Fast DDS XML)");
+  }
+  loaded.insert(file);
+}
+
+}  // namespace
+
+Participant::Participant(const ParticipantOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {
+  if (options_.domain < 0 || options_.domain > 232) {
+    throw TransportError("DDS domain id " + std::to_string(options_.domain) + " is outside 0..232");
+  }
+  routeFastDdsLog();
+  loadProfiles(options_.profiles_file);
+  auto* factory = dds::DomainParticipantFactory::get_instance();
+  dds::DomainParticipantQos qos = factory->get_default_participant_qos();
+  if (!options_.profiles_file.empty() &&
+      factory->get_participant_qos_from_profile(options_.participant_profile, qos) != ReturnCode_t::RETCODE_OK) {
+    throw TransportError("DDS profiles file '" + options_.profiles_file + "' has no participant profile '" +
+                         options_.participant_profile + "'");
+  }
+  qos.name(options_.name);
+  applyPrivacyProperties(&qos);
+  if (!options_.security_dir.empty()) applySecurity(&qos, options_.security_dir, options_.name);
+  impl_->participant = factory->create_participant(options_.domain, qos);
+  if (impl_->participant == nullptr) {
+    throw TransportError("cannot create a DDS participant on domain " + std::to_string(options_.domain) +
+                         (options_.security_dir.empty() ? "" : " (check the security files in " + options_.security_dir + ")"));
+  }
+  impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
+  impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
+  if (impl_->publisher == nullptr || impl_->subscriber == nullptr) {
+    throw TransportError("cannot create a DDS publisher or subscriber");
+  }
+}
+
+Participant::~Participant() {
+  if (impl_->participant != nullptr) {
+    impl_->participant->delete_contained_entities();
+    dds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
+  }
+}
+
+// ---------------------------------------------------------------- writer
+
+template <typename T>
+struct Writer<T>::Impl {
+  dds::Publisher* publisher = nullptr;
+  dds::DataWriter* writer = nullptr;
+};
+
+template <typename T>
+Writer<T>::Writer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+template <typename T>
+Writer<T>::~Writer() {
+  if (impl_ && impl_->writer != nullptr) impl_->publisher->delete_datawriter(impl_->writer);
+}
+
+template <typename T>
+bool Writer<T>::write(const T& sample) {
+  T copy = sample;  // DataWriter::write takes a non-const pointer
+  const bool ok = impl_->writer->write(&copy);
+  if (ok) ++written_;
+  return ok;
+}
+
+template <typename T>
+int Writer<T>::matchedReaders() const {
+  dds::PublicationMatchedStatus st;
+  impl_->writer->get_publication_matched_status(st);
+  return st.current_count;
+}
+
+template <typename T>
+std::unique_ptr<Writer<T>> Participant::writer(const std::string& topic_name, const std::string& qos_profile) {
+  auto impl = std::make_unique<typename Writer<T>::Impl>();
+  impl->publisher = impl_->publisher;
+  dds::Topic* t = impl_->topicFor<T>(topic_name);
+  impl->writer = impl_->publisher->create_datawriter_with_profile(t, qos_profile);
+  if (impl->writer == nullptr) {
+    throw TransportError("cannot create a writer on " + topic_name + " with QoS profile '" + qos_profile + "'");
+  }
+  return std::make_unique<Writer<T>>(std::move(impl));
+}
+
+// ---------------------------------------------------------------- reader
+
+template <typename T>
+struct Reader<T>::Impl : public dds::DataReaderListener {
+  dds::Subscriber* subscriber = nullptr;
+  dds::DataReader* reader = nullptr;
+  Notifier* notifier = nullptr;
+  Ordering ordering = Ordering::kAny;
+  size_t capacity = 1024;
+  mutable std::mutex mutex;
+  std::deque<std::pair<T, std::chrono::steady_clock::time_point>> queue;
+  ReaderCounters counters;
+  bool have_last = false;
+  long long last_step = 0;
+  std::atomic<int> matched{0};
+
+  void on_data_available(dds::DataReader* r) override {
+    T sample;
+    dds::SampleInfo info;
+    bool any = false;
+    while (r->take_next_sample(&sample, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::lock_guard<std::mutex> lock(mutex);
+      ++counters.received;
+      if (!allFinite(sample)) {
+        ++counters.dropped_non_finite;
+        continue;
+      }
+      if (ordering == Ordering::kStrictStep) {
+        if (have_last && sample.step() <= last_step) {
+          ++counters.dropped_out_of_order;
+          continue;
+        }
+        have_last = true;
+        last_step = sample.step();
+      }
+      if (queue.size() >= capacity) {
+        queue.pop_front();
+        ++counters.dropped_overflow;
+      }
+      queue.emplace_back(sample, std::chrono::steady_clock::now());
+      ++counters.accepted;
+      any = true;
+    }
+    if (any && notifier != nullptr) notifier->notify();
+  }
+  void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& st) override {
+    matched = st.current_count;
+    if (notifier != nullptr) notifier->notify();
+  }
+  void on_sample_lost(dds::DataReader*, const dds::SampleLostStatus& st) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    counters.lost = st.total_count;
+  }
+  void on_liveliness_changed(dds::DataReader*, const eprosima::fastrtps::LivelinessChangedStatus& st) override {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (st.not_alive_count_change > 0) counters.liveliness_lost += st.not_alive_count_change;
+    if (notifier != nullptr) notifier->notify();
+  }
+};
+
+template <typename T>
+Reader<T>::Reader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+template <typename T>
+Reader<T>::~Reader() {
+  if (impl_ && impl_->reader != nullptr) {
+    impl_->reader->set_listener(nullptr);
+    impl_->subscriber->delete_datareader(impl_->reader);
+  }
+}
+
+template <typename T>
+bool Reader<T>::take(T* out, std::chrono::steady_clock::time_point* arrived) {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  if (impl_->queue.empty()) return false;
+  *out = std::move(impl_->queue.front().first);
+  if (arrived != nullptr) *arrived = impl_->queue.front().second;
+  impl_->queue.pop_front();
+  return true;
+}
+
+template <typename T>
+size_t Reader<T>::queued() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->queue.size();
+}
+
+template <typename T>
+void Reader<T>::clear() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->queue.clear();
+}
+
+template <typename T>
+int Reader<T>::matchedWriters() const {
+  return impl_->matched.load();
+}
+
+template <typename T>
+ReaderCounters Reader<T>::counters() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->counters;
+}
+
+template <typename T>
+void Reader<T>::resetOrdering() {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  impl_->have_last = false;
+}
+
+template <typename T>
+std::unique_ptr<Reader<T>> Participant::reader(const std::string& topic_name, const std::string& qos_profile,
+                                               Notifier* notifier, Ordering ordering, size_t queue) {
+  auto impl = std::make_unique<typename Reader<T>::Impl>();
+  impl->subscriber = impl_->subscriber;
+  impl->notifier = notifier;
+  impl->ordering = ordering;
+  impl->capacity = queue;
+  dds::Topic* t = impl_->topicFor<T>(topic_name);
+  auto* raw = impl.get();
+  impl->reader = impl_->subscriber->create_datareader_with_profile(t, qos_profile, raw, dds::StatusMask::all());
+  if (impl->reader == nullptr) {
+    throw TransportError("cannot create a reader on " + topic_name + " with QoS profile '" + qos_profile + "'");
+  }
+  return std::make_unique<Reader<T>>(std::move(impl));
+}
+
+#define HOLDFAST_INSTANTIATE(T)                                                                                 \
+  template class Writer<T>;                                                                                     \
+  template class Reader<T>;                                                                                     \
+  template std::unique_ptr<Writer<T>> Participant::writer<T>(const std::string&, const std::string&);            \
+  template std::unique_ptr<Reader<T>> Participant::reader<T>(const std::string&, const std::string&, Notifier*, \
+                                                             Ordering, size_t);
+HOLDFAST_INSTANTIATE(VehicleState)
+HOLDFAST_INSTANTIATE(Disturbance)
+HOLDFAST_INSTANTIATE(Setpoint)
+HOLDFAST_INSTANTIATE(ThrustCommand)
+HOLDFAST_INSTANTIATE(ActuatorCommand)
+HOLDFAST_INSTANTIATE(ControllerStatus)
+HOLDFAST_INSTANTIATE(AllocatorStatus)
+#undef HOLDFAST_INSTANTIATE
+
+}  // namespace holdfast::transport

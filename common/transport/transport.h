@@ -1,0 +1,135 @@
+// The only part of Holdfast that talks to Fast DDS. Services see
+// participants, typed writers and readers and a notifier; QoS comes from XML
+// profiles in deploy/dds/, loaded by name. Every sample a reader accepts has
+// only finite numbers and, if the reader asks for it, a step newer than the
+// last one it accepted; anything else is dropped and counted, never acted on.
+//
+// T is one of the generated topic types (idl/*.idl): holdfast::msg::VehicleState,
+// Disturbance, Setpoint, ThrustCommand, ActuatorCommand, ControllerStatus,
+// AllocatorStatus.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace holdfast::transport {
+
+class TransportError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Topic names, ROS 2 style (rt/ prefix; types are holdfast::msg::dds_::X_).
+namespace topic {
+inline constexpr const char* kVehicleState = "rt/holdfast/vehicle_state";
+inline constexpr const char* kVehicleStateTelemetry = "rt/holdfast/vehicle_state_telemetry";
+inline constexpr const char* kDisturbance = "rt/holdfast/disturbance";
+inline constexpr const char* kSetpoint = "rt/holdfast/setpoint";
+inline constexpr const char* kThrustCommand = "rt/holdfast/thrust_command";
+inline constexpr const char* kActuatorCommand = "rt/holdfast/actuator_command";
+inline constexpr const char* kControllerStatus = "rt/holdfast/controller_status";
+inline constexpr const char* kAllocatorStatus = "rt/holdfast/allocator_status";
+}  // namespace topic
+
+// Wakes a service's loop when any of its readers has a sample.
+class Notifier {
+ public:
+  void notify();
+  // Returns true if notified (or already pending) before the deadline.
+  bool waitUntil(std::chrono::steady_clock::time_point deadline);
+
+ private:
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool pending_ = false;
+};
+
+struct ReaderCounters {
+  long long received = 0;              // samples that arrived
+  long long accepted = 0;              // handed to the service
+  long long dropped_non_finite = 0;    // a NaN or an infinity in a field
+  long long dropped_out_of_order = 0;  // step not newer than the last accepted
+  long long dropped_overflow = 0;      // the service did not keep up (queue full)
+  long long lost = 0;                  // DDS reported the sample lost
+  long long liveliness_lost = 0;       // a matched writer stopped asserting liveliness
+  long long dropped() const { return dropped_non_finite + dropped_out_of_order + dropped_overflow; }
+};
+
+enum class Ordering { kAny, kStrictStep };
+
+struct ParticipantOptions {
+  int domain = 0;
+  std::string name = "holdfast";
+  std::string profiles_file;                  // deploy/dds/sil.xml, vehicle.xml, topside.xml
+  std::string participant_profile = "holdfast_participant";
+  std::string security_dir;                   // issue #6: DDS Security; empty: none
+};
+
+template <typename T>
+class Writer {
+ public:
+  ~Writer();
+  bool write(const T& sample);
+  int matchedReaders() const;
+  long long written() const { return written_; }
+  struct Impl;
+  explicit Writer(std::unique_ptr<Impl> impl);
+
+ private:
+  std::unique_ptr<Impl> impl_;
+  long long written_ = 0;
+};
+
+template <typename T>
+class Reader {
+ public:
+  ~Reader();
+  // The next accepted sample, oldest first; false when none is queued.
+  // `arrived`: when the listener accepted it (steady clock).
+  bool take(T* out, std::chrono::steady_clock::time_point* arrived = nullptr);
+  size_t queued() const;
+  // Drops everything queued (e.g. on a resynchronisation).
+  void clear();
+  int matchedWriters() const;
+  ReaderCounters counters() const;
+  // Forget the last accepted step (a publisher restarted from an earlier step).
+  void resetOrdering();
+  struct Impl;
+  explicit Reader(std::unique_ptr<Impl> impl);
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
+
+class Participant {
+ public:
+  explicit Participant(const ParticipantOptions& options);
+  ~Participant();
+  Participant(const Participant&) = delete;
+  Participant& operator=(const Participant&) = delete;
+
+  // qos_profile: a data_writer / data_reader profile name of the XML file.
+  template <typename T>
+  std::unique_ptr<Writer<T>> writer(const std::string& topic_name, const std::string& qos_profile);
+  template <typename T>
+  std::unique_ptr<Reader<T>> reader(const std::string& topic_name, const std::string& qos_profile,
+                                    Notifier* notifier, Ordering ordering, size_t queue = 1024);
+
+  const ParticipantOptions& options() const { return options_; }
+  struct Impl;
+
+ private:
+  ParticipantOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+// For tests and tools: the validation a reader applies.
+template <typename T>
+bool allFinite(const T& sample);
+
+}  // namespace holdfast::transport

@@ -1,0 +1,158 @@
+#include "services/allocator/allocator_node.h"
+
+#include <spdlog/spdlog.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "common/config/setup.h"
+#include "common/control/allocator.h"
+#include "common/model/allocation.h"
+#include "common/util/json.h"
+#include "services/common/messages.h"
+
+namespace holdfast::service {
+
+std::pair<int, double> parseFailure(const std::string& text, int thrusters) {
+  const size_t at = text.find('@');
+  char* end = nullptr;
+  const long i = at == std::string::npos ? -1 : std::strtol(text.c_str(), &end, 10);
+  const bool index_ok = at != std::string::npos && end == text.c_str() + at && i >= 0 && i < thrusters;
+  const double t = index_ok ? std::strtod(text.c_str() + at + 1, &end) : NAN;
+  if (!index_ok || *end != '\0' || !std::isfinite(t) || t < 0) {
+    throw std::invalid_argument("--fail-thruster '" + text + "': expected I@T with I in 0.." +
+                                std::to_string(thrusters - 1) + " and T >= 0 seconds");
+  }
+  return {static_cast<int>(i), t};
+}
+
+int runAllocator(const AllocatorNodeOptions& o) {
+  const std::string name = "holdfast-allocator";
+  const config::LoadedConfig lc = loadConfigOrExit(name, o.common.config_file);
+  const config::Actuators act = config::actuators(lc.merged);
+  const double dt = lc.merged.control().sample_period_s();
+  std::vector<std::pair<int, double>> failures;
+  try {
+    for (const auto& f : o.failures) failures.push_back(parseFailure(f, act.count()));
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return 2;
+  }
+  const double timeout = o.timeout_s > 0 ? o.timeout_s : act.command_timeout_s;
+  control::Allocator allocator({act.allocation, act.max_thrust_n, act.slew_rate_n_per_s, dt});
+  const int n = act.count();
+
+  auto participant = makeParticipant(name, o.common);
+  transport::Notifier notifier;
+  const std::string qos = controlProfile(o.common);
+  using transport::Ordering;
+  auto command_in = participant->reader<msg::ThrustCommand>(transport::topic::kThrustCommand, qos, &notifier, Ordering::kStrictStep);
+  auto state_in = participant->reader<msg::VehicleState>(transport::topic::kVehicleState, qos, &notifier, Ordering::kStrictStep);
+  auto actuator_out = participant->writer<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos);
+  auto status_out = participant->writer<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, "lockstep");
+  if (!waitFor(notifier, o.common.ready_timeout_s, [&] {
+        return command_in->matchedWriters() >= 1 && state_in->matchedWriters() >= 1 && actuator_out->matchedReaders() >= 1;
+      })) {
+    spdlog::error("{}: peers not matched within {} s", name, o.common.ready_timeout_s);
+    return stopRequested() ? 0 : 1;
+  }
+  announceReady(name);
+
+  long long answered = -1;       // the last step an actuator command was published for
+  long long newest_state = -1;
+  Clock::time_point newest_state_arrival = Clock::now(), last_command = Clock::now();
+  long long timeouts = 0, commands = 0;
+  int rank = 6;
+  std::string lost;
+  const auto publish = [&](long long step, const control::ActuatorOutput& out, long long stamp) {
+    // Failures scheduled up to this step take effect now; the controller hears
+    // of them in this step's status and drops the column from its model.
+    msg::ActuatorCommand a;
+    a.step(step);
+    a.sim_time_s(static_cast<double>(step) * dt);
+    a.thruster_count(static_cast<unsigned char>(n));
+    putThrust(a.thrust(), out.u);
+    for (int i = 0; i < n && i < 16; ++i) a.saturated()[static_cast<size_t>(i)] = out.saturated[static_cast<size_t>(i)];
+    a.timed_out(out.timed_out);
+    a.state_stamp_ns(stamp);
+    actuator_out->write(a);
+    msg::AllocatorStatus st;
+    st.step(step);
+    st.sim_time_s(static_cast<double>(step) * dt);
+    st.thruster_count(static_cast<unsigned char>(n));
+    for (int i = 0; i < n && i < 16; ++i) st.healthy()[static_cast<size_t>(i)] = allocator.health()[static_cast<size_t>(i)];
+    put(st.unallocated(), out.unallocated);
+    st.command_age_s(std::chrono::duration<double>(Clock::now() - last_command).count());
+    st.timeouts(timeouts);
+    st.rank(rank);
+    st.lost_dof(lost.substr(0, 95));
+    status_out->write(st);
+    answered = step;
+  };
+  const auto applyFailures = [&](long long step) {
+    bool changed = false;
+    for (const auto& [index, t] : failures) {
+      if (allocator.health()[static_cast<size_t>(index)] && step >= std::llround(t / dt)) {
+        allocator.failThruster(index);
+        changed = true;
+        spdlog::warn("{}: thruster {} ({}) failed at step {}", name, index, act.names[static_cast<size_t>(index)], step);
+      }
+    }
+    if (changed) {
+      const model::AllocMatrix sh = model::withHealth(act.allocation, allocator.health());
+      rank = model::analyseAllocation(sh, act.rank_tolerance).rank;
+      lost = model::describeLostDirections(sh, act.rank_tolerance);
+      if (rank < 6) spdlog::warn("{}: allocation rank {}: lost {}", name, rank, lost);
+    }
+  };
+
+  const auto timeout_d = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+  while (!stopRequested()) {
+    notifier.waitUntil(Clock::now() + std::chrono::milliseconds(5));
+    msg::VehicleState s;
+    Clock::time_point arrived;
+    while (state_in->take(&s, &arrived)) {
+      newest_state = s.step();
+      newest_state_arrival = arrived;
+    }
+    msg::ThrustCommand cmd;
+    while (command_in->take(&cmd)) {
+      if (cmd.step() <= answered) continue;  // that step was already answered (by a timeout)
+      if (cmd.thruster_count() != n) {
+        spdlog::error("{}: command for {} thrusters, this vehicle has {}: ignored", name, cmd.thruster_count(), n);
+        continue;
+      }
+      applyFailures(cmd.step());
+      const control::CommandMode mode = cmd.mode() == 1 ? control::CommandMode::kWrench : control::CommandMode::kThrust;
+      const control::ActuatorOutput out = allocator.apply(mode, thrustOf(cmd.thrust(), n), vec6(cmd.wrench()));
+      last_command = Clock::now();
+      ++commands;
+      publish(cmd.step(), out, cmd.state_stamp_ns());
+    }
+    // No fresh command: zero thrust. In lockstep the plant waits for the
+    // step it published; in real time it uses whatever arrived last.
+    const auto now = Clock::now();
+    const bool stale = now - last_command > timeout_d;
+    if (stale && newest_state > answered && now - newest_state_arrival > timeout_d) {
+      applyFailures(newest_state);
+      ++timeouts;
+      publish(newest_state, allocator.timeout(), 0);
+      spdlog::warn("{}: no command for {:.0f} ms: zero thrust (step {})", name,
+                   std::chrono::duration<double, std::milli>(now - last_command).count(), newest_state);
+    } else if (stale && o.common.realtime && now - newest_state_arrival > timeout_d &&
+               allocator.last().cwiseAbs().maxCoeff() > 0.0) {
+      ++timeouts;
+      publish(std::max(answered, newest_state), allocator.timeout(), 0);
+    }
+  }
+  JsonWriter j;
+  j.beginObject();
+  j.field("commands", commands).field("timeouts", timeouts).field("rank", rank).field("lost_dof", lost);
+  j.key("command_in").raw(countersJson(command_in->counters()));
+  j.key("state_in").raw(countersJson(state_in->counters()));
+  j.endObject();
+  announceStats(name, j.str());
+  return 0;
+}
+
+}  // namespace holdfast::service

@@ -1,0 +1,21 @@
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "services/common/service.h"
+
+namespace holdfast::service {
+
+struct AllocatorNodeOptions {
+  CommonOptions common;
+  std::vector<std::string> failures;  // "I@T"
+  double timeout_s = 0.0;             // 0: actuation.command_timeout_s
+};
+
+int runAllocator(const AllocatorNodeOptions& o);
+
+// "I@T" -> (index, time); throws std::invalid_argument naming the text.
+std::pair<int, double> parseFailure(const std::string& text, int thrusters);
+
+}  // namespace holdfast::service

@@ -1,0 +1,366 @@
+// holdfast sil: the five processes of the design on one machine, talking
+// only over Fast DDS. Starts them as its own children on a fresh domain,
+// waits for discovery, runs the scenario, stops them, and prints the same
+// summary as `sim` plus per-process exit status and DDS figures.
+#include <signal.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "common/config/check.h"
+#include "common/config/overrides.h"
+#include "common/config/setup.h"
+#include "common/sim/closed_loop.h"
+#include "common/sim/report.h"
+#include "common/util/json.h"
+#include "services/cli/commands.h"
+#include "services/cli/recorder.h"
+#include "services/cli/run_common.h"
+#include "services/cli/supervisor.h"
+
+namespace holdfast::cli {
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void onInterrupt(int) { g_interrupted = true; }
+
+struct SilFlags {
+  RunFlags run;
+  bool realtime = false;
+  int domain = -1;
+  std::vector<std::string> failures;
+  bool restart = false;
+  std::string dds_profile;
+  std::string secure_dir;
+  double stall_timeout_s = 20.0;
+};
+
+std::string binDir() {
+  char buf[4096];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  buf[n] = '\0';
+  return std::filesystem::path(buf).parent_path().string();
+}
+
+// A number from a child's STATS JSON ("key":value), or NaN.
+double statNumber(const std::string& json, const std::string& key) {
+  const std::string k = "\"" + key + "\":";
+  double total = 0.0;
+  bool found = false;
+  for (size_t pos = json.find(k); pos != std::string::npos; pos = json.find(k, pos + 1)) {
+    const char* p = json.c_str() + pos + k.size();
+    char* end = nullptr;
+    const double v = std::strtod(p, &end);
+    if (end != p) {
+      total += v;
+      found = true;
+    }
+  }
+  return found ? total : std::nan("");
+}
+
+int runSil(const SilFlags& f) {
+  config::LoadedConfig lc;
+  sim::RunSetup setup;
+  try {
+    lc = config::loadForRun(f.run.config_file, f.run.profile, f.run.overrides);
+    setup = sim::makeRunSetup(lc.merged);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "holdfast sil: %s\n", e.what());
+    return 2;
+  }
+  const config::Config& c = lc.merged;
+  for (const auto& fail : f.failures) {
+    const size_t at = fail.find('@');
+    char* end = nullptr;
+    const long i = at == std::string::npos ? -1 : std::strtol(fail.c_str(), &end, 10);
+    if (at == std::string::npos || end != fail.c_str() + at || i < 0 || i >= setup.allocator.s.cols()) {
+      std::fprintf(stderr, "holdfast sil: --fail-thruster '%s': expected I@T with I in 0..%ld\n", fail.c_str(),
+                   static_cast<long>(setup.allocator.s.cols()) - 1);
+      return 2;
+    }
+  }
+  const int domain = reserveDomain(f.domain);
+  if (domain < 0) {
+    std::fprintf(stderr, "holdfast sil: %s\n",
+                 f.domain >= 0 ? ("--domain " + std::to_string(f.domain) + " is in use by another Holdfast run").c_str()
+                               : "no free DDS domain in 1..200");
+    return 2;
+  }
+  sim::RunInfo info;
+  info.run_id = newRunId("sil");
+  info.mode = f.realtime ? "sil-realtime" : "sil";
+  info.config_file = lc.file();
+  info.profile = f.run.config_file.empty() ? f.run.profile : lc.file();
+  info.scenario = setup.scenario.name;
+  info.controller = c.control().controller();
+  info.feedforward = c.control().secondary_law().disturbance_feedforward();
+  info.horizon = c.control().mpc().horizon();
+  info.u_max = setup.u_max;
+  info.thruster_names = setup.thruster_names;
+  info.paper_lbmpc_settle_s = setup.scenario.paper_lbmpc_settle_s;
+  const std::string dir = makeRunDir(info.run_id);
+  info.output_dir = dir;
+  // Every process reads the same, fully merged configuration.
+  const std::string config_path = dir + "/config.pbtxt";
+  writeText(config_path, lc.mergedText());
+  for (const auto& p : config::checkConfig(lc, "").problems) std::fprintf(stderr, "holdfast sil: warning: %s\n", p.c_str());
+
+  // The recorder joins first, so it sees step 0.
+  transport::ParticipantOptions po;
+  po.domain = domain;
+  po.name = "holdfast-sil";
+  po.profiles_file = f.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : f.dds_profile;
+  po.security_dir = f.secure_dir;
+  std::unique_ptr<transport::Participant> participant;
+  std::unique_ptr<Recorder> recorder;
+  try {
+    participant = std::make_unique<transport::Participant>(po);
+    recorder = std::make_unique<Recorder>(*participant, f.realtime, static_cast<int>(setup.allocator.s.cols()));
+  } catch (const transport::TransportError& e) {
+    std::fprintf(stderr, "holdfast sil: %s\n", e.what());
+    return 2;
+  }
+
+  struct sigaction sa {};
+  sa.sa_handler = onInterrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+
+  Supervisor sup;
+  const std::string bin = binDir();
+  const auto common = [&](const std::string& svc) {
+    std::vector<std::string> a{bin + "/" + svc, "--config", config_path, "--domain", std::to_string(domain),
+                               "--dds-profile", po.profiles_file, "--run-id", info.run_id};
+    if (f.realtime) a.push_back("--realtime");
+    if (!f.secure_dir.empty()) {
+      a.push_back("--secure");
+      a.push_back(f.secure_dir);
+    }
+    return a;
+  };
+  for (const char* svc : {"holdfast-logger", "holdfast-disturbance", "holdfast-allocator", "holdfast-controller", "holdfast-plant"}) {
+    Child ch;
+    ch.name = svc;
+    ch.argv = common(svc);
+    ch.log_file = dir + "/" + svc + ".log";
+    if (ch.name == "holdfast-plant") {
+      // controller, disturbance, allocator, logger and this recorder
+      ch.argv.insert(ch.argv.end(), {"--wait-subscribers", "5", "--start-signal"});
+    }
+    if (ch.name == "holdfast-allocator") {
+      for (const auto& fail : f.failures) ch.argv.insert(ch.argv.end(), {"--fail-thruster", fail});
+    }
+    sup.add(std::move(ch));
+  }
+  try {
+    for (auto& ch : sup.children()) sup.start(&ch);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "holdfast sil: %s\n", e.what());
+    return 1;
+  }
+  {
+    std::ofstream pids(dir + "/pids.json");
+    JsonWriter j;
+    j.beginObject();
+    for (const auto& ch : sup.children()) j.field(ch.name, static_cast<long long>(ch.pid));
+    j.endObject();
+    pids << j.str() << "\n";
+  }
+  std::fprintf(stderr, "holdfast sil: run %s on DDS domain %d, %s; logs in %s\n", info.run_id.c_str(), domain,
+               f.realtime ? "real time (50 Hz)" : "lockstep", dir.c_str());
+
+  // Discovery: every child READY and the recorder matched.
+  const auto ready_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  while (!(sup.allReady() && recorder->matched())) {
+    sup.poll(std::chrono::milliseconds(20));
+    recorder->drain();
+    if (!sup.died().empty() || g_interrupted || std::chrono::steady_clock::now() > ready_deadline) {
+      for (const Child* d : sup.died()) std::fprintf(stderr, "holdfast sil: %s exited during start-up (see %s)\n", d->name.c_str(), d->log_file.c_str());
+      if (std::chrono::steady_clock::now() > ready_deadline) std::fprintf(stderr, "holdfast sil: discovery did not complete within 40 s\n");
+      sup.stopAll(std::chrono::milliseconds(3000));
+      return g_interrupted ? 130 : 1;
+    }
+  }
+  const double dt = c.control().sample_period_s();
+  const long long total = std::llround(setup.scenario.duration_s / dt);
+  sup.signal("holdfast-plant", SIGUSR1);
+  const auto t_start = std::chrono::steady_clock::now();
+  auto last_progress = t_start, last_step_change = t_start;
+  long long last_step = -1;
+  int exit_rc = 0;
+  std::vector<std::string> restarted;
+  for (;;) {
+    sup.poll(std::chrono::milliseconds(10));
+    const long long k = recorder->drain();
+    const auto now = std::chrono::steady_clock::now();
+    if (k != last_step) {
+      last_step = k;
+      last_step_change = now;
+    }
+    if (now - last_progress > std::chrono::milliseconds(250)) {
+      last_progress = now;
+      const model::State x = recorder->newestState();
+      const model::Vec6 e = model::poseError(x.head<6>(), setup.scenario.setpoint_eta);
+      int alive = 0;
+      for (const auto& ch : sup.children()) alive += ch.running ? 1 : 0;
+      std::fprintf(stderr, "\rholdfast sil: t = %6.2f / %.1f s   position error %7.3f m   %d/5 processes   ",
+                   static_cast<double>(std::max(k, 0LL)) * dt, setup.scenario.duration_s, e.head<3>().norm(), alive);
+      std::fflush(stderr);
+    }
+    const Child* plant = sup.find("holdfast-plant");
+    if (!plant->running) break;  // finished (or died)
+    if (g_interrupted) {
+      std::fprintf(stderr, "\nholdfast sil: interrupted; stopping the processes\n");
+      sup.stopAll(std::chrono::milliseconds(3000));
+      return 130;
+    }
+    for (auto& ch : sup.children()) {
+      if (!ch.running && !ch.expected_exit && ch.name != "holdfast-plant" && f.restart && ch.restarts < 5) {
+        std::fprintf(stderr, "\nholdfast sil: %s died (%s %d); restarting it\n", ch.name.c_str(),
+                     ch.signal ? "signal" : "exit", ch.signal ? ch.signal : ch.exit_code);
+        restarted.push_back(ch.name);
+        ++ch.restarts;
+        ch.exit_code = -1;
+        ch.signal = 0;
+        sup.start(&ch);
+      }
+    }
+    if (now - last_step_change > std::chrono::duration<double>(f.stall_timeout_s)) {
+      std::fprintf(stderr, "\nholdfast sil: no progress for %.0f s at step %lld; stopping\n", f.stall_timeout_s, k);
+      exit_rc = 1;
+      break;
+    }
+  }
+  // Let the last samples reach the recorder and the logger, then stop the rest.
+  for (int i = 0; i < 20; ++i) {
+    sup.poll(std::chrono::milliseconds(10));
+    recorder->drain();
+  }
+  sup.stopAll(std::chrono::milliseconds(5000));
+  recorder->drain();
+  std::fprintf(stderr, "\n");
+
+  model::State final_state;
+  bool have_final = false;
+  const auto records = recorder->records(total, setup.scenario.setpoint_eta, control::usesOptimizer(setup.controller.kind),
+                                         &final_state, &have_final);
+  const Child* plant = sup.find("holdfast-plant");
+  const double wall = statNumber(plant->stats, "wall_s");
+  sim::Metrics m = sim::computeMetrics(records, final_state, dt, setup.tolerances,
+                                       std::isfinite(wall) ? wall : std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+  // DDS figures from every process's STATS, and the recorder's own.
+  long long dropped = recorder->dropped(), lost = 0;
+  for (const auto& ch : sup.children()) {
+    const double d = statNumber(ch.stats, "dropped_non_finite") + statNumber(ch.stats, "dropped_out_of_order") +
+                     statNumber(ch.stats, "dropped_overflow");
+    if (std::isfinite(d)) dropped += static_cast<long long>(d);
+    const double l = statNumber(ch.stats, "lost");
+    if (std::isfinite(l)) lost += static_cast<long long>(l);
+  }
+  m.dropped_messages = dropped;
+  const double late = statNumber(plant->stats, "late_commands");
+  const double p50 = statNumber(plant->stats, "latency_ms_p50"), p99 = statNumber(plant->stats, "latency_ms_p99");
+  const bool complete = have_final && static_cast<long long>(records.size()) == total;
+
+  JsonWriter x;
+  x.key("domain").value(domain);
+  x.key("complete").value(complete);
+  x.key("processes").beginArray();
+  for (const auto& ch : sup.children()) {
+    x.beginObject();
+    x.field("name", ch.name).field("pid", static_cast<long long>(ch.pid));
+    x.key("exit_code");
+    ch.exit_code >= 0 ? x.value(ch.exit_code) : x.null();
+    x.key("signal");
+    ch.signal ? x.value(ch.signal) : x.null();
+    const bool died = !ch.expected_exit && (ch.signal != 0 || ch.exit_code != 0);
+    x.field("died", died || ch.restarts > 0).field("restarts", ch.restarts).field("log", ch.log_file);
+    x.key("stats");
+    ch.stats.empty() ? x.null() : x.raw(ch.stats);
+    x.endObject();
+  }
+  x.endArray();
+  x.key("dds").beginObject();
+  x.field("dropped", dropped).field("lost", lost);
+  x.key("late_commands");
+  std::isfinite(late) ? x.value(static_cast<long long>(late)) : x.null();
+  x.endObject();
+  x.key("latency_ms_p50");
+  f.realtime && std::isfinite(p50) ? x.value(p50) : x.null();
+  x.key("latency_ms_p99");
+  f.realtime && std::isfinite(p99) ? x.value(p99) : x.null();
+  std::string extra = x.str();
+  extra.erase(0, extra.find_first_not_of(','));
+
+  const std::string csv = dir + "/sim.csv", summary = dir + "/summary.json";
+  {
+    std::ofstream out(csv);
+    sim::writeCsv(out, records, setup.thruster_names);
+  }
+  if (!f.run.csv.empty()) {
+    std::ofstream out(f.run.csv);
+    sim::writeCsv(out, records, setup.thruster_names);
+  }
+  const std::string json = sim::summaryJson(info, m, extra);
+  writeText(summary, json + "\n");
+  if (!f.run.no_plot && !records.empty()) plotRun(csv, summary, dir + "/plot.png");
+
+  bool any_died = false;
+  for (const auto& ch : sup.children()) {
+    if ((!ch.expected_exit && (ch.signal != 0 || ch.exit_code != 0)) || ch.restarts > 0) any_died = true;
+  }
+  if (f.run.json) {
+    std::cout << json << "\n";
+  } else {
+    std::cout << sim::summaryText(info, m);
+    std::printf("  processes:\n");
+    for (const auto& ch : sup.children()) {
+      const bool died = !ch.expected_exit && (ch.signal != 0 || ch.exit_code != 0);
+      std::string how = ch.signal ? "killed by signal " + std::to_string(ch.signal)
+                                  : "exit " + std::to_string(ch.exit_code);
+      if (ch.expected_exit && ch.signal == 0) how += " (stopped)";
+      std::printf("    %-22s %-30s%s%s\n", ch.name.c_str(), how.c_str(), died ? "  DIED" : "",
+                  ch.restarts ? ("  restarted " + std::to_string(ch.restarts) + "x").c_str() : "");
+    }
+    std::printf("  DDS: %lld dropped, %lld lost, %s late commands\n", dropped, lost,
+                std::isfinite(late) ? std::to_string(static_cast<long long>(late)).c_str() : "n/a");
+    if (f.realtime) {
+      std::printf("  latency state -> actuator command: p50 %.3f ms, p99 %.3f ms\n", p50, p99);
+    }
+    if (!complete) std::printf("  the run did not complete all %lld steps\n", total);
+  }
+  std::fprintf(stderr, "holdfast sil: wrote %s (sim.csv, summary.json%s, <process>.log)\n", dir.c_str(),
+               f.run.no_plot ? "" : ", plot.png");
+  if (exit_rc != 0) return exit_rc;
+  return any_died || !complete ? 1 : 0;
+}
+
+}  // namespace
+
+void addSilCommand(CLI::App& root, std::vector<Command>& out) {
+  auto f = std::make_shared<SilFlags>();
+  CLI::App* s = root.add_subcommand(
+      "sil", "The distributed SIL: plant, disturbance, controller, allocator and logger as separate processes over "
+             "Fast DDS. Writes runs/<run id>/ and prints the same summary as `sim`.");
+  addRunFlags(s, &f->run);
+  s->add_flag("--realtime", f->realtime, "Step the plant on a 50 Hz monotonic timer (default: lockstep)");
+  s->add_option("--domain", f->domain, "DDS domain id (default: a free one, chosen at random)")->check(CLI::Range(0, 232));
+  s->add_option("--fail-thruster", f->failures, "Kill thruster I at T s: I@T (repeatable)");
+  s->add_flag("--restart", f->restart, "Restart a service that dies (not the plant), as systemd would");
+  s->add_option("--dds-profile", f->dds_profile, "Fast DDS QoS XML (default deploy/dds/sil.xml)");
+  s->add_option("--secure", f->secure_dir, "DDS Security directory from deploy/security/make-pki");
+  s->add_option("--stall-timeout", f->stall_timeout_s, "Stop when no step completes for this long, s")->capture_default_str();
+  out.push_back({s, [f] { return runSil(*f); }});
+}
+
+}  // namespace holdfast::cli

@@ -1,0 +1,122 @@
+#include "services/common/service.h"
+
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+#include <spdlog/spdlog.h>
+
+#include "common/util/json.h"
+
+namespace holdfast::service {
+
+namespace {
+std::atomic<bool> g_stop{false};
+std::atomic<bool> g_start{false};
+
+extern "C" void onStop(int) { g_stop = true; }
+extern "C" void onStart(int) { g_start = true; }
+}  // namespace
+
+int guarded(const std::string& service, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const transport::TransportError& e) {
+    std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
+    return 1;
+  }
+  return 2;
+}
+
+std::string sourcePath(const std::string& rel) { return std::string(HOLDFAST_SOURCE_DIR) + "/" + rel; }
+
+void addCommonOptions(CLI::App* app, CommonOptions* o) {
+  app->add_option("--config", o->config_file, "Configuration file (every process reads the same one)")->required();
+  app->add_option("--domain", o->domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();
+  app->add_option("--dds-profile", o->dds_profile, "Fast DDS XML QoS profiles (default deploy/dds/sil.xml)");
+  app->add_flag("--realtime", o->realtime, "Real-time mode: best-effort control topics, wall-clock stepping");
+  app->add_option("--run-id", o->run_id, "Run id (for logs)");
+  app->add_option("--secure", o->secure_dir, "DDS Security directory written by deploy/security/make-pki");
+  app->add_option("--identity", o->identity, "DDS participant name and security identity (default: the service)");
+  app->add_option("--ready-timeout", o->ready_timeout_s, "Seconds to wait for peers before giving up")
+      ->capture_default_str();
+}
+
+void parseOrExit(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    std::exit(app.exit(e));
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    std::exit(2);
+  }
+}
+
+config::LoadedConfig loadConfigOrExit(const std::string& service, const std::string& file) {
+  try {
+    return config::loadConfig(file);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
+    std::exit(2);
+  }
+}
+
+void installSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onStop;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  struct sigaction su {};
+  su.sa_handler = onStart;
+  sigemptyset(&su.sa_mask);
+  sigaction(SIGUSR1, &su, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+
+bool stopRequested() { return g_stop.load(); }
+bool startRequested() { return g_start.load(); }
+
+std::unique_ptr<transport::Participant> makeParticipant(const std::string& service, const CommonOptions& o) {
+  transport::ParticipantOptions p;
+  p.domain = o.domain;
+  p.name = o.identity.empty() ? service : o.identity;
+  p.profiles_file = o.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : o.dds_profile;
+  p.security_dir = o.secure_dir;
+  try {
+    return std::make_unique<transport::Participant>(p);
+  } catch (const transport::TransportError& e) {
+    std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
+    std::exit(2);
+  }
+}
+
+std::string controlProfile(const CommonOptions& o) { return o.realtime ? "realtime" : "lockstep"; }
+std::string loggerProfile(const CommonOptions& o) { return o.realtime ? "realtime" : "logger"; }
+
+void announceReady(const std::string& service) {
+  std::cout << "READY " << service << std::endl;
+  spdlog::info("{}: ready", service);
+}
+
+void announceStats(const std::string& service, const std::string& json) {
+  std::cout << "STATS " << service << " " << json << std::endl;
+}
+
+std::string countersJson(const transport::ReaderCounters& c) {
+  JsonWriter j;
+  j.beginObject();
+  j.field("received", c.received).field("accepted", c.accepted);
+  j.field("dropped_non_finite", c.dropped_non_finite).field("dropped_out_of_order", c.dropped_out_of_order);
+  j.field("dropped_overflow", c.dropped_overflow).field("lost", c.lost).field("liveliness_lost", c.liveliness_lost);
+  j.endObject();
+  return j.str();
+}
+
+}  // namespace holdfast::service

@@ -1,0 +1,80 @@
+// What every Holdfast service main() shares: the common flags, the
+// configuration, the DDS participant, signals, readiness and the statistics
+// line the supervisor (`holdfast sil`) reads.
+//
+// Protocol on stdout (one line each, the rest of the output goes to stderr):
+//   READY <service>            all endpoints matched their peers
+//   STATS <service> <json>     counters at exit
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "common/config/loader.h"
+#include "common/transport/transport.h"
+
+namespace holdfast::service {
+
+using Clock = std::chrono::steady_clock;
+
+struct CommonOptions {
+  std::string config_file;
+  int domain = 0;
+  std::string dds_profile;   // default: deploy/dds/sil.xml
+  bool realtime = false;
+  std::string run_id;
+  std::string secure_dir;
+  double ready_timeout_s = 30.0;
+  std::string identity;      // DDS Security identity and participant name (default: the service)
+};
+
+void addCommonOptions(CLI::App* app, CommonOptions* o);
+
+// Parses argv; on a bad flag prints CLI11's message and exits 2; --help exits 0.
+void parseOrExit(CLI::App& app, int argc, char** argv);
+
+// Loads and validates the config named by --config; on error prints the
+// message (file, line, field, value) and exits 2.
+config::LoadedConfig loadConfigOrExit(const std::string& service, const std::string& file);
+
+// SIGINT / SIGTERM set the stop flag; SIGUSR1 sets the start flag.
+void installSignalHandlers();
+bool stopRequested();
+bool startRequested();
+
+std::unique_ptr<transport::Participant> makeParticipant(const std::string& service, const CommonOptions& o);
+
+// QoS profile names for the control topics in this mode.
+std::string controlProfile(const CommonOptions& o);
+std::string loggerProfile(const CommonOptions& o);
+
+void announceReady(const std::string& service);
+void announceStats(const std::string& service, const std::string& json);
+
+// Waits (notifier-driven, with a timeout) until `ready()` is true; false on
+// stop or timeout.
+template <typename F>
+bool waitFor(transport::Notifier& n, double timeout_s, F ready) {
+  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout_s));
+  while (!ready()) {
+    if (stopRequested() || Clock::now() > end) return false;
+    n.waitUntil(std::min(end, Clock::now() + std::chrono::milliseconds(50)));
+  }
+  return true;
+}
+
+std::string sourcePath(const std::string& rel);
+
+// Runs a service body; a transport or config error ends it with a message
+// and exit status 2 instead of an abort.
+int guarded(const std::string& service, const std::function<int()>& body);
+
+// Counters of a reader as a JSON object.
+std::string countersJson(const transport::ReaderCounters& c);
+
+}  // namespace holdfast::service

@@ -1,0 +1,18 @@
+// holdfast-controller: the PD / PID / MPC / LMPC / LBMPC controller with its
+// deadline watchdog (common/control), wired to DDS: state, setpoint,
+// disturbance (feedforward "truth"), applied thrust and thruster health in;
+// thrust command and status out.
+#include "services/common/service.h"
+#include "services/controller/controller_node.h"
+
+int main(int argc, char** argv) {
+  holdfast::service::installSignalHandlers();
+  CLI::App app{"holdfast-controller: LBMPC (or PD, PID, MPC, LMPC) with a PID fallback"};
+  holdfast::service::ControllerNodeOptions o;
+  holdfast::service::addCommonOptions(&app, &o.common);
+  app.add_option("--input-timeout", o.input_timeout_s,
+                 "Lockstep: seconds to wait for the previous sample's applied thrust and health")
+      ->capture_default_str();
+  holdfast::service::parseOrExit(app, argc, argv);
+  return holdfast::service::guarded("holdfast-controller", [&] { return holdfast::service::runController(o); });
+}

@@ -1,0 +1,7 @@
+#pragma once
+
+#include "services/common/service.h"
+
+namespace holdfast::service {
+int runDisturbance(const CommonOptions& o);
+}

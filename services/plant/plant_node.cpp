@@ -1,0 +1,144 @@
+#include "services/plant/plant_node.h"
+
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <thread>
+
+#include "common/config/setup.h"
+#include "common/sim/metrics.h"
+#include "common/util/json.h"
+
+namespace holdfast::service {
+
+int PlantNode::run() {
+  const std::string name = "holdfast-plant";
+  const config::LoadedConfig lc = loadConfigOrExit(name, o_.common.config_file);
+  const config::Config& c = lc.merged;
+  const config::ScenarioSpec sc = config::scenario(c, "");
+  const config::Actuators act = config::actuators(c);
+  const double dt = c.control().sample_period_s();
+  const model::Plant plant(config::plantVehicle(c, sc), act.allocation, {dt, c.plant().internal_step_s()});
+  const long long total = std::llround(sc.duration_s / dt);
+
+  auto participant = makeParticipant(name, o_.common);
+  transport::Notifier notifier;
+  const std::string qos = controlProfile(o_.common);
+  auto state_out = participant->writer<msg::VehicleState>(transport::topic::kVehicleState, qos);
+  auto actuator_in = participant->reader<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos, &notifier,
+                                                               transport::Ordering::kStrictStep);
+  auto disturbance_in = participant->reader<msg::Disturbance>(transport::topic::kDisturbance, qos, &notifier,
+                                                              transport::Ordering::kStrictStep);
+  if (!waitFor(notifier, o_.common.ready_timeout_s, [&] {
+        return state_out->matchedReaders() >= o_.wait_subscribers && actuator_in->matchedWriters() >= 1 &&
+               disturbance_in->matchedWriters() >= 1;
+      })) {
+    spdlog::error("{}: peers not matched within {} s (state readers {}/{}, allocator {}, disturbance {})", name,
+                  o_.common.ready_timeout_s, state_out->matchedReaders(), o_.wait_subscribers,
+                  actuator_in->matchedWriters(), disturbance_in->matchedWriters());
+    return stopRequested() ? 0 : 1;
+  }
+  announceReady(name);
+  while (o_.start_signal && !startRequested() && !stopRequested()) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+
+  State x;
+  x << sc.initial_eta, sc.initial_nu;
+  ThrustVec u = ThrustVec::Zero(act.count());
+  Vec6 tau_e = Vec6::Zero();
+  long long late = 0, held_disturbance = 0;
+  std::vector<double> latency_ms;
+  latency_ms.reserve(static_cast<size_t>(total));
+  const auto publish = [&](long long k) {
+    msg::VehicleState m;
+    m.step(k);
+    m.sim_time_s(static_cast<double>(k) * dt);
+    for (int i = 0; i < 6; ++i) {
+      m.eta()[static_cast<size_t>(i)] = x(i);
+      m.nu()[static_cast<size_t>(i)] = x(6 + i);
+    }
+    m.measured(false);
+    m.stamp_ns(steadyNanos());
+    state_out->write(m);
+    return m.stamp_ns();
+  };
+
+  const auto t0 = Clock::now();
+  auto tick = t0;
+  int rc = 0;
+  long long k = 0;
+  for (; k < total && !stopRequested(); ++k) {
+    const long long stamp = publish(k);
+    bool have_u = false, have_d = false;
+    const auto drain = [&] {
+      msg::ActuatorCommand a;
+      Clock::time_point arrived;
+      while (actuator_in->take(&a, &arrived)) {
+        if (a.step() > k) continue;  // cannot be for a state not yet published
+        if (a.step() == k) {
+          have_u = true;
+          if (a.state_stamp_ns() == stamp) {
+            latency_ms.push_back(
+                std::chrono::duration<double, std::milli>(arrived.time_since_epoch() - std::chrono::nanoseconds(stamp)).count());
+          }
+        }
+        u = thrustOf(a.thrust(), act.count());  // the newest command is held
+      }
+      msg::Disturbance d;
+      while (disturbance_in->take(&d)) {
+        if (d.step() > k) continue;
+        if (d.step() == k) have_d = true;
+        tau_e = vec6(d.tau_e());
+      }
+    };
+    if (!o_.common.realtime) {
+      // Lockstep: this sample's command and disturbance, however long they take.
+      while (!(have_u && have_d) && !stopRequested()) {
+        drain();
+        if (!(have_u && have_d)) notifier.waitUntil(Clock::now() + std::chrono::milliseconds(100));
+      }
+    } else {
+      // Real time: until the next tick; a missing command is held and counted.
+      tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
+      while (Clock::now() < tick && !stopRequested()) {
+        drain();
+        notifier.waitUntil(tick);
+      }
+      drain();
+      if (!have_u) ++late;
+      if (!have_d) ++held_disturbance;
+    }
+    if (stopRequested()) break;
+    State next;
+    const model::PlantStatus ps = plant.step(x, u, tau_e, &next);
+    if (ps != model::PlantStatus::kOk) {
+      spdlog::error("{}: step {}: {}", name, k, model::toString(ps));
+      rc = 1;
+      break;
+    }
+    x = next;
+  }
+  const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (rc == 0 && k == total) publish(total);  // the final state
+  // Give the last samples time to leave before the participant goes.
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+
+  JsonWriter j;
+  j.beginObject();
+  j.field("steps", k).field("complete", k == total).field("wall_s", wall);
+  j.field("realtime_factor", wall > 0 ? static_cast<double>(k) * dt / wall : 0.0);
+  j.field("late_commands", late).field("held_disturbances", held_disturbance);
+  j.key("latency_ms_p50");
+  latency_ms.empty() ? j.null() : j.value(sim::percentile(latency_ms, 50));
+  j.key("latency_ms_p99");
+  latency_ms.empty() ? j.null() : j.value(sim::percentile(latency_ms, 99));
+  j.field("latency_samples", static_cast<long long>(latency_ms.size()));
+  j.key("actuator_in").raw(countersJson(actuator_in->counters()));
+  j.key("disturbance_in").raw(countersJson(disturbance_in->counters()));
+  j.endObject();
+  announceStats(name, j.str());
+  return rc;
+}
+
+}  // namespace holdfast::service
