@@ -52,9 +52,14 @@ Controller::~Controller() {
 
 void Controller::setHealth(const std::vector<bool>& healthy) {
   const Eigen::Index n = options_.s.cols();
-  healthy_.assign(static_cast<size_t>(n), true);
-  for (size_t i = 0; i < healthy.size() && i < healthy_.size(); ++i) healthy_[i] = healthy[i];
+  std::vector<bool> mask(static_cast<size_t>(n), true);
+  for (size_t i = 0; i < healthy.size() && i < mask.size(); ++i) mask[i] = healthy[i];
+  if (mask == healthy_ && s_health_.cols() == n) return;
+  healthy_ = mask;
   s_health_ = model::withHealth(options_.s, healthy_);
+  // A failure can leave a degree of freedom no thruster acts on: stop asking for it.
+  axis_share_ = model::controllableShare(s_health_, 1e-9);
+  law_.setAxisShare(axis_share_);
   lower_ = ThrustVec::Constant(n, -options_.u_max);
   upper_ = ThrustVec::Constant(n, options_.u_max);
   for (Eigen::Index i = 0; i < n; ++i) {
@@ -163,6 +168,7 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
         job_.input.lower = lower_;
         job_.input.upper = upper_;
         job_.input.s = s_health_;
+        job_.input.axis_share = axis_share_;
         std::copy(warm_.begin(), warm_.end(), job_.warm.begin());
         job_pending_ = true;  // replaces a job the worker has not started
         result_ready_ = false;

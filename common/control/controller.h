@@ -132,6 +132,7 @@ class Controller {
   DisturbanceObserver observer_;
   std::vector<bool> healthy_;
   model::AllocMatrix s_health_;
+  Vec6 axis_share_ = Vec6::Ones();
   ThrustVec lower_, upper_;
   bool have_prev_ = false;
   State x_prev_ = State::Zero();

@@ -63,6 +63,9 @@ struct Mpc::Shared {
   Vec12 sqrt_q = Vec12::Zero(), sqrt_z = Vec12::Zero();
   bool cost_to_go = false;
   Eigen::Matrix<double, 12, 12> terminal = Eigen::Matrix<double, 12, 12>::Zero();
+  // The same, with each axis scaled by sqrt(axis_share), per solve.
+  Vec12 sqrt_q0 = Vec12::Zero(), sqrt_z0 = Vec12::Zero();
+  Eigen::Matrix<double, 12, 12> terminal0 = Eigen::Matrix<double, 12, 12>::Zero();
   mutable model::Mat12 terminal_g = model::Mat12::Zero();  // d r_T / d x_N
   double sqrt_y = 0.0, sqrt_wb = 0.0, sqrt_wc = 0.0;
   // (18) as a^T (u0 - u_omega) <= 0, stored as the unit normal and offset.
@@ -395,6 +398,9 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
   s.sqrt_z = options_.terminal_weight.cwiseSqrt();
   s.cost_to_go = options_.terminal_cost_to_go;
   s.terminal = options_.terminal_factor;
+  s.sqrt_q0 = s.sqrt_q;
+  s.sqrt_z0 = s.sqrt_z;
+  s.terminal0 = s.terminal;
   s.sqrt_y = std::sqrt(options_.sample_period_s * options_.input_weight);
   s.sqrt_wb = std::sqrt(options_.bound_penalty_weight);
   s.sqrt_wc = std::sqrt(options_.contraction_penalty_weight);
@@ -481,6 +487,15 @@ void Mpc::setWarmStart(const ThrustVec& u) {
 void Mpc::prepare(const MpcInput& input) {
   Shared& s = *shared_;
   s.in = input;
+  for (int i = 0; i < 6; ++i) {
+    const double w = std::sqrt(std::clamp(input.axis_share(i), 0.0, 1.0));
+    s.sqrt_q(i) = w * s.sqrt_q0(i);
+    s.sqrt_q(6 + i) = w * s.sqrt_q0(6 + i);
+    s.sqrt_z(i) = w * s.sqrt_z0(i);
+    s.sqrt_z(6 + i) = w * s.sqrt_z0(6 + i);
+    s.terminal.row(2 * i) = w * s.terminal0.row(2 * i);
+    s.terminal.row(2 * i + 1) = w * s.terminal0.row(2 * i + 1);
+  }
   // (18) reduces to a^T (u0 - u_omega) <= 0 with a = S^T nu (paper E12).
   const model::ThrustVec a = input.s.transpose() * input.x0.tail<6>();
   const double an = a.norm();

@@ -78,6 +78,10 @@ struct MpcInput {
   ThrustVec u_omega;                // thrust of the secondary law (18)
   ThrustVec lower, upper;           // per-thruster bounds (a failed thruster: 0, 0)
   model::AllocMatrix s;             // allocation matrix with failed columns zeroed
+  // Per axis, how much of it the thrusters can still act on (1: all): the
+  // state residuals of an axis are scaled by its square root, so a lost
+  // degree of freedom stops competing with the ones that are left.
+  Vec6 axis_share = Vec6::Ones();
 };
 
 struct MpcSummary {

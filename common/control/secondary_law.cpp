@@ -28,6 +28,7 @@ Vec6 SecondaryLaw::wrench(const State& x, const Vec6& eta_d, const Vec6& tau_e_b
   const Vec6 eta_dot = j * nu;
   Vec6 pid = options_.gains.kp.cwiseProduct(e) + options_.gains.kd.cwiseProduct(eta_dot);  // (20)
   if (options_.integral) pid += options_.gains.ki.cwiseProduct(integral_);
+  pid = pid.cwiseProduct(share_);
   return model::restoringForce<double>(model_, eta) - tau_e_body - j.transpose() * pid;  // (19)
 }
 

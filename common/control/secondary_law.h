@@ -45,6 +45,10 @@ class SecondaryLaw {
   // (Kp e)^T J nu + nu^T (tau - C nu - D nu - g) + (Ki I)^T e.
   double lyapunovRate(const State& x, const Vec6& eta_d, const Vec6& tau_body_total) const;
 
+  // Gains of each axis scaled by its controllable share (a thruster failure
+  // can leave a degree of freedom the thrusters cannot act on).
+  void setAxisShare(const Vec6& share) { share_ = share; }
+
   // J(eta)^T Ki I: the force the integral supplies (zero for PD).
   Vec6 integralForce(const Vec6& eta) const;
   const Vec6& integral() const { return integral_; }
@@ -58,6 +62,7 @@ class SecondaryLaw {
   SecondaryLawOptions options_;
   Vec6 integral_ = Vec6::Zero();
   Vec6 integral_bound_;  // |integral_i| <= integral_limit_i / Ki_i
+  Vec6 share_ = Vec6::Ones();
 };
 
 // J(eta) = blockdiag(R, T) (or (12)'s blockdiag(R, I)) as a matrix.

@@ -98,6 +98,20 @@ std::string describeLostDirections(const AllocMatrix& s, double rank_tolerance) 
   return out;
 }
 
+Vec6 controllableShare(const AllocMatrix& s, double rank_tolerance) {
+  const Eigen::MatrixXd sm = s;
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(sm, Eigen::ComputeFullU);
+  const Eigen::VectorXd sv = svd.singularValues();
+  const double smax = sv.size() ? sv(0) : 0.0;
+  Vec6 share = Vec6::Ones();
+  for (Eigen::Index k = 0; k < 6; ++k) {
+    const bool zero = k >= sv.size() || !(sv(k) > rank_tolerance * smax) || sv(k) == 0.0;
+    if (!zero) continue;
+    for (int i = 0; i < 6; ++i) share(i) -= svd.matrixU()(i, k) * svd.matrixU()(i, k);
+  }
+  return share.cwiseMax(0.0);
+}
+
 AllocMatrix withHealth(const AllocMatrix& s, const std::vector<bool>& healthy) {
   AllocMatrix out = s;
   for (Eigen::Index j = 0; j < s.cols(); ++j) {

@@ -58,6 +58,11 @@ BoundedAllocation allocateBounded(const AllocMatrix& s, const Vec6& tau, const T
 // "heave 0.98, pitch -0.21"; "" when S has rank 6.
 std::string describeLostDirections(const AllocMatrix& s, double rank_tolerance);
 
+// Per axis, the share of it S can still act on: 1 - sum over the lost
+// directions v (left singular vectors of zero singular values) of v_i^2.
+// All ones when S has rank 6.
+Vec6 controllableShare(const AllocMatrix& s, double rank_tolerance);
+
 // S with the columns of failed thrusters zeroed (health[i] == false).
 AllocMatrix withHealth(const AllocMatrix& s, const std::vector<bool>& healthy);
 

@@ -2,11 +2,25 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 
 #include "common/control/allocator.h"
 #include "common/model/disturbance.h"
 
 namespace holdfast::sim {
+
+ThrusterFailure parseThrusterFailure(const std::string& text, int thrusters) {
+  const size_t at = text.find('@');
+  char* end = nullptr;
+  const long i = at == std::string::npos ? -1 : std::strtol(text.c_str(), &end, 10);
+  const bool index_ok = at != std::string::npos && end == text.c_str() + at && i >= 0 && i < thrusters;
+  const double t = index_ok ? std::strtod(text.c_str() + at + 1, &end) : NAN;
+  if (!index_ok || *end != '\0' || !std::isfinite(t) || t < 0) {
+    throw config::ConfigError("command line --fail-thruster = '" + text + "': expected I@T with I in 0.." +
+                              std::to_string(thrusters - 1) + " and T >= 0 s");
+  }
+  return {static_cast<int>(i), t};
+}
 
 RunSetup makeRunSetup(const config::Config& c) {
   RunSetup r;

@@ -23,6 +23,10 @@ struct ThrusterFailure {
   double time_s = 0.0;
 };
 
+// "I@T": thruster I (0-based) fails at simulated time T s. Throws
+// config::ConfigError naming the flag and the text.
+ThrusterFailure parseThrusterFailure(const std::string& text, int thrusters);
+
 // Everything a run needs, built from a validated configuration.
 struct RunSetup {
   control::ControllerOptions controller;

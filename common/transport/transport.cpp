@@ -146,15 +146,15 @@ namespace {
 
 // Fast DDS logs to stdout by default; stdout carries the services' READY and
 // STATS lines, so everything it says goes to stderr, warnings and worse only.
-void routeFastDdsLog() {
+void routeFastDdsLog(bool warnings) {
   static std::once_flag once;
   std::call_once(once, [] {
     dds::Log::ClearConsumers();
     auto consumer = std::make_unique<dds::StdoutErrConsumer>();
     consumer->stderr_threshold(dds::Log::Kind::Info);
     dds::Log::RegisterConsumer(std::move(consumer));
-    dds::Log::SetVerbosity(dds::Log::Kind::Warning);
   });
+  dds::Log::SetVerbosity(warnings ? dds::Log::Kind::Warning : dds::Log::Kind::Error);
 }
 
 void loadProfiles(const std::string& file) {
@@ -174,7 +174,7 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
   if (options_.domain < 0 || options_.domain > 232) {
     throw TransportError("DDS domain id " + std::to_string(options_.domain) + " is outside 0..232");
   }
-  routeFastDdsLog();
+  routeFastDdsLog(options_.log_warnings);
   loadProfiles(options_.profiles_file);
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
@@ -277,6 +277,10 @@ struct Reader<T>::Impl : public dds::DataReaderListener {
         continue;
       }
       if (ordering == Ordering::kStrictStep) {
+        if (sample.step() < 0 || (have_last && sample.step() > last_step + kMaxStepJump)) {
+          ++counters.dropped_out_of_range;
+          continue;
+        }
         if (have_last && sample.step() <= last_step) {
           ++counters.dropped_out_of_order;
           continue;

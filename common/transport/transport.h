@@ -54,13 +54,20 @@ struct ReaderCounters {
   long long accepted = 0;              // handed to the service
   long long dropped_non_finite = 0;    // a NaN or an infinity in a field
   long long dropped_out_of_order = 0;  // step not newer than the last accepted
+  long long dropped_out_of_range = 0;  // negative step, or too far ahead of the last accepted
   long long dropped_overflow = 0;      // the service did not keep up (queue full)
   long long lost = 0;                  // DDS reported the sample lost
   long long liveliness_lost = 0;       // a matched writer stopped asserting liveliness
-  long long dropped() const { return dropped_non_finite + dropped_out_of_order + dropped_overflow; }
+  long long dropped() const {
+    return dropped_non_finite + dropped_out_of_order + dropped_out_of_range + dropped_overflow;
+  }
 };
 
+// kStrictStep: a sample must carry a step newer than the last one accepted,
+// and at most kMaxStepJump ahead of it (a forged far-future step would
+// otherwise make every genuine sample after it look old).
 enum class Ordering { kAny, kStrictStep };
+inline constexpr long long kMaxStepJump = 3000;  // 60 s at 50 Hz
 
 struct ParticipantOptions {
   int domain = 0;
@@ -68,6 +75,7 @@ struct ParticipantOptions {
   std::string profiles_file;                  // deploy/dds/sil.xml, vehicle.xml, topside.xml
   std::string participant_profile = "holdfast_participant";
   std::string security_dir;                   // issue #6: DDS Security; empty: none
+  bool log_warnings = true;                   // Fast DDS warnings on stderr (errors always)
 };
 
 template <typename T>

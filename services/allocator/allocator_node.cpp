@@ -7,24 +7,12 @@
 
 #include "common/config/setup.h"
 #include "common/control/allocator.h"
+#include "common/sim/closed_loop.h"
 #include "common/model/allocation.h"
 #include "common/util/json.h"
 #include "services/common/messages.h"
 
 namespace holdfast::service {
-
-std::pair<int, double> parseFailure(const std::string& text, int thrusters) {
-  const size_t at = text.find('@');
-  char* end = nullptr;
-  const long i = at == std::string::npos ? -1 : std::strtol(text.c_str(), &end, 10);
-  const bool index_ok = at != std::string::npos && end == text.c_str() + at && i >= 0 && i < thrusters;
-  const double t = index_ok ? std::strtod(text.c_str() + at + 1, &end) : NAN;
-  if (!index_ok || *end != '\0' || !std::isfinite(t) || t < 0) {
-    throw std::invalid_argument("--fail-thruster '" + text + "': expected I@T with I in 0.." +
-                                std::to_string(thrusters - 1) + " and T >= 0 seconds");
-  }
-  return {static_cast<int>(i), t};
-}
 
 int runAllocator(const AllocatorNodeOptions& o) {
   const std::string name = "holdfast-allocator";
@@ -33,8 +21,11 @@ int runAllocator(const AllocatorNodeOptions& o) {
   const double dt = lc.merged.control().sample_period_s();
   std::vector<std::pair<int, double>> failures;
   try {
-    for (const auto& f : o.failures) failures.push_back(parseFailure(f, act.count()));
-  } catch (const std::invalid_argument& e) {
+    for (const auto& f : o.failures) {
+      const sim::ThrusterFailure tf = sim::parseThrusterFailure(f, act.count());
+      failures.emplace_back(tf.index, tf.time_s);
+    }
+  } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
     return 2;
   }

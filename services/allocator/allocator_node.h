@@ -15,7 +15,4 @@ struct AllocatorNodeOptions {
 
 int runAllocator(const AllocatorNodeOptions& o);
 
-// "I@T" -> (index, time); throws std::invalid_argument naming the text.
-std::pair<int, double> parseFailure(const std::string& text, int thrusters);
-
 }  // namespace holdfast::service

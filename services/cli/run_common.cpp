@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <ctime>
@@ -44,6 +45,7 @@ void addRunFlags(CLI::App* app, RunFlags* f) {
   app->add_flag("--json", f->json, "Print the summary as one JSON object (progress goes to stderr)");
   app->add_flag("--no-plot", f->no_plot, "Skip the PNG plot");
   app->add_option("--csv", f->csv, "Also write the per-step CSV here");
+  app->add_option("--fail-thruster", f->failures, "Kill thruster I at simulated time T s: I@T (repeatable)");
 }
 
 std::string sourcePath(const std::string& rel) { return std::string(HOLDFAST_SOURCE_DIR) + "/" + rel; }

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "common/config/overrides.h"
+#include "common/sim/closed_loop.h"
 
 namespace holdfast::cli {
 
@@ -17,6 +18,7 @@ struct RunFlags {
   bool json = false;
   bool no_plot = false;
   std::string csv;
+  std::vector<std::string> failures;  // --fail-thruster I@T
 };
 
 // --config --profile --controller --scenario --initial --setpoint --disturbance

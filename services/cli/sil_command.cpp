@@ -35,11 +35,11 @@ struct SilFlags {
   RunFlags run;
   bool realtime = false;
   int domain = -1;
-  std::vector<std::string> failures;
   bool restart = false;
   std::string dds_profile;
   std::string secure_dir;
   double stall_timeout_s = 20.0;
+  int rt_priority = 0;
 };
 
 std::string binDir() {
@@ -78,15 +78,11 @@ int runSil(const SilFlags& f) {
     return 2;
   }
   const config::Config& c = lc.merged;
-  for (const auto& fail : f.failures) {
-    const size_t at = fail.find('@');
-    char* end = nullptr;
-    const long i = at == std::string::npos ? -1 : std::strtol(fail.c_str(), &end, 10);
-    if (at == std::string::npos || end != fail.c_str() + at || i < 0 || i >= setup.allocator.s.cols()) {
-      std::fprintf(stderr, "holdfast sil: --fail-thruster '%s': expected I@T with I in 0..%ld\n", fail.c_str(),
-                   static_cast<long>(setup.allocator.s.cols()) - 1);
-      return 2;
-    }
+  try {
+    for (const auto& fail : f.run.failures) sim::parseThrusterFailure(fail, static_cast<int>(setup.allocator.s.cols()));
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "holdfast sil: %s\n", e.what());
+    return 2;
   }
   const int domain = reserveDomain(f.domain);
   if (domain < 0) {
@@ -120,6 +116,7 @@ int runSil(const SilFlags& f) {
   po.name = "holdfast-sil";
   po.profiles_file = f.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : f.dds_profile;
   po.security_dir = f.secure_dir;
+  po.log_warnings = false;  // the services' warnings are in their logs
   std::unique_ptr<transport::Participant> participant;
   std::unique_ptr<Recorder> recorder;
   try {
@@ -142,6 +139,7 @@ int runSil(const SilFlags& f) {
     std::vector<std::string> a{bin + "/" + svc, "--config", config_path, "--domain", std::to_string(domain),
                                "--dds-profile", po.profiles_file, "--run-id", info.run_id};
     if (f.realtime) a.push_back("--realtime");
+    if (f.rt_priority > 0 && svc != "holdfast-logger") a.insert(a.end(), {"--rt-priority", std::to_string(f.rt_priority)});
     if (!f.secure_dir.empty()) {
       a.push_back("--secure");
       a.push_back(f.secure_dir);
@@ -158,7 +156,7 @@ int runSil(const SilFlags& f) {
       ch.argv.insert(ch.argv.end(), {"--wait-subscribers", "5", "--start-signal"});
     }
     if (ch.name == "holdfast-allocator") {
-      for (const auto& fail : f.failures) ch.argv.insert(ch.argv.end(), {"--fail-thruster", fail});
+      for (const auto& fail : f.run.failures) ch.argv.insert(ch.argv.end(), {"--fail-thruster", fail});
     }
     sup.add(std::move(ch));
   }
@@ -196,7 +194,7 @@ int runSil(const SilFlags& f) {
   sup.signal("holdfast-plant", SIGUSR1);
   const auto t_start = std::chrono::steady_clock::now();
   auto last_progress = t_start, last_step_change = t_start;
-  long long last_step = -1;
+  long long last_step = -1, progress_bucket = -1;
   int exit_rc = 0;
   std::vector<std::string> restarted;
   for (;;) {
@@ -207,14 +205,21 @@ int runSil(const SilFlags& f) {
       last_step = k;
       last_step_change = now;
     }
-    if (now - last_progress > std::chrono::milliseconds(250)) {
+    // A progress line in place on a terminal; one line per 10 simulated
+    // seconds otherwise (CI logs).
+    const bool tty = isatty(STDERR_FILENO) != 0;
+    const bool tick = tty ? now - last_progress > std::chrono::milliseconds(250)
+                          : k >= 0 && k / static_cast<long long>(std::llround(10.0 / dt)) != progress_bucket;
+    if (tick) {
       last_progress = now;
+      progress_bucket = k / static_cast<long long>(std::llround(10.0 / dt));
       const model::State x = recorder->newestState();
       const model::Vec6 e = model::poseError(x.head<6>(), setup.scenario.setpoint_eta);
       int alive = 0;
       for (const auto& ch : sup.children()) alive += ch.running ? 1 : 0;
-      std::fprintf(stderr, "\rholdfast sil: t = %6.2f / %.1f s   position error %7.3f m   %d/5 processes   ",
-                   static_cast<double>(std::max(k, 0LL)) * dt, setup.scenario.duration_s, e.head<3>().norm(), alive);
+      std::fprintf(stderr, "%sholdfast sil: t = %6.2f / %.1f s   position error %7.3f m   %d/5 processes   %s",
+                   tty ? "\r" : "", static_cast<double>(std::max(k, 0LL)) * dt, setup.scenario.duration_s,
+                   e.head<3>().norm(), alive, tty ? "" : "\n");
       std::fflush(stderr);
     }
     const Child* plant = sup.find("holdfast-plant");
@@ -262,7 +267,7 @@ int runSil(const SilFlags& f) {
   long long dropped = recorder->dropped(), lost = 0;
   for (const auto& ch : sup.children()) {
     const double d = statNumber(ch.stats, "dropped_non_finite") + statNumber(ch.stats, "dropped_out_of_order") +
-                     statNumber(ch.stats, "dropped_overflow");
+                     statNumber(ch.stats, "dropped_out_of_range") + statNumber(ch.stats, "dropped_overflow");
     if (std::isfinite(d)) dropped += static_cast<long long>(d);
     const double l = statNumber(ch.stats, "lost");
     if (std::isfinite(l)) lost += static_cast<long long>(l);
@@ -273,6 +278,7 @@ int runSil(const SilFlags& f) {
   const bool complete = have_final && static_cast<long long>(records.size()) == total;
 
   JsonWriter x;
+  x.beginObject();
   x.key("domain").value(domain);
   x.key("complete").value(complete);
   x.key("processes").beginArray();
@@ -299,8 +305,8 @@ int runSil(const SilFlags& f) {
   f.realtime && std::isfinite(p50) ? x.value(p50) : x.null();
   x.key("latency_ms_p99");
   f.realtime && std::isfinite(p99) ? x.value(p99) : x.null();
-  std::string extra = x.str();
-  extra.erase(0, extra.find_first_not_of(','));
+  x.endObject();
+  const std::string extra = x.str().substr(1, x.str().size() - 2);  // fields to add to the summary
 
   const std::string csv = dir + "/sim.csv", summary = dir + "/summary.json";
   {
@@ -355,10 +361,12 @@ void addSilCommand(CLI::App& root, std::vector<Command>& out) {
   addRunFlags(s, &f->run);
   s->add_flag("--realtime", f->realtime, "Step the plant on a 50 Hz monotonic timer (default: lockstep)");
   s->add_option("--domain", f->domain, "DDS domain id (default: a free one, chosen at random)")->check(CLI::Range(0, 232));
-  s->add_option("--fail-thruster", f->failures, "Kill thruster I at T s: I@T (repeatable)");
   s->add_flag("--restart", f->restart, "Restart a service that dies (not the plant), as systemd would");
   s->add_option("--dds-profile", f->dds_profile, "Fast DDS QoS XML (default deploy/dds/sil.xml)");
   s->add_option("--secure", f->secure_dir, "DDS Security directory from deploy/security/make-pki");
+  s->add_option("--rt-priority", f->rt_priority,
+                "SCHED_FIFO priority for plant, disturbance, controller and allocator (needs root or CAP_SYS_NICE)")
+      ->check(CLI::Range(0, 99));
   s->add_option("--stall-timeout", f->stall_timeout_s, "Stop when no step completes for this long, s")->capture_default_str();
   out.push_back({s, [f] { return runSil(*f); }});
 }

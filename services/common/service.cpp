@@ -1,6 +1,10 @@
 #include "services/common/service.h"
 
+#include <sched.h>
+
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
@@ -43,6 +47,8 @@ void addCommonOptions(CLI::App* app, CommonOptions* o) {
   app->add_option("--run-id", o->run_id, "Run id (for logs)");
   app->add_option("--secure", o->secure_dir, "DDS Security directory written by deploy/security/make-pki");
   app->add_option("--identity", o->identity, "DDS participant name and security identity (default: the service)");
+  app->add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority for all threads (0: normal scheduling)")
+      ->check(CLI::Range(0, 99));
   app->add_option("--ready-timeout", o->ready_timeout_s, "Seconds to wait for peers before giving up")
       ->capture_default_str();
 }
@@ -83,12 +89,23 @@ void installSignalHandlers() {
 bool stopRequested() { return g_stop.load(); }
 bool startRequested() { return g_start.load(); }
 
+void applySchedulingOrWarn(const std::string& service, const CommonOptions& o) {
+  if (o.rt_priority <= 0) return;
+  sched_param p{};
+  p.sched_priority = o.rt_priority;
+  if (sched_setscheduler(0, SCHED_FIFO, &p) != 0) {
+    std::fprintf(stderr, "%s: warning: cannot use SCHED_FIFO priority %d (%s); running with normal scheduling\n",
+                 service.c_str(), o.rt_priority, std::strerror(errno));
+  }
+}
+
 std::unique_ptr<transport::Participant> makeParticipant(const std::string& service, const CommonOptions& o) {
   transport::ParticipantOptions p;
   p.domain = o.domain;
   p.name = o.identity.empty() ? service : o.identity;
   p.profiles_file = o.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : o.dds_profile;
   p.security_dir = o.secure_dir;
+  applySchedulingOrWarn(service, o);
   try {
     return std::make_unique<transport::Participant>(p);
   } catch (const transport::TransportError& e) {
@@ -114,6 +131,7 @@ std::string countersJson(const transport::ReaderCounters& c) {
   j.beginObject();
   j.field("received", c.received).field("accepted", c.accepted);
   j.field("dropped_non_finite", c.dropped_non_finite).field("dropped_out_of_order", c.dropped_out_of_order);
+  j.field("dropped_out_of_range", c.dropped_out_of_range);
   j.field("dropped_overflow", c.dropped_overflow).field("lost", c.lost).field("liveliness_lost", c.liveliness_lost);
   j.endObject();
   return j.str();

@@ -31,7 +31,12 @@ struct CommonOptions {
   std::string secure_dir;
   double ready_timeout_s = 30.0;
   std::string identity;      // DDS Security identity and participant name (default: the service)
+  int rt_priority = 0;       // > 0: SCHED_FIFO at this priority for every thread (needs CAP_SYS_NICE)
 };
+
+// Applies --rt-priority before any thread exists, so that the DDS threads and
+// the solver's worker inherit it. Warns (and carries on) without permission.
+void applySchedulingOrWarn(const std::string& service, const CommonOptions& o);
 
 void addCommonOptions(CLI::App* app, CommonOptions* o);
 
