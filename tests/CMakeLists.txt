@@ -48,3 +48,13 @@ target_compile_definitions(holdfast_bench PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT
 holdfast_test(holdfast_slow_test LABEL slow
   SOURCES control/slow_test.cpp
   LIBS holdfast_sim)
+
+add_executable(holdfast_test_inject sil/inject_main.cpp)
+target_link_libraries(holdfast_test_inject PRIVATE holdfast_transport holdfast_warnings)
+
+# Real processes over Fast DDS; run serially (ctest without -j).
+holdfast_test(holdfast_sil_test LABEL integration
+  SOURCES sil/sil_test.cpp
+  LIBS holdfast_config)
+add_dependencies(holdfast_sil_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
+                 holdfast_allocator holdfast_logger holdfast_test_inject)

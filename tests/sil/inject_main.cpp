@@ -1,0 +1,47 @@
+// holdfast_test_inject: publishes bad vehicle_state samples on a domain, as
+// a faulty or hostile participant would: NaN fields, a step from the past,
+// a step far in the future. For the SIL fault tests only.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <string>
+#include <thread>
+
+#include "common/transport/transport.h"
+#include "idl/VehicleState.h"
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: holdfast_test_inject DOMAIN PROFILE_XML COUNT\n");
+    return 2;
+  }
+  holdfast::transport::ParticipantOptions po;
+  po.domain = std::atoi(argv[1]);
+  po.name = "holdfast-test-inject";
+  po.profiles_file = argv[2];
+  holdfast::transport::Participant p(po);
+  auto w = p.writer<holdfast::msg::VehicleState>(holdfast::transport::topic::kVehicleState, "lockstep");
+  for (int i = 0; i < 200 && w.get() != nullptr && w->matchedReaders() < 2; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const int count = std::atoi(argv[3]);
+  for (int i = 0; i < count; ++i) {
+    holdfast::msg::VehicleState nan;
+    nan.step(1000000 + i);
+    nan.eta()[2] = std::numeric_limits<double>::quiet_NaN();
+    w->write(nan);
+    holdfast::msg::VehicleState past;
+    past.step(1);
+    past.eta()[0] = 100.0;  // a wild state that must not be acted on
+    w->write(past);
+    holdfast::msg::VehicleState future;
+    future.step(100000000);
+    future.eta()[0] = -100.0;
+    w->write(future);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::printf("injected %d x 3 samples, %d readers matched\n", count, w->matchedReaders());
+  return 0;
+}

@@ -1,0 +1,292 @@
+// The distributed SIL with real processes: equality with the in-process
+// simulation, and the faults a vehicle must survive.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "tests/support/process.h"
+#include "tests/support/temp_dir.h"
+
+namespace holdfast {
+namespace {
+
+using testing::binary;
+using testing::runCommand;
+
+// Minimal readers for the summary JSON and the CSV.
+double number(const std::string& json, const std::string& key, size_t from = 0) {
+  const size_t p = json.find("\"" + key + "\":", from);
+  if (p == std::string::npos) return std::nan("");
+  const char* s = json.c_str() + p + key.size() + 3;
+  if (std::string(s, 4) == "null") return std::nan("");
+  return std::strtod(s, nullptr);
+}
+
+// The "stats" object of process `name` in the summary.
+std::string processJson(const std::string& json, const std::string& name) {
+  const size_t p = json.find("\"name\":\"" + name + "\"");
+  if (p == std::string::npos) return "";
+  const size_t e = json.find("{\"name\":", p + 1);
+  return json.substr(p, e == std::string::npos ? std::string::npos : e - p);
+}
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int col(const std::string& name) const {
+    for (size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  }
+  double at(size_t row, const std::string& name) const { return std::stod(rows[row][static_cast<size_t>(col(name))]); }
+};
+
+Csv readCsv(const std::string& path) {
+  Csv c;
+  std::ifstream in(path);
+  std::string line;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    std::stringstream ss(l);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) out.push_back(cell);
+    if (!l.empty() && l.back() == ',') out.push_back("");
+    return out;
+  };
+  if (std::getline(in, line)) c.header = split(line);
+  while (std::getline(in, line)) c.rows.push_back(split(line));
+  return c;
+}
+
+std::string cli() { return binary("holdfast-cli"); }
+
+struct SilRun {
+  int exit_code = -1;
+  std::string json;
+  std::string csv;
+  std::string dir;
+};
+
+// `holdfast sil ARGS --json --no-plot` in the background; `during` runs while
+// it does, with the run directory once pids.json exists.
+SilRun sil(const testing::TempDir& runs, const std::string& args,
+        const std::function<void(const std::string& dir)>& during = nullptr) {
+  SilRun r;
+  const std::string csv = runs.file("run-" + std::to_string(std::rand()) + ".csv");
+  std::thread t;
+  if (during) {
+    t = std::thread([&] {
+      for (int i = 0; i < 400; ++i) {
+        for (const auto& e : std::filesystem::directory_iterator(runs.path())) {
+          if (e.is_directory() && std::filesystem::exists(e.path() / "pids.json")) {
+            during(e.path().string());
+            return;
+          }
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(25));
+      }
+    });
+  }
+  const auto res = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --json --no-plot --csv " +
+                                  csv + " " + args,
+                              /*merge_stderr=*/false);
+  if (t.joinable()) t.join();
+  r.exit_code = res.exit_code;
+  r.json = res.output;
+  r.csv = csv;
+  const size_t p = r.json.find("\"output_dir\":\"");
+  if (p != std::string::npos) r.dir = r.json.substr(p + 14, r.json.find('"', p + 14) - p - 14);
+  return r;
+}
+
+long long pidOf(const std::string& dir, const std::string& name) {
+  std::ifstream in(dir + "/pids.json");
+  const std::string s((std::istreambuf_iterator<char>(in)), {});
+  return static_cast<long long>(number(s, name));
+}
+
+const char* kState[] = {"x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"};
+
+class Equality : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(Equality, LockstepSilEqualsSimAtEveryStep) {
+  testing::TempDir runs;
+  const std::string args = std::string("--controller ") + GetParam() + " --duration 8";
+  const std::string sim_csv = runs.file("sim.csv");
+  const auto s = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sim --no-plot --csv " + sim_csv +
+                            " " + args);
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const SilRun r = sil(runs, args);
+  ASSERT_EQ(r.exit_code, 0) << r.json;
+  const Csv a = readCsv(sim_csv), b = readCsv(r.csv);
+  ASSERT_EQ(a.rows.size(), 400u);
+  ASSERT_EQ(b.rows.size(), a.rows.size());
+  double worst = 0;
+  for (size_t k = 0; k < a.rows.size(); ++k) {
+    for (const char* v : kState) worst = std::max(worst, std::abs(a.at(k, v) - b.at(k, v)));
+  }
+  EXPECT_LE(worst, 1e-9) << GetParam();
+  EXPECT_EQ(number(r.json, "dropped_messages"), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Controllers, Equality, ::testing::Values("pd", "pid", "mpc", "lmpc", "lbmpc"));
+
+TEST(Faults, ControllerKilledMeansZeroThrustWithinThreePeriods) {
+  testing::TempDir runs;
+  const SilRun r = sil(runs, "--realtime --duration 6", [](const std::string& dir) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
+  });
+  EXPECT_EQ(r.exit_code, 1) << r.json;  // a process died
+  const std::string ctl = processJson(r.json, "holdfast-controller");
+  EXPECT_NE(ctl.find("\"signal\":9"), std::string::npos) << ctl;
+  EXPECT_NE(ctl.find("\"died\":true"), std::string::npos) << ctl;
+  EXPECT_NE(processJson(r.json, "holdfast-plant").find("\"exit_code\":0"), std::string::npos);
+  EXPECT_NE(processJson(r.json, "holdfast-logger").find("\"exit_code\":0"), std::string::npos);
+  EXPECT_NE(r.json.find("\"complete\":true"), std::string::npos) << "the plant kept running";
+  const Csv c = readCsv(r.csv);
+  // The last step the controller answered, then zero thrust within 3 periods.
+  long long last = -1;
+  for (size_t k = 0; k < c.rows.size(); ++k) {
+    if (c.rows[k][static_cast<size_t>(c.col("law"))] != "HOLD") last = static_cast<long long>(k);
+  }
+  ASSERT_GT(last, 20);
+  ASSERT_LT(last + 10, static_cast<long long>(c.rows.size()));
+  for (size_t k = static_cast<size_t>(last) + 4; k < c.rows.size(); ++k) {
+    for (const auto& h : c.header) {
+      if (h.rfind("applied_", 0) == 0) {
+        ASSERT_EQ(c.at(k, h), 0.0) << "step " << k << " " << h;
+      }
+    }
+  }
+}
+
+TEST(Faults, FrozenControllerGivesZeroThrustAndResumesWithinTheSlewLimit) {
+  testing::TempDir runs;
+  const SilRun r = sil(runs, "--realtime --duration 7", [](const std::string& dir) {
+    const pid_t pid = static_cast<pid_t>(pidOf(dir, "holdfast-controller"));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    ::kill(pid, SIGSTOP);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+    ::kill(pid, SIGCONT);
+  });
+  EXPECT_EQ(r.exit_code, 0) << r.json;  // frozen, not dead
+  const Csv c = readCsv(r.csv);
+  // Somewhere in the run: a stretch of zero thrust, and commands after it.
+  size_t zero_run = 0, longest = 0, last_zero = 0;
+  for (size_t k = 1; k < c.rows.size(); ++k) {
+    bool all_zero = true;
+    for (const auto& h : c.header) {
+      if (h.rfind("applied_", 0) == 0 && c.at(k, h) != 0.0) all_zero = false;
+    }
+    zero_run = all_zero ? zero_run + 1 : 0;
+    if (zero_run > longest) {
+      longest = zero_run;
+      last_zero = k;
+    }
+  }
+  EXPECT_GE(longest, 30u) << "about 1 s of zero thrust while frozen";
+  bool resumed = false;
+  for (size_t k = last_zero + 1; k < c.rows.size(); ++k) resumed = resumed || c.rows[k][static_cast<size_t>(c.col("law"))] != "HOLD";
+  EXPECT_TRUE(resumed);
+  // Never a jump larger than the slew limit (400 N/s x 20 ms), frozen or not.
+  for (size_t k = 1; k < c.rows.size(); ++k) {
+    for (const auto& h : c.header) {
+      if (h.rfind("applied_", 0) == 0) {
+        ASSERT_LE(std::abs(c.at(k, h) - c.at(k - 1, h)), 8.0 + 1e-9) << k << " " << h;
+      }
+    }
+  }
+}
+
+TEST(Faults, RestartedControllerResynchronisesAndTheVehicleSettles) {
+  testing::TempDir runs;
+  const SilRun r = sil(runs, "--realtime --duration 9 --restart", [](const std::string& dir) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+    ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
+  });
+  EXPECT_EQ(r.exit_code, 1) << "a process died, even if it came back";
+  EXPECT_NE(processJson(r.json, "holdfast-controller").find("\"restarts\":1"), std::string::npos) << r.json;
+  EXPECT_LT(number(r.json, "final_pos_err_m"), 0.05) << r.json;
+  EXPECT_FALSE(std::isnan(number(r.json, "settle_time_s"))) << r.json;
+}
+
+TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
+  testing::TempDir runs;
+  std::string injected;
+  const SilRun r = sil(runs, "--realtime --duration 5 --domain 231", [&](const std::string&) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    injected = runCommand(binary("holdfast_test_inject") + " 231 " + testing::sourcePath("deploy/dds/sil.xml") + " 10").output;
+  });
+  ASSERT_EQ(r.exit_code, 0) << r.json;
+  EXPECT_NE(injected.find("injected 10"), std::string::npos) << injected;
+  const std::string ctl = processJson(r.json, "holdfast-controller");
+  const size_t st = ctl.find("\"state_in\"");
+  ASSERT_NE(st, std::string::npos) << ctl;
+  EXPECT_GE(number(ctl, "dropped_non_finite", st), 10) << ctl;
+  EXPECT_GE(number(ctl, "dropped_out_of_order", st), 10) << ctl;
+  EXPECT_GE(number(ctl, "dropped_out_of_range", st), 10) << ctl;
+  // No command came from them: the controller answered only the plant's states.
+  EXPECT_LE(number(ctl, "processed"), 251) << ctl;
+  EXPECT_GT(number(r.json, "dropped_messages"), 0);
+  EXPECT_LT(number(r.json, "final_pos_err_m"), 0.05);
+}
+
+TEST(Faults, Vectored8SurvivesAThrusterFailure) {
+  testing::TempDir runs;
+  const SilRun r = sil(runs, "--profile vectored8 --initial 2,-2,1.5,0,0,1.0 --fail-thruster 2@3 --duration 20");
+  ASSERT_EQ(r.exit_code, 0) << r.json;
+  EXPECT_FALSE(std::isnan(number(r.json, "settle_time_s"))) << r.json;
+  EXPECT_LT(number(r.json, "final_pos_err_m"), 0.05);
+  const std::string alloc = processJson(r.json, "holdfast-allocator");
+  EXPECT_NE(alloc.find("\"rank\":6"), std::string::npos) << alloc;
+}
+
+TEST(Faults, Sasuv6LosesPitchNamesItAndKeepsTheRest) {
+  testing::TempDir runs;
+  const SilRun r = sil(runs, "--fail-thruster 4@10 --duration 30");  // z_fore
+  ASSERT_EQ(r.exit_code, 0) << r.json;
+  const std::string alloc = processJson(r.json, "holdfast-allocator");
+  EXPECT_NE(alloc.find("\"rank\":5"), std::string::npos) << alloc;
+  EXPECT_NE(alloc.find("pitch 0.98"), std::string::npos) << alloc;
+  const Csv c = readCsv(r.csv);
+  const size_t last = c.rows.size() - 1;
+  for (const char* v : {"x", "y", "z"}) EXPECT_LT(std::abs(c.at(last, v)), 0.05) << v;
+  for (const char* v : {"phi", "psi"}) EXPECT_LT(std::abs(c.at(last, v)), 0.05) << v;
+}
+
+TEST(Sil, TwoRunsAtOnceEachFinishWithTheirOwnResults) {
+  testing::TempDir runs_a, runs_b;
+  SilRun a, b;
+  std::thread ta([&] { a = sil(runs_a, "--duration 10"); });
+  std::thread tb([&] { b = sil(runs_b, "--duration 10 --controller mpc"); });
+  ta.join();
+  tb.join();
+  ASSERT_EQ(a.exit_code, 0) << a.json;
+  ASSERT_EQ(b.exit_code, 0) << b.json;
+  EXPECT_NE(number(a.json, "domain"), number(b.json, "domain"));
+  EXPECT_NE(a.json.find("\"controller\":\"lbmpc\""), std::string::npos);
+  EXPECT_NE(b.json.find("\"controller\":\"mpc\""), std::string::npos);
+  EXPECT_EQ(number(a.json, "dropped_messages"), 0);
+  EXPECT_EQ(number(b.json, "dropped_messages"), 0);
+  EXPECT_FALSE(std::isnan(number(a.json, "settle_time_s")));
+  EXPECT_FALSE(std::isnan(number(b.json, "settle_time_s")));
+}
+
+TEST(Sil, BadFlagsExitTwoAndStartNothing) {
+  testing::TempDir runs;
+  const auto r = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --fail-thruster 7@x");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("--fail-thruster = '7@x'"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::is_empty(runs.path()));
+}
+
+}  // namespace
+}  // namespace holdfast
