@@ -170,6 +170,7 @@ int runSil(const SilFlags& f) {
     std::ofstream pids(dir + "/pids.json");
     JsonWriter j;
     j.beginObject();
+    j.field("holdfast-sil", static_cast<long long>(getpid()));
     for (const auto& ch : sup.children()) j.field(ch.name, static_cast<long long>(ch.pid));
     j.endObject();
     pids << j.str() << "\n";

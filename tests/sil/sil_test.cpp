@@ -280,6 +280,51 @@ TEST(Sil, TwoRunsAtOnceEachFinishWithTheirOwnResults) {
   EXPECT_FALSE(std::isnan(number(b.json, "settle_time_s")));
 }
 
+bool alive(long long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) == 0; }
+
+std::vector<long long> servicePids(const std::string& dir) {
+  std::vector<long long> out;
+  for (const char* n : {"holdfast-plant", "holdfast-disturbance", "holdfast-controller", "holdfast-allocator", "holdfast-logger"}) {
+    out.push_back(pidOf(dir, n));
+  }
+  return out;
+}
+
+TEST(Sil, CtrlCStopsEverythingAndLeavesNoProcessBehind) {
+  testing::TempDir runs;
+  std::vector<long long> pids;
+  const SilRun r = sil(runs, "--realtime --duration 30", [&](const std::string& dir) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    pids = servicePids(dir);
+    // SIGINT to the supervisor, as Ctrl-C does (the terminal sends it to the
+    // whole group; the supervisor alone must be enough).
+    ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-sil")), SIGINT);
+  });
+  EXPECT_EQ(r.exit_code, 130);
+  ASSERT_EQ(pids.size(), 5u);
+  for (long long pid : pids) EXPECT_FALSE(alive(pid)) << pid;
+}
+
+TEST(Sil, KillingTheSupervisorTakesTheServicesWithIt) {
+  testing::TempDir runs;
+  std::vector<long long> pids;
+  const SilRun r = sil(runs, "--realtime --duration 30", [&](const std::string& dir) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    pids = servicePids(dir);
+    ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-sil")), SIGKILL);
+  });
+  EXPECT_NE(r.exit_code, 0);
+  ASSERT_EQ(pids.size(), 5u);
+  // PR_SET_PDEATHSIG: each service gets SIGTERM when the supervisor dies.
+  for (int i = 0; i < 100; ++i) {
+    bool any = false;
+    for (long long pid : pids) any = any || alive(pid);
+    if (!any) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  for (long long pid : pids) EXPECT_FALSE(alive(pid)) << pid;
+}
+
 TEST(Sil, BadFlagsExitTwoAndStartNothing) {
   testing::TempDir runs;
   const auto r = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --fail-thruster 7@x");
