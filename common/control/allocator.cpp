@@ -68,4 +68,25 @@ ActuatorOutput Allocator::timeout() {
   return out;
 }
 
+void CommandWatchdog::onState(long long step, Time arrived) {
+  newest_ = std::max(newest_, step);
+  if (step > answered_ && !pending_) {
+    pending_ = true;
+    oldest_pending_ = arrived;
+  }
+}
+
+void CommandWatchdog::answered(long long step) {
+  answered_ = std::max(answered_, step);
+  pending_ = newest_ > answered_;
+}
+
+bool CommandWatchdog::expired(Time now, long long* step) const {
+  if (!pending_) return false;
+  const Time since = !have_command_ ? oldest_pending_ : lockstep_ ? std::max(last_command_, oldest_pending_) : last_command_;
+  if (now - since <= timeout_) return false;
+  *step = newest_;
+  return true;
+}
+
 }  // namespace holdfast::control

@@ -4,6 +4,7 @@
 // arrived (the caller decides freshness on its own clock). Pure: no clocks.
 #pragma once
 
+#include <chrono>
 #include <vector>
 
 #include "common/control/controller.h"
@@ -48,6 +49,36 @@ class Allocator {
   model::AllocMatrix s_health_;
   ThrustVec lower_, upper_;
   ThrustVec last_;
+};
+
+// When the allocator must command zero thrust: no fresh command within the
+// timeout. Real time: measured from the last command (a state arrives every
+// period anyway). Lockstep: from the later of the last command and the
+// arrival of the oldest state still unanswered, so a slow plant step is not
+// taken for a dead controller. Before any command (the start of a run), from
+// the state. Pure: times are arguments.
+class CommandWatchdog {
+ public:
+  using Time = std::chrono::steady_clock::time_point;
+  CommandWatchdog(std::chrono::steady_clock::duration timeout, bool lockstep)
+      : timeout_(timeout), lockstep_(lockstep) {}
+  void onState(long long step, Time arrived);
+  void onCommand(Time at) { last_command_ = at; have_command_ = true; }
+  // A step was answered (by a command or a timeout).
+  void answered(long long step);
+  // True when zero thrust is due now; `step` is the newest unanswered state.
+  bool expired(Time now, long long* step) const;
+  long long lastAnswered() const { return answered_; }
+
+ private:
+  std::chrono::steady_clock::duration timeout_;
+  bool lockstep_;
+  Time last_command_{};
+  bool have_command_ = false;
+  long long answered_ = -1;
+  long long newest_ = -1;
+  bool pending_ = false;
+  Time oldest_pending_{};
 };
 
 }  // namespace holdfast::control

@@ -49,9 +49,9 @@ int runAllocator(const AllocatorNodeOptions& o) {
   }
   announceReady(name);
 
-  long long answered = -1;       // the last step an actuator command was published for
-  long long newest_state = -1;
-  Clock::time_point newest_state_arrival = Clock::now(), last_command = Clock::now();
+  control::CommandWatchdog watchdog(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout)),
+                                    !o.common.realtime);
+  Clock::time_point last_command = Clock::now();
   long long timeouts = 0, commands = 0;
   int rank = 6;
   std::string lost;
@@ -73,12 +73,12 @@ int runAllocator(const AllocatorNodeOptions& o) {
     st.thruster_count(static_cast<unsigned char>(n));
     for (int i = 0; i < n && i < 16; ++i) st.healthy()[static_cast<size_t>(i)] = allocator.health()[static_cast<size_t>(i)];
     put(st.unallocated(), out.unallocated);
-    st.command_age_s(std::chrono::duration<double>(Clock::now() - last_command).count());
+    st.command_age_s(commands == 0 ? 0.0 : std::chrono::duration<double>(Clock::now() - last_command).count());
     st.timeouts(timeouts);
     st.rank(rank);
     st.lost_dof(lost.substr(0, 95));
     status_out->write(st);
-    answered = step;
+    watchdog.answered(step);
   };
   const auto applyFailures = [&](long long step) {
     bool changed = false;
@@ -97,18 +97,19 @@ int runAllocator(const AllocatorNodeOptions& o) {
     }
   };
 
-  const auto timeout_d = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
   while (!stopRequested()) {
     notifier.waitUntil(Clock::now() + std::chrono::milliseconds(5));
     msg::VehicleState s;
     Clock::time_point arrived;
-    while (state_in->take(&s, &arrived)) {
-      newest_state = s.step();
-      newest_state_arrival = arrived;
-    }
+    while (state_in->take(&s, &arrived)) watchdog.onState(s.step(), arrived);
     msg::ThrustCommand cmd;
     while (command_in->take(&cmd)) {
-      if (cmd.step() <= answered) continue;  // that step was already answered (by a timeout)
+      if (cmd.step() <= watchdog.lastAnswered()) {
+        // That step was already answered by a timeout, but the controller is
+        // back: the next step waits for its command again.
+        watchdog.onCommand(Clock::now());
+        continue;
+      }
       if (cmd.thruster_count() != n) {
         spdlog::error("{}: command for {} thrusters, this vehicle has {}: ignored", name, cmd.thruster_count(), n);
         continue;
@@ -117,23 +118,18 @@ int runAllocator(const AllocatorNodeOptions& o) {
       const control::CommandMode mode = cmd.mode() == 1 ? control::CommandMode::kWrench : control::CommandMode::kThrust;
       const control::ActuatorOutput out = allocator.apply(mode, thrustOf(cmd.thrust(), n), vec6(cmd.wrench()));
       last_command = Clock::now();
+      watchdog.onCommand(last_command);
       ++commands;
       publish(cmd.step(), out, cmd.state_stamp_ns());
     }
-    // No fresh command: zero thrust. In lockstep the plant waits for the
-    // step it published; in real time it uses whatever arrived last.
-    const auto now = Clock::now();
-    const bool stale = now - last_command > timeout_d;
-    if (stale && newest_state > answered && now - newest_state_arrival > timeout_d) {
-      applyFailures(newest_state);
+    // No fresh command within the timeout: zero thrust, for the newest state
+    // (in lockstep the plant waits for it; in real time it holds the last).
+    long long step = -1;
+    if (watchdog.expired(Clock::now(), &step)) {
+      applyFailures(step);
       ++timeouts;
-      publish(newest_state, allocator.timeout(), 0);
-      spdlog::warn("{}: no command for {:.0f} ms: zero thrust (step {})", name,
-                   std::chrono::duration<double, std::milli>(now - last_command).count(), newest_state);
-    } else if (stale && o.common.realtime && now - newest_state_arrival > timeout_d &&
-               allocator.last().cwiseAbs().maxCoeff() > 0.0) {
-      ++timeouts;
-      publish(std::max(answered, newest_state), allocator.timeout(), 0);
+      publish(step, allocator.timeout(), 0);
+      spdlog::warn("{}: no fresh command within {:.0f} ms: zero thrust (step {})", name, timeout * 1e3, step);
     }
   }
   JsonWriter j;

@@ -54,6 +54,7 @@ std::vector<sim::StepRecord> Recorder::records(long long total, const model::Vec
   std::vector<sim::StepRecord> out;
   model::Vec6 eta_d = default_setpoint;
   std::vector<bool> healthy(static_cast<size_t>(n_), true);
+  model::ThrustVec held = model::ThrustVec::Zero(n_);  // real time: the plant holds the last command
   for (long long k = 0; k < total; ++k) {
     const auto s = states_.find(k);
     if (s == states_.end()) continue;  // not published (the run ended early)
@@ -85,7 +86,8 @@ std::vector<sim::StepRecord> Recorder::records(long long total, const model::Vec
       r.law = control::ActiveLaw::kHold;  // no command for this step (the controller was gone)
       r.optimizer = false;
     }
-    if (const auto a = actuators_.find(k); a != actuators_.end()) r.u_applied = service::thrustOf(a->second.thrust(), n_);
+    if (const auto a = actuators_.find(k); a != actuators_.end()) held = service::thrustOf(a->second.thrust(), n_);
+    r.u_applied = held;
     if (const auto h = healths_.find(k); h != healths_.end()) {
       for (int i = 0; i < n_; ++i) healthy[static_cast<size_t>(i)] = h->second.healthy()[static_cast<size_t>(i)];
     }

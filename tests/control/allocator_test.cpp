@@ -66,3 +66,63 @@ TEST(Allocator, RejectsANonFiniteCommandWithZeroThrust) {
 
 }  // namespace
 }  // namespace holdfast::control
+
+namespace holdfast::control {
+namespace {
+
+using std::chrono::milliseconds;
+
+TEST(CommandWatchdog, RealTimeZeroThrustExactlyOneTimeoutAfterTheLastCommand) {
+  CommandWatchdog w(milliseconds(60), /*lockstep=*/false);
+  const auto t0 = std::chrono::steady_clock::time_point{} + std::chrono::hours(1);
+  long long step = -1;
+  // Before any state there is nothing to answer.
+  EXPECT_FALSE(w.expired(t0 + milliseconds(500), &step));
+  // Start of a run: the first state, the first command 5 ms later.
+  w.onState(0, t0);
+  EXPECT_FALSE(w.expired(t0 + milliseconds(60), &step));
+  w.onCommand(t0 + milliseconds(5));
+  w.answered(0);
+  // Real time: states every 20 ms, the controller gone after step 0.
+  for (int k = 1; k <= 3; ++k) w.onState(k, t0 + milliseconds(20 * k));
+  EXPECT_FALSE(w.expired(t0 + milliseconds(65), &step));  // 60 ms after the command: not yet
+  ASSERT_TRUE(w.expired(t0 + milliseconds(66), &step));   // three periods later: zero
+  EXPECT_EQ(step, 3);
+  w.answered(3);
+  EXPECT_FALSE(w.expired(t0 + milliseconds(67), &step));
+  // ...and for every later state while the controller stays silent.
+  w.onState(4, t0 + milliseconds(80));
+  EXPECT_TRUE(w.expired(t0 + milliseconds(80), &step));
+  EXPECT_EQ(step, 4);
+}
+
+TEST(CommandWatchdog, LockstepCountsFromTheStateItWaitsFor) {
+  CommandWatchdog w(milliseconds(60), /*lockstep=*/true);
+  const auto t0 = std::chrono::steady_clock::time_point{} + std::chrono::hours(1);
+  long long step = -1;
+  w.onState(0, t0);
+  w.onCommand(t0 + milliseconds(1));
+  w.answered(0);
+  // The plant took 200 ms for its step (a busy machine): not a dead controller.
+  w.onState(1, t0 + milliseconds(200));
+  EXPECT_FALSE(w.expired(t0 + milliseconds(201), &step));
+  EXPECT_FALSE(w.expired(t0 + milliseconds(260), &step));
+  EXPECT_TRUE(w.expired(t0 + milliseconds(261), &step));
+  EXPECT_EQ(step, 1);
+}
+
+TEST(CommandWatchdog, AFreshCommandKeepsItQuiet) {
+  CommandWatchdog w(milliseconds(60), true);
+  const auto t0 = std::chrono::steady_clock::time_point{} + std::chrono::hours(1);
+  long long step = -1;
+  for (int k = 0; k < 100; ++k) {
+    const auto t = t0 + milliseconds(20 * k);
+    w.onState(k, t);
+    w.onCommand(t + milliseconds(1));
+    w.answered(k);
+    EXPECT_FALSE(w.expired(t + milliseconds(19), &step)) << k;
+  }
+}
+
+}  // namespace
+}  // namespace holdfast::control
