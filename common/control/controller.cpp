@@ -36,7 +36,8 @@ Controller::Controller(ControllerOptions options)
   result_plan_.assign(plan_size, 0.0);
   if (usesOptimizer(options_.kind)) {
     mpc_ = std::make_unique<Mpc>(options_.model, static_cast<int>(options_.s.cols()), options_.mpc);
-    worker_ = std::thread([this] { workerLoop(); });
+    // With a deadline the solve runs on a worker the watchdog can give up on.
+    if (options_.deadline_s > 0.0) worker_ = std::thread([this] { workerLoop(); });
   }
 }
 
@@ -157,29 +158,41 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
       const bool wait_forever = !(options_.deadline_s > 0.0);
       const auto deadline = received + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(options_.deadline_s));
-      {
+      MpcInput input;
+      input.x0 = in.x;
+      input.eta_d = in.eta_d;
+      input.tau_e_body = tau_e_body;
+      if (options_.mpc_integral_disturbance) input.tau_e_body += law_.integralForce(eta);
+      input.u_omega = out.u_secondary;
+      input.lower = lower_;
+      input.upper = upper_;
+      input.s = s_health_;
+      input.axis_share = axis_share_;
+      if (wait_forever) {
+        // No deadline (replay, tests): solve here, the result is awaited anyway.
+        std::function<void(long long)> hook;
+        {
+          std::lock_guard<std::mutex> lock(mutex_);
+          hook = hook_;
+        }
+        if (hook) hook(in.step);
+        mpc_->setPlan(warm_);
+        const auto started = Clock::now();
+        out.solve = mpc_->solve(input, nullptr);
+        out.solve.solve_time_s = std::chrono::duration<double>(Clock::now() - started).count();
+        std::copy(mpc_->plan().begin(), mpc_->plan().end(), result_plan_.begin());
+        finished = true;
+      } else {
         std::unique_lock<std::mutex> lock(mutex_);
         job_.id = in.step;
-        job_.input.x0 = in.x;
-        job_.input.eta_d = in.eta_d;
-        job_.input.tau_e_body = tau_e_body;
-        if (options_.mpc_integral_disturbance) job_.input.tau_e_body += law_.integralForce(eta);
-        job_.input.u_omega = out.u_secondary;
-        job_.input.lower = lower_;
-        job_.input.upper = upper_;
-        job_.input.s = s_health_;
-        job_.input.axis_share = axis_share_;
+        job_.input = input;
         std::copy(warm_.begin(), warm_.end(), job_.warm.begin());
         job_pending_ = true;  // replaces a job the worker has not started
         result_ready_ = false;
         job_cv_.notify_one();
         const auto ready = [&] { return result_ready_ && result_.id == in.step; };
-        if (wait_forever) {
-          done_cv_.wait(lock, ready);
-        } else {
-          done_cv_.wait_until(lock, deadline, ready);
-        }
-        if (ready() && (wait_forever || result_.finished <= deadline)) {
+        done_cv_.wait_until(lock, deadline, ready);
+        if (ready() && result_.finished <= deadline) {
           finished = true;
           out.solve = result_.summary;
           std::copy(result_.plan.begin(), result_.plan.end(), result_plan_.begin());

@@ -106,17 +106,21 @@ class RolloutCost final : public ceres::CostFunction {
     for (int k = 0; k < nh; ++k) {
       for (int i = 0; i < n; ++i) u(i) = params[k][i];
       if (want_j) {
-        model::Mat12 phi_k = model::Mat12::Identity();
-        model::Mat12xN gamma_k = model::Mat12xN::Zero(12, n);
-        for (int q = 0; q < sub; ++q) {
-          model::Mat12 phi;
-          model::Mat12xN gamma;
-          x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi, &gamma);
-          gamma_k = phi * gamma_k + gamma;
-          phi_k = phi * phi_k;
+        model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
+        model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
+        if (sub == 1) {
+          x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi_k, &gamma_k);
+        } else {
+          phi_k.setIdentity();
+          gamma_k.setZero(12, n);
+          for (int q = 0; q < sub; ++q) {
+            model::Mat12 phi;
+            model::Mat12xN gamma;
+            x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi, &gamma);
+            for (int c = 0; c < n; ++c) gamma_k.col(c) = phi * State(gamma_k.col(c)) + gamma.col(c);
+            phi_k = phi * phi_k;
+          }
         }
-        s.phi[static_cast<size_t>(k)] = phi_k;
-        s.gamma[static_cast<size_t>(k)] = gamma_k;
       } else {
         for (int q = 0; q < sub; ++q) {
           x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, nullptr, nullptr);
@@ -148,16 +152,13 @@ class RolloutCost final : public ceres::CostFunction {
       if (jacobians[j] == nullptr) continue;
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(jacobians[j], rows, n);
       jac.topRows(12 * (j)).setZero();
-      model::Mat12xN d = s.gamma[static_cast<size_t>(j)];  // dx_{j+1}/du_j
-      for (int m = j + 1; m <= nh; ++m) {
-        if (m > j + 1) d = s.phi[static_cast<size_t>(m - 1)] * d;
-        jac.middleRows(12 * (m - 1), 12) = s.sqrt_q.asDiagonal() * d;
-        if (m == nh) {
-          if (s.cost_to_go) {
-            jac.bottomRows(12) = s.terminal_g * d;
-          } else {
-            jac.bottomRows(12) = s.sqrt_z.asDiagonal() * d;
-          }
+      // dx_m/du_j column by column (fixed-size products).
+      for (int c = 0; c < n; ++c) {
+        State d = s.gamma[static_cast<size_t>(j)].col(c);  // dx_{j+1}/du_j
+        for (int m = j + 1; m <= nh; ++m) {
+          if (m > j + 1) d = s.phi[static_cast<size_t>(m - 1)] * d;
+          jac.block(12 * (m - 1), c, 12, 1) = s.sqrt_q.cwiseProduct(d);
+          if (m == nh) jac.block(12 * nh, c, 12, 1) = s.cost_to_go ? State(s.terminal_g * d) : State(s.sqrt_z.cwiseProduct(d));
         }
       }
     }

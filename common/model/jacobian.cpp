@@ -114,14 +114,17 @@ State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const S
     *phi = i12 + (h / 6.0) * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
   }
   if (gamma != nullptr) {
-    // df/du = [0; M^-1 S], the same at every stage.
-    Mat12xN g = Mat12xN::Zero(12, s.cols());
-    for (int i = 0; i < 6; ++i) g.row(6 + i) = s.row(i) / p.inertia(i);
-    const Mat12xN k1u = g;
-    const Mat12xN k2u = f2 * (0.5 * h * k1u) + g;
-    const Mat12xN k3u = f3 * (0.5 * h * k2u) + g;
-    const Mat12xN k4u = f4 * (h * k3u) + g;
-    *gamma = (h / 6.0) * (k1u + 2.0 * k2u + 2.0 * k3u + k4u);
+    // df/du = [0; M^-1 S], the same at every stage. Column by column: fixed
+    // 12 x 12 products, much cheaper than a dynamic-size matrix product.
+    gamma->resize(12, s.cols());
+    for (Eigen::Index c = 0; c < s.cols(); ++c) {
+      State g = State::Zero();
+      for (int i = 0; i < 6; ++i) g(6 + i) = s(i, c) / p.inertia(i);
+      const State k2u = f2 * (0.5 * h * g) + g;
+      const State k3u = f3 * (0.5 * h * k2u) + g;
+      const State k4u = f4 * (h * k3u) + g;
+      gamma->col(c) = (h / 6.0) * (g + 2.0 * k2u + 2.0 * k3u + k4u);
+    }
   }
   return next;
 }
