@@ -60,3 +60,17 @@ add_library(holdfast_transport STATIC
   transport/transport.cpp)
 target_include_directories(holdfast_transport PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_transport PUBLIC holdfast_msgs PRIVATE holdfast_warnings)
+
+# LCM-style telemetry: logs written through liblcm's event-log API, read back
+# with a bounds-checked reader of our own, decoded with the log's own schema.
+find_library(LCM_LIBRARY lcm REQUIRED)
+find_path(LCM_INCLUDE_DIR lcm/eventlog.h REQUIRED)
+add_library(holdfast_telemetry STATIC
+  telemetry/log_reader.cpp
+  telemetry/log_writer.cpp
+  telemetry/schema.cpp)
+target_include_directories(holdfast_telemetry PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(holdfast_telemetry SYSTEM PRIVATE ${LCM_INCLUDE_DIR})
+target_link_libraries(holdfast_telemetry
+  PUBLIC holdfast_telemetry_msgs
+  PRIVATE ${LCM_LIBRARY} holdfast_warnings)

@@ -52,3 +52,29 @@ add_custom_command(
 add_library(holdfast_msgs STATIC ${msg_sources})
 target_include_directories(holdfast_msgs SYSTEM PUBLIC ${HOLDFAST_GEN_DIR})
 target_link_libraries(holdfast_msgs PUBLIC fastcdr fastrtps)
+
+# Telemetry: the .proto of every topic is generated from its .idl (one
+# declaration per message), with the C++ conversions between the two; the
+# log's own events are in log_meta.proto.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(tel_gen ${HOLDFAST_GEN_DIR}/idl/telemetry.proto ${HOLDFAST_GEN_DIR}/idl/telemetry_convert.h
+            ${HOLDFAST_GEN_DIR}/idl/telemetry_convert.cc)
+add_custom_command(
+  OUTPUT ${tel_gen}
+  COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/tools/idl2proto.py ${HOLDFAST_GEN_DIR}/idl ${idl_files}
+  DEPENDS ${idl_files} ${CMAKE_SOURCE_DIR}/tools/idl2proto.py
+  COMMENT "idl2proto: telemetry.proto from the IDL"
+  VERBATIM)
+add_custom_command(
+  OUTPUT ${HOLDFAST_GEN_DIR}/idl/telemetry.pb.h ${HOLDFAST_GEN_DIR}/idl/telemetry.pb.cc
+  COMMAND protobuf::protoc --cpp_out=${HOLDFAST_GEN_DIR} -I ${HOLDFAST_GEN_DIR} ${HOLDFAST_GEN_DIR}/idl/telemetry.proto
+  DEPENDS ${HOLDFAST_GEN_DIR}/idl/telemetry.proto protobuf::protoc
+  COMMENT "protoc telemetry.proto"
+  VERBATIM)
+holdfast_protoc(meta_sources ${CMAKE_CURRENT_SOURCE_DIR}/log_meta.proto)
+add_library(holdfast_telemetry_msgs STATIC
+  ${HOLDFAST_GEN_DIR}/idl/telemetry.pb.cc
+  ${HOLDFAST_GEN_DIR}/idl/telemetry_convert.cc
+  ${meta_sources})
+target_include_directories(holdfast_telemetry_msgs SYSTEM PUBLIC ${HOLDFAST_GEN_DIR})
+target_link_libraries(holdfast_telemetry_msgs PUBLIC holdfast_msgs protobuf::libprotobuf)

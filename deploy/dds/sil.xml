@@ -10,7 +10,10 @@
     reader answers heartbeats at once [5 ms delay].
   * Writers keep the last 64 samples [1] and never block: with KEEP_LAST a
     reliable writer overwrites its oldest sample instead of waiting for a
-    slow reader, so the logger can never hold the control loop back.
+    slow reader, so the logger can never hold the control loop back. They
+    are transient-local, so a logger or monitor that matches a little late
+    still gets the first samples; the control readers are volatile and never
+    see history.
   * Real-time control topics are best effort, KEEP_LAST 1: a late state or
     command is worthless; the newest one is what counts.
   * Shared memory is used between processes on this host (Fast DDS'
@@ -57,7 +60,7 @@
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
@@ -142,7 +145,7 @@
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
       </qos>
       <times>
         <heartbeatResponseDelay><nanosec>0</nanosec></heartbeatResponseDelay>

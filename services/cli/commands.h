@@ -18,5 +18,7 @@ void addConfigCommands(CLI::App& root, std::vector<Command>& out);
 void addSimCommand(CLI::App& root, std::vector<Command>& out);
 void addCompareCommand(CLI::App& root, std::vector<Command>& out);
 void addSilCommand(CLI::App& root, std::vector<Command>& out);
+void addLogCommands(CLI::App& root, std::vector<Command>& out);
+void addReplayCommand(CLI::App& root, std::vector<Command>& out);
 
 }  // namespace holdfast::cli

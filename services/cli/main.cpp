@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   holdfast::cli::addSimCommand(app, commands);
   holdfast::cli::addCompareCommand(app, commands);
   holdfast::cli::addSilCommand(app, commands);
+  holdfast::cli::addLogCommands(app, commands);
+  holdfast::cli::addReplayCommand(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

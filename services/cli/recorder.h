@@ -3,13 +3,13 @@
 // both give the same summary, CSV and plot.
 #pragma once
 
-#include <map>
 #include <memory>
 #include <string>
 
 #include "common/sim/metrics.h"
 #include "common/transport/transport.h"
 #include "services/common/messages.h"
+#include "services/common/step_assembler.h"
 
 namespace holdfast::cli {
 
@@ -20,11 +20,9 @@ class Recorder {
   long long drain();
   transport::Notifier& notifier() { return notifier_; }
   bool matched() const;  // every topic matched a writer
-  // Records for steps [0, total) and the state after the last one.
-  std::vector<sim::StepRecord> records(long long total, const model::Vec6& default_setpoint, bool optimizer,
-                                       model::State* final_state, bool* have_final) const;
-  long long newestStep() const { return newest_; }
-  model::State newestState() const;
+  const service::StepAssembler& steps() const { return steps_; }
+  long long newestStep() const { return steps_.newestStep(); }
+  model::State newestState() const { return steps_.newestState(); }
   long long dropped() const;
 
  private:
@@ -36,13 +34,7 @@ class Recorder {
   std::unique_ptr<transport::Reader<msg::ActuatorCommand>> actuator_;
   std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_;
   std::unique_ptr<transport::Reader<msg::AllocatorStatus>> health_;
-  std::map<long long, msg::VehicleState> states_;
-  std::map<long long, msg::Disturbance> disturbances_;
-  std::map<long long, msg::ThrustCommand> commands_;
-  std::map<long long, msg::ActuatorCommand> actuators_;
-  std::map<long long, msg::ControllerStatus> statuses_;
-  std::map<long long, msg::AllocatorStatus> healths_;
-  long long newest_ = -1;
+  service::StepAssembler steps_;
 };
 
 }  // namespace holdfast::cli

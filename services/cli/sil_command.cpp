@@ -155,6 +155,9 @@ int runSil(const SilFlags& f) {
       // controller, disturbance, allocator, logger and this recorder
       ch.argv.insert(ch.argv.end(), {"--wait-subscribers", "5", "--start-signal"});
     }
+    if (ch.name == "holdfast-logger") {
+      ch.argv.insert(ch.argv.end(), {"--out", dir + "/holdfast.lcm", "--profile-name", info.profile, "--mode", info.mode});
+    }
     if (ch.name == "holdfast-allocator") {
       for (const auto& fail : f.run.failures) ch.argv.insert(ch.argv.end(), {"--fail-thruster", fail});
     }
@@ -258,7 +261,7 @@ int runSil(const SilFlags& f) {
 
   model::State final_state;
   bool have_final = false;
-  const auto records = recorder->records(total, setup.scenario.setpoint_eta, control::usesOptimizer(setup.controller.kind),
+  const auto records = recorder->steps().records(total, setup.scenario.setpoint_eta, control::usesOptimizer(setup.controller.kind),
                                          &final_state, &have_final);
   const Child* plant = sup.find("holdfast-plant");
   const double wall = statNumber(plant->stats, "wall_s");
@@ -282,6 +285,7 @@ int runSil(const SilFlags& f) {
   x.beginObject();
   x.key("domain").value(domain);
   x.key("complete").value(complete);
+  x.field("log", dir + "/holdfast.lcm");
   x.key("processes").beginArray();
   for (const auto& ch : sup.children()) {
     x.beginObject();
@@ -345,6 +349,7 @@ int runSil(const SilFlags& f) {
       std::printf("  latency state -> actuator command: p50 %.3f ms, p99 %.3f ms\n", p50, p99);
     }
     if (!complete) std::printf("  the run did not complete all %lld steps\n", total);
+    std::printf("  log: %s/holdfast.lcm\n", dir.c_str());
   }
   std::fprintf(stderr, "holdfast sil: wrote %s (sim.csv, summary.json%s, <process>.log)\n", dir.c_str(),
                f.run.no_plot ? "" : ", plot.png");

@@ -2,73 +2,165 @@
 
 #include <spdlog/spdlog.h>
 
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+
+#include "common/config/setup.h"
+#include "common/telemetry/log_writer.h"
+#include "common/telemetry/schema.h"
 #include "common/util/json.h"
+#include "idl/telemetry_convert.h"
 #include "services/common/messages.h"
 
 namespace holdfast::service {
 
 namespace {
 
+// One subscribed topic: drains its reader into the log, never blocking the
+// publisher (the reader's queue is bounded; overflow is counted as dropped).
 struct Channel {
   std::string topic;
-  std::function<long long()> drain;  // takes everything queued, returns how many
+  std::function<long long(telemetry::LogWriter&)> drain;  // events written
   std::function<transport::ReaderCounters()> counters;
-  long long taken = 0;
+  long long written = 0;
 };
 
-template <typename T>
+int64_t toWallMicros(Clock::time_point arrived) {
+  const auto age = Clock::now() - arrived;
+  return telemetry::nowMicros() - std::chrono::duration_cast<std::chrono::microseconds>(age).count();
+}
+
+template <typename T, typename P>
 Channel subscribe(transport::Participant& p, const char* topic, const std::string& qos, transport::Notifier* n,
                   std::vector<std::shared_ptr<void>>* keep) {
-  auto reader = std::shared_ptr<transport::Reader<T>>(p.reader<T>(topic, qos, n, transport::Ordering::kAny, 1 << 16));
+  auto reader = std::shared_ptr<transport::Reader<T>>(p.reader<T>(topic, qos, n, transport::Ordering::kAny, 1 << 17));
   keep->push_back(reader);
   Channel c;
   c.topic = topic;
-  c.drain = [reader] {
+  const std::string name = topic;
+  c.drain = [reader, name](telemetry::LogWriter& w) {
     T sample;
+    P proto;
+    std::string bytes;
+    Clock::time_point arrived;
     long long k = 0;
-    while (reader->take(&sample)) ++k;
+    while (reader->take(&sample, &arrived)) {
+      telemetry::toProto(sample, &proto);
+      proto.SerializeToString(&bytes);
+      if (w.write(name, toWallMicros(arrived), bytes)) ++k;
+    }
     return k;
   };
   c.counters = [reader] { return reader->counters(); };
   return c;
 }
 
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 }  // namespace
 
 int runLogger(const LoggerNodeOptions& o) {
   const std::string name = "holdfast-logger";
-  loadConfigOrExit(name, o.common.config_file);
+  const config::LoadedConfig lc = loadConfigOrExit(name, o.common.config_file);
+  const config::ScenarioSpec sc = config::scenario(lc.merged, "");
+
+  telemetry::RunInfo run;
+  run.set_run_id(o.common.run_id);
+  run.set_version(HOLDFAST_VERSION);
+  run.set_start_time_us(telemetry::nowMicros());
+  {
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    run.set_start_time_utc(buf);
+  }
+  run.set_seed(sc.disturbance.seed);
+  run.set_profile(o.profile_name.empty() ? lc.merged.description() : o.profile_name);
+  run.set_scenario(sc.name);
+  run.set_controller(lc.merged.control().controller());
+  run.set_mode(o.mode.empty() ? (o.common.realtime ? "sil-realtime" : "sil") : o.mode);
+  run.set_config_text(readAll(o.common.config_file));
+
+  std::unique_ptr<telemetry::LogWriter> writer;
+  try {
+    std::filesystem::create_directories(std::filesystem::path(o.out).parent_path());
+    writer = std::make_unique<telemetry::LogWriter>(o.out, static_cast<long long>(o.max_mb * 1024 * 1024), run);
+  } catch (const std::exception& e) {
+    spdlog::error("{}: {}", name, e.what());
+    return 2;
+  }
+
   auto participant = makeParticipant(name, o.common);
   transport::Notifier notifier;
   std::vector<std::shared_ptr<void>> keep;
   const std::string qos = loggerProfile(o.common);
+  namespace t = transport::topic;
+  namespace tel = telemetry;
   std::vector<Channel> channels;
-  channels.push_back(subscribe<msg::VehicleState>(*participant, transport::topic::kVehicleState, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::Disturbance>(*participant, transport::topic::kDisturbance, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::Setpoint>(*participant, transport::topic::kSetpoint, "setpoint", &notifier, &keep));
-  channels.push_back(subscribe<msg::ThrustCommand>(*participant, transport::topic::kThrustCommand, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::ActuatorCommand>(*participant, transport::topic::kActuatorCommand, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::ControllerStatus>(*participant, transport::topic::kControllerStatus, "logger", &notifier, &keep));
-  channels.push_back(subscribe<msg::AllocatorStatus>(*participant, transport::topic::kAllocatorStatus, "logger", &notifier, &keep));
+  channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleState, qos, &notifier, &keep));
+  channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleStateTelemetry, qos, &notifier, &keep));
+  channels.push_back(subscribe<msg::Disturbance, tel::Disturbance>(*participant, t::kDisturbance, qos, &notifier, &keep));
+  channels.push_back(subscribe<msg::Setpoint, tel::Setpoint>(*participant, t::kSetpoint, "setpoint", &notifier, &keep));
+  channels.push_back(subscribe<msg::ThrustCommand, tel::ThrustCommand>(*participant, t::kThrustCommand, qos, &notifier, &keep));
+  channels.push_back(subscribe<msg::ActuatorCommand, tel::ActuatorCommand>(*participant, t::kActuatorCommand, qos, &notifier, &keep));
+  channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, "logger", &notifier, &keep));
+  channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, "logger", &notifier, &keep));
+  std::printf("LOG %s\n", o.out.c_str());
+  std::fflush(stdout);
   announceReady(name);
+
+  const auto stats = [&](const char* reason) {
+    telemetry::LoggerStats s;
+    long long written = 0, dropped = 0;
+    for (const auto& c : channels) {
+      const transport::ReaderCounters k = c.counters();
+      written += c.written;
+      dropped += k.dropped() + k.lost;
+      (*s.mutable_written_by_channel())[c.topic] = c.written;
+      (*s.mutable_dropped_by_channel())[c.topic] = k.dropped() + k.lost;
+    }
+    s.set_written(written);
+    s.set_dropped(dropped);
+    s.set_reason(reason);
+    writer->writeStats(s, telemetry::nowMicros());
+    return std::make_pair(written, dropped);
+  };
+
+  const auto flush_every = std::chrono::milliseconds(o.flush_ms);
+  auto last_flush = Clock::now(), last_stats = Clock::now();
   while (!stopRequested()) {
-    notifier.waitUntil(Clock::now() + std::chrono::milliseconds(100));
-    for (auto& c : channels) c.taken += c.drain();
+    notifier.waitUntil(std::min(Clock::now() + std::chrono::milliseconds(20), last_flush + flush_every));
+    for (auto& c : channels) c.written += c.drain(*writer);
+    const auto now = Clock::now();
+    if (now - last_stats >= std::chrono::seconds(1)) {
+      stats("periodic");
+      last_stats = now;
+    }
+    if (now - last_flush >= flush_every) {
+      writer->flush();  // at most flush_ms of data can be lost to a crash
+      last_flush = now;
+    }
   }
-  for (auto& c : channels) c.taken += c.drain();
+  for (auto& c : channels) c.written += c.drain(*writer);
+  const auto [written, dropped] = stats("close");
+  writer->close();
+
   JsonWriter j;
   j.beginObject();
-  long long total = 0, dropped = 0, lost = 0;
+  j.field("log", o.out).field("files", static_cast<long long>(writer->files().size()));
+  j.field("messages", written).field("dropped", dropped);
   j.key("topics").beginObject();
-  for (auto& c : channels) {
-    const auto k = c.counters();
-    total += c.taken;
-    dropped += k.dropped();
-    lost += k.lost;
-    j.key(c.topic).raw(countersJson(k));
-  }
+  for (const auto& c : channels) j.key(c.topic).raw(countersJson(c.counters()));
   j.endObject();
-  j.field("messages", total).field("dropped", dropped).field("lost", lost);
   j.endObject();
   announceStats(name, j.str());
   return 0;

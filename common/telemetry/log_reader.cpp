@@ -1,0 +1,160 @@
+#include "common/telemetry/log_reader.h"
+
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <sys/stat.h>
+
+namespace holdfast::telemetry {
+
+namespace {
+
+uint32_t be32(const unsigned char* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | uint32_t{p[3]};
+}
+
+int64_t be64(const unsigned char* p) {
+  uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v = (v << 8) | p[i];
+  return static_cast<int64_t>(v);
+}
+
+bool printableChannel(const std::string& c) {
+  for (unsigned char ch : c) {
+    if (ch < 0x20 || ch > 0x7e) return false;
+  }
+  return !c.empty();
+}
+
+}  // namespace
+
+std::string ReadReport::summary() const {
+  std::string s = file + ": " + std::to_string(events) + " events, " + std::to_string(bytes_total) + " bytes";
+  if (bytes_skipped > 0) {
+    s += "; skipped " + std::to_string(bytes_skipped) + " damaged bytes in " + std::to_string(resyncs) + " place(s)";
+  }
+  if (torn_tail) s += "; torn tail: the last " + std::to_string(torn_bytes) + " bytes are an incomplete event";
+  return s;
+}
+
+LogReader::LogReader(const std::string& path) {
+  report_.file = path;
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw std::runtime_error("cannot open log '" + path + "': " + std::strerror(errno));
+  }
+  if (S_ISDIR(st.st_mode)) throw std::runtime_error("cannot open log '" + path + "': it is a directory");
+  f_ = std::fopen(path.c_str(), "rb");
+  if (f_ == nullptr) throw std::runtime_error("cannot open log '" + path + "': " + std::strerror(errno));
+  report_.bytes_total = static_cast<uint64_t>(st.st_size);
+}
+
+LogReader::~LogReader() {
+  if (f_ != nullptr) std::fclose(f_);
+}
+
+bool LogReader::readAt(uint64_t pos, void* buf, size_t n) {
+  if (pos + n > report_.bytes_total) return false;
+  if (fseeko(f_, static_cast<off_t>(pos), SEEK_SET) != 0) return false;
+  return std::fread(buf, 1, n, f_) == n;
+}
+
+void LogReader::problem(const std::string& p) {
+  if (report_.problems.size() < 20) report_.problems.push_back(p);
+}
+
+bool LogReader::resync(uint64_t from, const std::string& why) {
+  problem("offset " + std::to_string(from) + ": " + why);
+  ++report_.resyncs;
+  const unsigned char sync[4] = {0xED, 0xA1, 0xDA, 0x01};
+  std::vector<unsigned char> buf(1 << 16);
+  uint64_t pos = from + 1;
+  while (pos + 4 <= report_.bytes_total) {
+    const size_t n = static_cast<size_t>(std::min<uint64_t>(buf.size(), report_.bytes_total - pos));
+    if (!readAt(pos, buf.data(), n)) break;
+    for (size_t i = 0; i + 4 <= n; ++i) {
+      if (std::memcmp(buf.data() + i, sync, 4) == 0) {
+        report_.bytes_skipped += pos + i - from;
+        pos_ = pos + i;
+        return true;
+      }
+    }
+    pos += n > 3 ? n - 3 : n;  // a sync word may straddle two chunks
+  }
+  report_.bytes_skipped += report_.bytes_total - from;
+  pos_ = report_.bytes_total;
+  return false;
+}
+
+bool LogReader::next(LogEvent* out) {
+  for (;;) {
+    if (pos_ >= report_.bytes_total) return false;
+    const uint64_t left = report_.bytes_total - pos_;
+    unsigned char h[kLcmHeaderBytes];
+    if (left < static_cast<uint64_t>(kLcmHeaderBytes)) {
+      // Too short for a header: a torn tail if it starts like one, else damage.
+      unsigned char head[4] = {0, 0, 0, 0};
+      const size_t n = static_cast<size_t>(std::min<uint64_t>(4, left));
+      readAt(pos_, head, n);
+      const unsigned char sync[4] = {0xED, 0xA1, 0xDA, 0x01};
+      if (std::memcmp(head, sync, n) == 0) {
+        report_.torn_tail = true;
+        report_.torn_bytes = left;
+      } else {
+        report_.bytes_skipped += left;
+        problem("offset " + std::to_string(pos_) + ": " + std::to_string(left) + " trailing bytes that are not an event");
+      }
+      pos_ = report_.bytes_total;
+      return false;
+    }
+    readAt(pos_, h, sizeof h);
+    if (be32(h) != kLcmSync) {
+      if (!resync(pos_, "no sync word")) return false;
+      continue;
+    }
+    const int64_t eventnum = be64(h + 4), ts = be64(h + 12);
+    const int32_t chlen = static_cast<int32_t>(be32(h + 20)), datalen = static_cast<int32_t>(be32(h + 24));
+    if (chlen <= 0 || chlen > kMaxChannelBytes || datalen < 0 || datalen > kMaxDataBytes) {
+      if (!resync(pos_, "event header with impossible lengths (channel " + std::to_string(chlen) + ", data " +
+                            std::to_string(datalen) + ")")) {
+        return false;
+      }
+      continue;
+    }
+    const uint64_t total = static_cast<uint64_t>(kLcmHeaderBytes) + static_cast<uint64_t>(chlen) + static_cast<uint64_t>(datalen);
+    if (total > left) {
+      // Either the file was cut inside this event, or the lengths are damaged
+      // and another event follows: look for a sync word in what is there.
+      const uint64_t here = pos_;
+      const uint64_t skipped_before = report_.bytes_skipped;
+      const uint64_t resyncs_before = report_.resyncs;
+      const size_t problems_before = report_.problems.size();
+      if (resync(here, "event longer than the rest of the file")) continue;
+      // No further event: a torn tail, not damage.
+      report_.bytes_skipped = skipped_before;
+      report_.resyncs = resyncs_before;
+      report_.problems.resize(problems_before);
+      report_.torn_tail = true;
+      report_.torn_bytes = left;
+      pos_ = report_.bytes_total;
+      return false;
+    }
+    std::string channel(static_cast<size_t>(chlen), '\0');
+    readAt(pos_ + kLcmHeaderBytes, channel.data(), channel.size());
+    if (!printableChannel(channel)) {
+      if (!resync(pos_, "channel name is not printable")) return false;
+      continue;
+    }
+    out->eventnum = eventnum;
+    out->timestamp_us = ts;
+    out->channel = std::move(channel);
+    out->data.assign(static_cast<size_t>(datalen), '\0');
+    if (datalen > 0) readAt(pos_ + kLcmHeaderBytes + static_cast<uint64_t>(chlen), out->data.data(), out->data.size());
+    out->offset = pos_;
+    pos_ += total;
+    ++report_.events;
+    return true;
+  }
+}
+
+}  // namespace holdfast::telemetry

@@ -1,0 +1,132 @@
+#include "services/cli/log_data.h"
+
+#include <filesystem>
+
+#include "common/config/loader.h"
+#include "common/config/setup.h"
+#include "common/transport/transport.h"
+#include "idl/telemetry_convert.h"
+
+namespace holdfast::cli {
+
+std::vector<std::string> logFiles(const std::string& path) {
+  std::vector<std::string> files{path};
+  const size_t dot = path.rfind(".lcm");
+  if (dot == std::string::npos || dot + 4 != path.size()) return files;
+  const std::string stem = path.substr(0, dot);
+  for (int i = 1; i < 100000; ++i) {
+    const std::string next = stem + "." + std::to_string(i) + ".lcm";
+    if (!std::filesystem::exists(next)) break;
+    files.push_back(next);
+  }
+  return files;
+}
+
+namespace {
+
+template <typename P, typename M>
+bool decodeInto(const std::string& data, M* out) {
+  P p;
+  return p.ParseFromString(data) && telemetry::fromProto(p, out);
+}
+
+}  // namespace
+
+LogData readLog(const std::string& path) {
+  LogData d;
+  d.files = logFiles(path);
+  namespace t = transport::topic;
+  telemetry::LogEvent ev;
+  for (const auto& file : d.files) {
+    telemetry::LogReader reader(file);
+    while (reader.next(&ev)) {
+      ++d.events;
+      if (d.first_us == 0 || ev.timestamp_us < d.first_us) d.first_us = ev.timestamp_us;
+      d.last_us = std::max(d.last_us, ev.timestamp_us);
+      ChannelInfo& ci = d.channels[ev.channel];
+      if (ci.events == 0) ci.first_us = ev.timestamp_us;
+      ci.last_us = ev.timestamp_us;
+      ++ci.events;
+      bool ok = true;
+      if (ev.channel == telemetry::kSchemaChannel) {
+        telemetry::Decoder probe;
+        ok = probe.useSchema(ev.data, &d.schema_problem);
+        d.have_schema = d.have_schema || ok;
+      } else if (ev.channel == telemetry::kRunChannel) {
+        telemetry::RunInfo r;
+        ok = r.ParseFromString(ev.data);
+        if (ok && !d.have_run) {
+          d.run = r;
+          d.have_run = true;
+        }
+      } else if (ev.channel == telemetry::kLoggerChannel) {
+        telemetry::LoggerStats s;
+        ok = s.ParseFromString(ev.data);
+        if (ok) d.logger_stats = s;
+      } else {
+        if (!d.steps) {
+          // The thruster count comes from the run's configuration when there is one.
+          int n = 16;
+          if (d.have_run) {
+            try {
+              n = config::actuators(config::loadConfigText(d.run.config_text(), "log").merged).count();
+            } catch (const std::exception&) {
+            }
+          }
+          d.thrusters = n;
+          d.steps = std::make_unique<service::StepAssembler>(n);
+        }
+        if (ev.channel == t::kVehicleState) {
+          msg::VehicleState m;
+          ok = decodeInto<telemetry::VehicleState>(ev.data, &m);
+          if (ok) d.steps->add(m);
+        } else if (ev.channel == t::kDisturbance) {
+          msg::Disturbance m;
+          ok = decodeInto<telemetry::Disturbance>(ev.data, &m);
+          if (ok) d.steps->add(m);
+        } else if (ev.channel == t::kThrustCommand) {
+          msg::ThrustCommand m;
+          ok = decodeInto<telemetry::ThrustCommand>(ev.data, &m);
+          if (ok) d.steps->add(m);
+        } else if (ev.channel == t::kActuatorCommand) {
+          msg::ActuatorCommand m;
+          ok = decodeInto<telemetry::ActuatorCommand>(ev.data, &m);
+          if (ok) d.steps->add(m);
+        } else if (ev.channel == t::kControllerStatus) {
+          msg::ControllerStatus m;
+          ok = decodeInto<telemetry::ControllerStatus>(ev.data, &m);
+          if (ok) d.steps->add(m);
+        } else if (ev.channel == t::kAllocatorStatus) {
+          msg::AllocatorStatus m;
+          ok = decodeInto<telemetry::AllocatorStatus>(ev.data, &m);
+          if (ok) d.steps->add(m);
+        } else if (ev.channel == t::kSetpoint) {
+          msg::Setpoint m;
+          ok = decodeInto<telemetry::Setpoint>(ev.data, &m);
+          if (ok) d.setpoints.emplace_back(ev.timestamp_us, m);
+        } else if (ev.channel == t::kVehicleStateTelemetry) {
+          msg::VehicleState m;
+          ok = decodeInto<telemetry::VehicleState>(ev.data, &m);
+        }
+      }
+      if (!ok) {
+        ++ci.undecodable;
+        ++d.undecodable;
+      }
+    }
+    d.reports.push_back(reader.report());
+  }
+  if (!d.steps) d.steps = std::make_unique<service::StepAssembler>(d.thrusters > 0 ? d.thrusters : 16);
+  return d;
+}
+
+std::string describeReports(const LogData& d) {
+  std::string out;
+  for (const auto& r : d.reports) {
+    out += "  " + r.summary() + "\n";
+    for (const auto& p : r.problems) out += "    " + p + "\n";
+  }
+  return out;
+}
+
+}  // namespace holdfast::cli

@@ -1,0 +1,53 @@
+// A Holdfast log read into memory for `holdfast log` and `holdfast replay`:
+// every file of a rotated set, with what the reader skipped, the run's
+// metadata, counts per channel and the samples by step.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/telemetry/log_reader.h"
+#include "common/telemetry/schema.h"
+#include "idl/log_meta.pb.h"
+#include "services/common/step_assembler.h"
+
+namespace holdfast::cli {
+
+struct ChannelInfo {
+  long long events = 0;
+  long long undecodable = 0;
+  int64_t first_us = 0, last_us = 0;
+};
+
+struct LogData {
+  std::vector<std::string> files;
+  std::vector<telemetry::ReadReport> reports;
+  bool have_schema = false;
+  std::string schema_problem;
+  bool have_run = false;
+  telemetry::RunInfo run;
+  std::optional<telemetry::LoggerStats> logger_stats;  // the last one
+  std::map<std::string, ChannelInfo> channels;
+  std::unique_ptr<service::StepAssembler> steps;  // sized from the run's config, else 16
+  std::vector<std::pair<int64_t, msg::Setpoint>> setpoints;
+  int64_t first_us = 0, last_us = 0;
+  long long events = 0;
+  long long undecodable = 0;
+  int thrusters = 0;
+  bool readable() const { return events > 0; }
+};
+
+// `path` and, after it, its rotations (<stem>.1.lcm, <stem>.2.lcm, ...).
+std::vector<std::string> logFiles(const std::string& path);
+
+// Reads every file; throws std::runtime_error when the first one cannot be
+// opened. Damage is in `reports`, not an exception.
+LogData readLog(const std::string& path);
+
+// One line per file: what was read and what was skipped.
+std::string describeReports(const LogData& d);
+
+}  // namespace holdfast::cli

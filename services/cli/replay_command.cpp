@@ -1,0 +1,300 @@
+// holdfast replay LOG --into-controller [--config FILE] [--tolerance X] [--plot]
+// holdfast replay LOG --publish [--rate X] [--domain N]
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <thread>
+
+#include "common/config/loader.h"
+#include "common/config/setup.h"
+#include "common/transport/transport.h"
+#include "common/util/json.h"
+#include "services/cli/commands.h"
+#include "services/cli/log_data.h"
+#include "services/cli/run_common.h"
+#include "services/cli/supervisor.h"
+#include "services/common/messages.h"
+
+namespace holdfast::cli {
+
+namespace {
+
+struct ReplayFlags {
+  std::string log;
+  bool into_controller = false;
+  bool publish = false;
+  std::string config_file;
+  double tolerance = 1e-9;
+  bool plot = false;
+  bool json = false;
+  double rate = 1.0;
+  int domain = -1;
+  std::string dds_profile;
+};
+
+const char* statusName(int s) { return control::toString(static_cast<control::StepStatus>(s)); }
+
+int intoController(const ReplayFlags& f, const LogData& d) {
+  // The configuration: the one recorded in the log, or a changed one.
+  config::LoadedConfig lc;
+  const bool recorded = f.config_file.empty();
+  try {
+    if (recorded) {
+      if (!d.have_run || d.run.config_text().empty()) {
+        std::fprintf(stderr, "holdfast replay: the log has no recorded configuration; give --config FILE\n");
+        return 2;
+      }
+      lc = config::loadConfigText(d.run.config_text(), f.log + " (recorded configuration)");
+    } else {
+      lc = config::loadConfig(f.config_file);
+    }
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "holdfast replay: %s\n", e.what());
+    return 2;
+  }
+  control::ControllerOptions co;
+  try {
+    co = config::controllerOptions(lc.merged);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "holdfast replay: %s\n", e.what());
+    return 2;
+  }
+  const int n = static_cast<int>(co.s.cols());
+  if (n != d.thrusters) {
+    std::fprintf(stderr, "holdfast replay: the configuration has %d thrusters, the log %d\n", n, d.thrusters);
+    return 2;
+  }
+  // Replay waits for every solve: the solver stops on iterations, so its
+  // result does not depend on the machine; steps where the deadline fired are
+  // replayed as the fallback they were.
+  co.deadline_s = 0.0;
+  auto controller = std::make_unique<control::Controller>(co);
+
+  const auto& states = d.steps->states();
+  const auto& commands = d.steps->commands();
+  const auto& actuators = d.steps->actuators();
+  const auto& healths = d.steps->healths();
+  const auto& statuses = d.steps->statuses();
+  const auto& disturbances = d.steps->disturbances();
+  const config::ScenarioSpec sc = config::scenario(lc.merged, "");
+
+  long long compared = 0, beyond = 0, law_diffs = 0, replayed_deadline = 0, restarts = 0;
+  long long first_beyond = -1;
+  double max_du = 0.0, sum_du = 0.0;
+  long long max_du_step = -1;
+  std::map<std::string, long long> law_diff_reasons;
+  std::vector<std::tuple<long long, double, model::ThrustVec, model::ThrustVec>> series;  // for --plot
+  long long last_processed = -2;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const auto& [k, st] : states) {
+    const auto cmd = commands.find(k);
+    if (cmd == commands.end()) continue;  // the controller did not answer this step
+    if (last_processed >= 0 && last_processed != k - 1 && commands.find(k - 1) == commands.end()) {
+      // The recorded controller was gone and came back: a new process, fresh state.
+      controller = std::make_unique<control::Controller>(co);
+      ++restarts;
+    }
+    const bool continuing = last_processed == k - 1;
+    if (const auto h = healths.find(k - 1); continuing && h != healths.end()) {
+      std::vector<bool> mask(static_cast<size_t>(n));
+      for (int i = 0; i < n; ++i) mask[static_cast<size_t>(i)] = h->second.healthy()[static_cast<size_t>(i)];
+      controller->setHealth(mask);
+    }
+    control::ControlInput in;
+    in.step = k;
+    in.time_s = st.sim_time_s();
+    in.x = service::stateOf(st);
+    const auto s = statuses.find(k);
+    in.eta_d = s != statuses.end() ? service::vec6(s->second.eta_d()) : sc.setpoint_eta;
+    if (const auto dist = disturbances.find(k); dist != disturbances.end()) in.tau_e_inertial = service::vec6(dist->second.tau_e());
+    if (const auto a = actuators.find(k - 1); continuing && a != actuators.end()) {
+      in.has_applied = true;
+      in.u_applied = service::thrustOf(a->second.thrust(), n);
+    }
+    const int rec_status = cmd->second.status();
+    in.force_fallback = rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
+    if (in.force_fallback) ++replayed_deadline;
+    const control::ControlOutput out = controller->step(in, std::chrono::steady_clock::now());
+    last_processed = k;
+
+    const model::ThrustVec rec = service::thrustOf(cmd->second.thrust(), n);
+    const double du = (out.thrust - rec).cwiseAbs().maxCoeff();
+    ++compared;
+    sum_du += du;
+    if (du > max_du) {
+      max_du = du;
+      max_du_step = k;
+    }
+    if (du > f.tolerance) {
+      ++beyond;
+      if (first_beyond < 0) first_beyond = k;
+    }
+    if (static_cast<int>(out.law) != cmd->second.law() || static_cast<int>(out.status) != rec_status) {
+      ++law_diffs;
+      ++law_diff_reasons[std::string("recorded ") + statusName(rec_status) + ", replayed " + control::toString(out.status)];
+    }
+    if (f.plot) series.emplace_back(k, st.sim_time_s(), rec, out.thrust);
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double sim_s = states.empty() ? 0.0 : states.rbegin()->second.sim_time_s() - states.begin()->second.sim_time_s();
+
+  std::string plot_path;
+  if (f.plot && !series.empty()) {
+    const std::string base = f.log.substr(0, f.log.rfind(".lcm"));
+    const std::string csv = base + ".replay.csv";
+    std::ofstream out(csv);
+    out << "step,t";
+    for (int i = 0; i < n; ++i) out << ",recorded_" << i;
+    for (int i = 0; i < n; ++i) out << ",replayed_" << i;
+    out << "\n";
+    for (const auto& [k, t, rec, rep] : series) {
+      out << k << "," << t;
+      for (int i = 0; i < n; ++i) out << "," << rec(i);
+      for (int i = 0; i < n; ++i) out << "," << rep(i);
+      out << "\n";
+    }
+    out.close();
+    plot_path = base + ".replay.png";
+    const std::string cmd = "'" + pythonInterpreter() + "' '" + sourcePath("tools/plot_replay.py") + "' '" + csv + "' '" +
+                            plot_path + "' '" + (recorded ? std::string("recorded configuration") : f.config_file) + "'";
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "holdfast replay: the comparison plot failed\n");
+      plot_path.clear();
+    }
+  }
+
+  const bool ok = beyond == 0;
+  if (f.json) {
+    JsonWriter j;
+    j.beginObject();
+    j.field("log", f.log).field("config", recorded ? std::string("recorded") : f.config_file);
+    j.field("steps_compared", compared).field("tolerance", f.tolerance).field("max_abs_du", max_du);
+    j.field("max_abs_du_step", max_du_step).field("mean_abs_du", compared ? sum_du / static_cast<double>(compared) : 0.0);
+    j.field("steps_beyond_tolerance", beyond).field("first_step_beyond_tolerance", first_beyond);
+    j.field("law_differences", law_diffs).field("replayed_deadline_fallbacks", replayed_deadline);
+    j.field("controller_restarts", restarts);
+    j.key("law_difference_reasons").beginObject();
+    for (const auto& [r, c] : law_diff_reasons) j.field(r, c);
+    j.endObject();
+    j.field("wall_s", wall).field("sim_s", sim_s).field("realtime_factor", wall > 0 ? sim_s / wall : 0.0);
+    j.field("plot", plot_path).field("within_tolerance", ok);
+    j.endObject();
+    std::cout << j.str() << "\n";
+  } else {
+    std::printf("replay of %s into the controller (%s)\n", f.log.c_str(),
+                recorded ? "the recorded configuration" : f.config_file.c_str());
+    std::printf("  steps compared          %lld (%.1f s simulated) in %.3f s: %.0fx real time\n", compared, sim_s, wall,
+                wall > 0 ? sim_s / wall : 0.0);
+    std::printf("  max |du|                %.3g N (step %lld), mean %.3g N\n", max_du, max_du_step,
+                compared ? sum_du / static_cast<double>(compared) : 0.0);
+    std::printf("  beyond %.0e N           %lld steps%s\n", f.tolerance, beyond,
+                first_beyond >= 0 ? (", first at step " + std::to_string(first_beyond)).c_str() : "");
+    std::printf("  recorded deadline misses replayed as the fallback they were: %lld\n", replayed_deadline);
+    std::printf("  steps where the law or status differs: %lld\n", law_diffs);
+    for (const auto& [r, c] : law_diff_reasons) std::printf("    %lld x %s\n", c, r.c_str());
+    if (restarts) std::printf("  the recorded controller restarted %lld time(s); replayed from a fresh state\n", restarts);
+    if (!plot_path.empty()) std::printf("  comparison plot: %s\n", plot_path.c_str());
+    std::printf("  result: %s\n", ok ? "the controller reproduces the recorded commands" :
+                                       (recorded ? "DIFFERENT from the recorded commands" : "the new configuration acts differently (above)"));
+  }
+  return ok ? 0 : 1;
+}
+
+int publish(const ReplayFlags& f, const LogData& d) {
+  if (!(f.rate > 0.0) || !std::isfinite(f.rate)) {
+    std::fprintf(stderr, "holdfast replay: --rate %g: must be a positive number\n", f.rate);
+    return 2;
+  }
+  const int domain = f.domain >= 0 ? f.domain : 0;
+  transport::ParticipantOptions po;
+  po.domain = domain;
+  po.name = "holdfast-replay";
+  po.profiles_file = f.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : f.dds_profile;
+  std::unique_ptr<transport::Participant> p;
+  try {
+    p = std::make_unique<transport::Participant>(po);
+  } catch (const transport::TransportError& e) {
+    std::fprintf(stderr, "holdfast replay: %s\n", e.what());
+    return 2;
+  }
+  namespace t = transport::topic;
+  // The controller's inputs, as the vehicle would give them.
+  auto state = p->writer<msg::VehicleState>(t::kVehicleState, "realtime");
+  auto dist = p->writer<msg::Disturbance>(t::kDisturbance, "realtime");
+  auto act = p->writer<msg::ActuatorCommand>(t::kActuatorCommand, "realtime");
+  auto health = p->writer<msg::AllocatorStatus>(t::kAllocatorStatus, "lockstep");
+  auto sp = p->writer<msg::Setpoint>(t::kSetpoint, "setpoint");
+  std::fprintf(stderr, "holdfast replay: publishing %zu steps of %s on DDS domain %d at %.2fx\n",
+               d.steps->states().size(), f.log.c_str(), domain, f.rate);
+  for (const auto& [ts, s] : d.setpoints) sp->write(s);
+  const auto t0 = std::chrono::steady_clock::now();
+  const double sim0 = d.steps->states().empty() ? 0.0 : d.steps->states().begin()->second.sim_time_s();
+  long long published = 0;
+  for (const auto& [k, s] : d.steps->states()) {
+    const auto due = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double>((s.sim_time_s() - sim0) / f.rate));
+    std::this_thread::sleep_until(due);
+    if (const auto a = d.steps->actuators().find(k - 1); a != d.steps->actuators().end()) act->write(a->second);
+    if (const auto h = d.steps->healths().find(k - 1); h != d.steps->healths().end()) health->write(h->second);
+    if (const auto di = d.steps->disturbances().find(k); di != d.steps->disturbances().end()) dist->write(di->second);
+    msg::VehicleState out = s;
+    out.stamp_ns(service::steadyNanos());
+    state->write(out);
+    ++published;
+  }
+  std::printf("published %lld states (and their disturbances, applied thrusts, health) on domain %d\n", published, domain);
+  return 0;
+}
+
+int runReplay(const ReplayFlags& f) {
+  if (f.into_controller == f.publish) {
+    std::fprintf(stderr, "holdfast replay: give exactly one of --into-controller and --publish\n");
+    return 2;
+  }
+  if (!(f.tolerance >= 0.0) || !std::isfinite(f.tolerance)) {
+    std::fprintf(stderr, "holdfast replay: --tolerance %g: must be a finite number >= 0\n", f.tolerance);
+    return 2;
+  }
+  LogData d;
+  try {
+    d = readLog(f.log);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "holdfast replay: %s\n", e.what());
+    return 2;
+  }
+  bool damaged = false;
+  for (const auto& r : d.reports) damaged = damaged || r.bytes_skipped > 0 || r.torn_tail;
+  if (damaged) std::fprintf(stderr, "holdfast replay: the log is damaged:\n%s", describeReports(d).c_str());
+  if (!d.readable() || d.steps->states().empty()) {
+    std::fprintf(stderr, "holdfast replay: nothing to replay in %s\n", f.log.c_str());
+    return 1;
+  }
+  return f.into_controller ? intoController(f, d) : publish(f, d);
+}
+
+}  // namespace
+
+void addReplayCommand(CLI::App& root, std::vector<Command>& out) {
+  auto f = std::make_shared<ReplayFlags>();
+  CLI::App* r = root.add_subcommand(
+      "replay", "Feed a log into the controller and compare its commands with the recorded ones, or re-publish the "
+                "recorded topics on DDS");
+  r->add_option("log", f->log, "Log file")->required();
+  r->add_flag("--into-controller", f->into_controller, "Run the controller in-process on the recorded inputs");
+  r->add_flag("--publish", f->publish, "Re-publish the recorded inputs of the controller on DDS");
+  r->add_option("--config", f->config_file, "A changed configuration (default: the one recorded in the log)");
+  r->add_option("--tolerance", f->tolerance, "Largest |du| (N) that counts as the same command")->capture_default_str();
+  r->add_flag("--plot", f->plot, "Write a comparison plot (recorded and replayed thrust)");
+  r->add_flag("--json", f->json, "One JSON object");
+  r->add_option("--rate", f->rate, "--publish: times real time")->capture_default_str();
+  r->add_option("--domain", f->domain, "--publish: DDS domain id (default 0)")->check(CLI::Range(0, 232));
+  r->add_option("--dds-profile", f->dds_profile, "--publish: Fast DDS QoS XML");
+  out.push_back({r, [f] { return runReplay(*f); }});
+}
+
+}  // namespace holdfast::cli

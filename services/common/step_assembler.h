@@ -1,0 +1,51 @@
+// Assembles per-step records (the same as `holdfast sim` produces) from the
+// topics' samples, whether they come from DDS (the SIL's recorder) or from a
+// log (`holdfast log plot`, replay).
+#pragma once
+
+#include <map>
+
+#include "common/sim/metrics.h"
+#include "services/common/messages.h"
+
+namespace holdfast::service {
+
+class StepAssembler {
+ public:
+  explicit StepAssembler(int thrusters) : n_(thrusters) {}
+  void add(const msg::VehicleState& m);
+  void add(const msg::Disturbance& m) { disturbances_[m.step()] = m; }
+  void add(const msg::ThrustCommand& m) { commands_[m.step()] = m; }
+  void add(const msg::ActuatorCommand& m) { actuators_[m.step()] = m; }
+  void add(const msg::ControllerStatus& m) { statuses_[m.step()] = m; }
+  void add(const msg::AllocatorStatus& m) { healths_[m.step()] = m; }
+  void add(const msg::Setpoint&) {}
+
+  // Records for steps [0, total) (total < 0: up to the newest state) and the
+  // state after the last one. Where no actuator command was recorded for a
+  // step, the thrust applied is the last one (the plant holds it).
+  std::vector<sim::StepRecord> records(long long total, const model::Vec6& default_setpoint, bool optimizer,
+                                       model::State* final_state, bool* have_final) const;
+  long long newestStep() const { return newest_; }
+  model::State newestState() const;
+  int thrusters() const { return n_; }
+
+  const std::map<long long, msg::VehicleState>& states() const { return states_; }
+  const std::map<long long, msg::Disturbance>& disturbances() const { return disturbances_; }
+  const std::map<long long, msg::ThrustCommand>& commands() const { return commands_; }
+  const std::map<long long, msg::ActuatorCommand>& actuators() const { return actuators_; }
+  const std::map<long long, msg::ControllerStatus>& statuses() const { return statuses_; }
+  const std::map<long long, msg::AllocatorStatus>& healths() const { return healths_; }
+
+ private:
+  int n_;
+  std::map<long long, msg::VehicleState> states_;
+  std::map<long long, msg::Disturbance> disturbances_;
+  std::map<long long, msg::ThrustCommand> commands_;
+  std::map<long long, msg::ActuatorCommand> actuators_;
+  std::map<long long, msg::ControllerStatus> statuses_;
+  std::map<long long, msg::AllocatorStatus> healths_;
+  long long newest_ = -1;
+};
+
+}  // namespace holdfast::service
