@@ -5,7 +5,6 @@ add_executable(holdfast_cli
   cli/compare_command.cpp
   cli/config_command.cpp
   cli/log_command.cpp
-  cli/log_data.cpp
   cli/main.cpp
   cli/recorder.cpp
   cli/replay_command.cpp
@@ -14,7 +13,7 @@ add_executable(holdfast_cli
   cli/sim_command.cpp
   cli/supervisor.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
-target_link_libraries(holdfast_cli PRIVATE holdfast_sim holdfast_service holdfast_telemetry holdfast_config holdfast_util CLI11::CLI11 holdfast_warnings)
+target_link_libraries(holdfast_cli PRIVATE holdfast_logdata holdfast_sim holdfast_service holdfast_telemetry holdfast_config holdfast_util CLI11::CLI11 holdfast_warnings)
 target_compile_definitions(holdfast_cli PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Shared by the service mains: flags, config, participant, signals, READY/STATS.
@@ -27,6 +26,10 @@ target_link_libraries(holdfast_service
   PUBLIC holdfast_transport holdfast_config holdfast_control holdfast_sim CLI11::CLI11 spdlog::spdlog
   PRIVATE holdfast_util holdfast_warnings)
 target_compile_definitions(holdfast_service PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# A log read into memory (holdfast log, replay; the telemetry tests and fuzzer).
+add_library(holdfast_logdata STATIC cli/log_data.cpp)
+target_link_libraries(holdfast_logdata PUBLIC holdfast_service holdfast_telemetry holdfast_config PRIVATE holdfast_warnings)
 
 # The five processes of the design, named exactly holdfast-<service>.
 foreach(svc plant disturbance controller allocator logger)

@@ -39,11 +39,29 @@ holdfast_test(holdfast_sim_cli_test LABEL integration
   LIBS holdfast_config)
 add_dependencies(holdfast_sim_cli_test holdfast_cli)
 
+# The log format and reader; the fuzzer (HOLDFAST_FUZZ_CASES=... for more).
+holdfast_test(holdfast_telemetry_test LABEL unit
+  SOURCES telemetry/telemetry_test.cpp
+  LIBS holdfast_logdata ${LCM_LIBRARY})
+target_include_directories(holdfast_telemetry_test SYSTEM PRIVATE ${LCM_INCLUDE_DIR})
+holdfast_test(holdfast_fuzz_test LABEL fuzz
+  SOURCES telemetry/fuzz_test.cpp
+  LIBS holdfast_logdata)
+
+# holdfast log / replay on logs the real SIL writes.
+holdfast_test(holdfast_log_cli_test LABEL integration
+  SOURCES telemetry/log_cli_test.cpp
+  LIBS holdfast_config)
+add_dependencies(holdfast_log_cli_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
+                 holdfast_allocator holdfast_logger)
+
 # Benchmarks (not tests): run by `tools/holdfast bench`.
 find_package(benchmark REQUIRED)
 add_executable(holdfast_bench bench/control_bench.cpp)
 target_link_libraries(holdfast_bench PRIVATE holdfast_sim benchmark::benchmark holdfast_warnings)
 target_compile_definitions(holdfast_bench PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(holdfast_bench_flood bench/flood_main.cpp)
+target_link_libraries(holdfast_bench_flood PRIVATE holdfast_transport holdfast_warnings)
 
 holdfast_test(holdfast_slow_test LABEL slow
   SOURCES control/slow_test.cpp

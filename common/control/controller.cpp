@@ -35,6 +35,7 @@ Controller::Controller(ControllerOptions options)
   result_.plan.assign(plan_size, 0.0);
   result_plan_.assign(plan_size, 0.0);
   if (usesOptimizer(options_.kind)) {
+    warm_used_.assign(plan_size, 0.0);
     mpc_ = std::make_unique<Mpc>(options_.model, static_cast<int>(options_.s.cols()), options_.mpc);
     // With a deadline the solve runs on a worker the watchdog can give up on.
     if (options_.deadline_s > 0.0) worker_ = std::thread([this] { workerLoop(); });
@@ -80,6 +81,27 @@ void Controller::reset() {
   have_warm_ = false;
 }
 
+Controller::Snapshot Controller::snapshot() const {
+  Snapshot s;
+  s.integral = law_.integral();
+  s.disturbance_estimate = observer_.estimateInertial();
+  s.have_prev = have_prev_;
+  s.x_prev = x_prev_;
+  if (have_warm_) s.warm = warm_;
+  return s;
+}
+
+bool Controller::restore(const Snapshot& s) {
+  if (!s.warm.empty() && s.warm.size() != warm_.size()) return false;
+  law_.setIntegral(s.integral);
+  observer_.setEstimate(s.disturbance_estimate);
+  have_prev_ = s.have_prev;
+  x_prev_ = s.x_prev;
+  have_warm_ = !s.warm.empty() && usesOptimizer(options_.kind);
+  if (have_warm_) std::copy(s.warm.begin(), s.warm.end(), warm_.begin());
+  return true;
+}
+
 void Controller::shiftInto(const std::vector<double>& plan) {
   const size_t n = static_cast<size_t>(options_.s.cols());
   if (plan.size() < n) return;
@@ -117,7 +139,10 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
     out.law = ActiveLaw::kHold;
     out.status = StepStatus::kNonFiniteState;
     out.detail = "non-finite state, setpoint or disturbance: zero thrust";
-    if (have_warm_) shiftInto(warm_);
+    if (have_warm_) {
+      std::copy(warm_.begin(), warm_.end(), warm_used_.begin());
+      shiftInto(warm_);
+    }
     return out;
   }
 
@@ -151,6 +176,7 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
       for (size_t i = 0; i < warm_.size(); ++i) warm_[i] = out.u_secondary(static_cast<Eigen::Index>(i % static_cast<size_t>(n)));
       have_warm_ = true;
     }
+    std::copy(warm_.begin(), warm_.end(), warm_used_.begin());
     bool finished = false;
     if (in.force_fallback) {
       out = fallback(out, StepStatus::kDeadlineMissed, "replayed deadline miss: secondary law");

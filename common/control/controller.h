@@ -98,6 +98,22 @@ class Controller {
   // Integral, observer, warm start and history back to the start.
   void reset();
 
+  // The state a step depends on besides its input: replay restores it from
+  // the log to start part-way through a run, and checks it at the seams.
+  struct Snapshot {
+    Vec6 integral = Vec6::Zero();               // the secondary law's, before the step
+    Vec6 disturbance_estimate = Vec6::Zero();   // the observer's, before the step (inertial)
+    bool have_prev = false;                     // x_prev: the state of the step before
+    State x_prev = State::Zero();
+    std::vector<double> warm;                   // the next solve's warm start; empty: none yet
+  };
+  Snapshot snapshot() const;
+  // Returns false (and changes nothing) when the warm start has the wrong size.
+  bool restore(const Snapshot& s);
+  // The plan the last step's solve started from (or would have, at a
+  // fallback); empty for PD and PID.
+  const std::vector<double>& lastWarmStart() const { return warm_used_; }
+
   const ControllerOptions& options() const { return options_; }
   ControllerKind kind() const { return options_.kind; }
   int thrusters() const { return static_cast<int>(options_.s.cols()); }
@@ -142,6 +158,7 @@ class Controller {
   // so replay restores it exactly.
   bool have_warm_ = false;
   std::vector<double> warm_;
+  std::vector<double> warm_used_;
 
   // Worker.
   std::unique_ptr<Mpc> mpc_;

@@ -30,6 +30,8 @@ std::string schemaBytes() {
   return set.SerializeAsString();
 }
 
+void quietProtobufLogs() { pb::SetLogHandler(nullptr); }
+
 const std::map<std::string, std::string>& channelTypes() {
   namespace t = transport::topic;
   static const std::map<std::string, std::string> types = {

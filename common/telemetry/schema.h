@@ -18,6 +18,10 @@ inline constexpr const char* kSchemaChannel = "holdfast.schema";
 inline constexpr const char* kRunChannel = "holdfast.run";
 inline constexpr const char* kLoggerChannel = "holdfast.logger";
 
+// Protobuf prints every failed parse to stderr; readers of damaged logs
+// report damage themselves, so the tools turn those messages off.
+void quietProtobufLogs();
+
 // Serialized google.protobuf.FileDescriptorSet of the telemetry messages.
 std::string schemaBytes();
 // DDS topic / log channel -> Protobuf message full name.

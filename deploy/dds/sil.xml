@@ -17,8 +17,11 @@
   * Real-time control topics are best effort, KEEP_LAST 1: a late state or
     command is worthless; the newest one is what counts.
   * Shared memory is used between processes on this host (Fast DDS'
-    builtin SHM transport, with UDPv4 on loopback for discovery); segments of
-    8 MiB leave room for bursts of discovery traffic [0.5 MiB]. Data sharing
+    builtin SHM transport, with UDPv4 on loopback for discovery). Segments of
+    32 MiB [0.5 MiB] and receive queues of 8192 buffers [512] let the logger
+    ride out a 300 ms stall at 25,000 messages/s (bench/results.md) without
+    the transport dropping samples (Fast DDS warns "segment_size may be
+    insufficient" when it has to). Data sharing
     is off: plain shared-memory transport, so a slow reader can never hold
     a writer's buffers.
   * Liveliness is automatic with a 1 s lease, so readers notice a dead writer.
@@ -29,7 +32,8 @@
       <transport_descriptor>
         <transport_id>holdfast_shm</transport_id>
         <type>SHM</type>
-        <segment_size>8388608</segment_size>
+        <segment_size>33554432</segment_size>
+        <port_queue_capacity>8192</port_queue_capacity>
       </transport_descriptor>
       <transport_descriptor>
         <transport_id>holdfast_udp</transport_id>

@@ -32,6 +32,7 @@ struct LogFlags {
 
 // Reads the log or says why not (exit 2: no such file; 1: nothing readable).
 bool load(const std::string& cmd, const std::string& path, LogData* d, int* rc) {
+  telemetry::quietProtobufLogs();  // damage is reported below, once
   try {
     *d = readLog(path);
   } catch (const std::exception& e) {
@@ -63,10 +64,18 @@ int runInfo(const LogFlags& f) {
     torn_tail = torn_tail || r.torn_tail;
     torn += r.torn_bytes;
   }
+  // A log the logger closed ends with a holdfast.logger event "close"; one
+  // that does not was cut off (logger killed, power lost): what came after
+  // its last flush is gone.
+  const bool closed = d.logger_stats && d.logger_stats->reason() == "close";
+  const auto& states = d.steps->states();
+  const double simulated = states.size() > 1 ? states.rbegin()->second.sim_time_s() - states.begin()->second.sim_time_s() : 0.0;
   if (f.json) {
     JsonWriter j;
     j.beginObject();
     j.field("log", f.log).key("files").array(d.files);
+    j.field("closed", closed).field("simulated_s", simulated);
+    j.field("first_event_us", static_cast<long long>(d.first_us)).field("last_event_us", static_cast<long long>(d.last_us));
     j.field("events", d.events).field("duration_s", duration).field("undecodable", d.undecodable);
     j.field("bytes_skipped", static_cast<long long>(skipped)).field("torn_tail", torn_tail);
     j.field("torn_bytes", static_cast<long long>(torn));
@@ -104,7 +113,9 @@ int runInfo(const LogFlags& f) {
   std::printf("schema:     %s\n", d.have_schema ? "present (the log decodes by itself)"
                                                 : ("missing or unusable: decoding with the built-in types" +
                                                    (d.schema_problem.empty() ? "" : " (" + d.schema_problem + ")")).c_str());
-  std::printf("duration:   %.3f s, %lld events\n", duration, d.events);
+  std::printf("duration:   %.3f s of receive time, %lld events", duration, d.events);
+  if (!states.empty()) std::printf("; vehicle time %.3f s (steps %lld..%lld)", simulated, states.begin()->first, states.rbegin()->first);
+  std::printf("\n");
   std::printf("channels:\n");
   for (const auto& [name, ci] : d.channels) {
     const double span = static_cast<double>(ci.last_us - ci.first_us) * 1e-6;
@@ -118,6 +129,12 @@ int runInfo(const LogFlags& f) {
                 d.logger_stats->reason().c_str());
   }
   std::printf("integrity:  %s\n", skipped == 0 && !torn_tail ? "intact" : "damaged (see above)");
+  if (closed) {
+    std::printf("tail:       closed by the logger\n");
+  } else {
+    std::printf("tail:       torn: the log was not closed (logger killed or stopped); what it received after its last "
+                "flush is lost%s\n", torn_tail ? ", and the last event is cut short" : "");
+  }
   if (torn_tail) std::printf("            torn tail: the last %llu bytes are an incomplete event (the writer stopped mid-write)\n",
                              static_cast<unsigned long long>(torn));
   if (skipped > 0) std::printf("            skipped %llu damaged bytes\n", static_cast<unsigned long long>(skipped));
@@ -255,6 +272,7 @@ int runPlot(const LogFlags& f) {
   double u_max = 8.0;
   config::ScenarioSpec sc;
   bool optimizer = true;
+  std::string feedforward = "unknown";
   if (d.have_run) {
     try {
       const config::LoadedConfig lc = config::loadConfigText(d.run.config_text(), "log");
@@ -262,6 +280,7 @@ int runPlot(const LogFlags& f) {
       names = a.names;
       u_max = a.max_thrust_n;
       sc = config::scenario(lc.merged, "");
+      feedforward = lc.merged.control().secondary_law().disturbance_feedforward();
       control::ControllerKind k;
       optimizer = control::parseControllerKind(lc.merged.control().controller(), &k) && control::usesOptimizer(k);
     } catch (const std::exception& e) {
@@ -285,6 +304,7 @@ int runPlot(const LogFlags& f) {
   info.scenario = d.run.scenario();
   info.controller = d.run.controller();
   info.u_max = u_max;
+  info.feedforward = feedforward;
   const double dt = recs.size() > 1 ? recs[1].t - recs[0].t : 0.02;
   const sim::Metrics m = sim::computeMetrics(recs, fin, dt, sim::Tolerances{}, 0.0);
   writeText(summary, sim::summaryJson(info, m) + "\n");

@@ -1,5 +1,6 @@
 #include "services/cli/log_data.h"
 
+#include <algorithm>
 #include <filesystem>
 
 #include "common/config/loader.h"
@@ -37,6 +38,7 @@ LogData readLog(const std::string& path) {
   d.files = logFiles(path);
   namespace t = transport::topic;
   telemetry::LogEvent ev;
+  int thrusters_seen = 0;  // for a log without its run metadata
   for (const auto& file : d.files) {
     telemetry::LogReader reader(file);
     while (reader.next(&ev)) {
@@ -87,7 +89,10 @@ LogData readLog(const std::string& path) {
         } else if (ev.channel == t::kThrustCommand) {
           msg::ThrustCommand m;
           ok = decodeInto<telemetry::ThrustCommand>(ev.data, &m);
-          if (ok) d.steps->add(m);
+          if (ok) {
+            d.steps->add(m);
+            thrusters_seen = std::max(thrusters_seen, std::min<int>(m.thruster_count(), 16));
+          }
         } else if (ev.channel == t::kActuatorCommand) {
           msg::ActuatorCommand m;
           ok = decodeInto<telemetry::ActuatorCommand>(ev.data, &m);
@@ -117,6 +122,10 @@ LogData readLog(const std::string& path) {
     d.reports.push_back(reader.report());
   }
   if (!d.steps) d.steps = std::make_unique<service::StepAssembler>(d.thrusters > 0 ? d.thrusters : 16);
+  if (!d.have_run && thrusters_seen > 0) {
+    d.thrusters = thrusters_seen;
+    d.steps->setThrusters(thrusters_seen);
+  }
   return d;
 }
 

@@ -7,11 +7,15 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <algorithm>
+#include <limits>
 #include <map>
+#include <optional>
 #include <thread>
 
 #include "common/config/loader.h"
 #include "common/config/setup.h"
+#include "common/telemetry/schema.h"
 #include "common/transport/transport.h"
 #include "common/util/json.h"
 #include "services/cli/commands.h"
@@ -33,11 +37,144 @@ struct ReplayFlags {
   bool plot = false;
   bool json = false;
   double rate = 1.0;
+  int jobs = 0;
   int domain = -1;
   std::string dds_profile;
 };
 
 const char* statusName(int s) { return control::toString(static_cast<control::StepStatus>(s)); }
+
+// What one contiguous run of steps replayed to.
+struct ChunkResult {
+  long long compared = 0, beyond = 0, law_diffs = 0, replayed_deadline = 0, restarts = 0, warm_restored = 0;
+  long long first_beyond = -1, max_du_step = -1;
+  double max_du = 0.0, sum_du = 0.0, max_warm_diff = 0.0;
+  std::map<std::string, long long> law_diff_reasons;
+  std::vector<std::tuple<long long, double, model::ThrustVec, model::ThrustVec>> series;  // for --plot
+  control::Controller::Snapshot end;  // the controller's state after the last step
+  long long last_step = -1;
+};
+
+// The controller's state before step k as the log recorded it, when the log
+// holds everything it needs (else nullopt).
+std::optional<control::Controller::Snapshot> recordedSnapshot(const LogData& d, long long k, size_t plan_size,
+                                                              bool optimizer) {
+  const auto& st = d.steps->statuses();
+  const auto now = st.find(k), before = st.find(k - 1);
+  const auto x_prev = d.steps->states().find(k - 1);
+  if (now == st.end() || before == st.end() || x_prev == d.steps->states().end()) return std::nullopt;
+  if (d.steps->commands().count(k - 1) == 0) return std::nullopt;
+  control::Controller::Snapshot s;
+  s.integral = service::vec6(now->second.integral());
+  s.disturbance_estimate = service::vec6(before->second.disturbance_estimate());
+  s.have_prev = true;
+  s.x_prev = service::stateOf(x_prev->second);
+  if (optimizer) {
+    if (now->second.warm_start().size() != plan_size) return std::nullopt;
+    s.warm = now->second.warm_start();
+  }
+  return s;
+}
+
+double snapshotDifference(const control::Controller::Snapshot& a, const control::Controller::Snapshot& b) {
+  double d = std::max({(a.integral - b.integral).cwiseAbs().maxCoeff(),
+                       (a.disturbance_estimate - b.disturbance_estimate).cwiseAbs().maxCoeff(),
+                       (a.x_prev - b.x_prev).cwiseAbs().maxCoeff()});
+  if (a.have_prev != b.have_prev || a.warm.size() != b.warm.size()) return std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < a.warm.size(); ++i) d = std::max(d, std::abs(a.warm[i] - b.warm[i]));
+  return d;
+}
+
+// Replays keys[begin, end) on a fresh controller, restored from `start` if given.
+ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, const config::ScenarioSpec& sc,
+                        const std::vector<long long>& keys, size_t begin, size_t end,
+                        const std::optional<control::Controller::Snapshot>& start, const ReplayFlags& f) {
+  ChunkResult r;
+  const int n = static_cast<int>(co.s.cols());
+  auto controller = std::make_unique<control::Controller>(co);
+  const bool optimizer = control::usesOptimizer(co.kind);
+  const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
+  const auto& states = d.steps->states();
+  const auto& commands = d.steps->commands();
+  const auto& actuators = d.steps->actuators();
+  const auto& healths = d.steps->healths();
+  const auto& statuses = d.steps->statuses();
+  const auto& disturbances = d.steps->disturbances();
+  long long last_processed = -2;
+  if (start && begin < end) {
+    controller->restore(*start);
+    last_processed = keys[begin] - 1;
+  }
+  for (size_t i = begin; i < end; ++i) {
+    const long long k = keys[i];
+    const auto& st = states.at(k);
+    const auto& cmd = commands.at(k);
+    if (last_processed >= 0 && last_processed != k - 1 && commands.find(k - 1) == commands.end()) {
+      // The recorded controller was gone and came back: a new process, fresh state.
+      controller = std::make_unique<control::Controller>(co);
+      ++r.restarts;
+    }
+    const bool continuing = last_processed == k - 1;
+    if (const auto h = healths.find(k - 1); continuing && h != healths.end()) {
+      std::vector<bool> mask(static_cast<size_t>(n));
+      for (int j = 0; j < n; ++j) mask[static_cast<size_t>(j)] = h->second.healthy()[static_cast<size_t>(j)];
+      controller->setHealth(mask);
+    }
+    control::ControlInput in;
+    in.step = k;
+    in.time_s = st.sim_time_s();
+    in.x = service::stateOf(st);
+    const auto s = statuses.find(k);
+    in.eta_d = s != statuses.end() ? service::vec6(s->second.eta_d()) : sc.setpoint_eta;
+    if (const auto dist = disturbances.find(k); dist != disturbances.end()) in.tau_e_inertial = service::vec6(dist->second.tau_e());
+    if (const auto a = actuators.find(k - 1); continuing && a != actuators.end()) {
+      in.has_applied = true;
+      in.u_applied = service::thrustOf(a->second.thrust(), n);
+    }
+    const int rec_status = cmd.status();
+    in.force_fallback = rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
+    const bool have_warm = optimizer && s != statuses.end() && s->second.warm_start().size() == plan_size;
+    if (have_warm) {
+      const auto mine = controller->snapshot();
+      if (mine.warm.size() == plan_size) {
+        for (size_t j = 0; j < plan_size; ++j) r.max_warm_diff = std::max(r.max_warm_diff, std::abs(mine.warm[j] - s->second.warm_start()[j]));
+      }
+    }
+    if (in.force_fallback) {
+      ++r.replayed_deadline;
+      // A recorded deadline miss: the secondary law, and the warm start as recorded.
+      if (have_warm) {
+        auto snap = controller->snapshot();
+        snap.warm = s->second.warm_start();
+        controller->restore(snap);
+        ++r.warm_restored;
+      }
+    }
+    const control::ControlOutput out = controller->step(in, std::chrono::steady_clock::now());
+    last_processed = k;
+
+    const model::ThrustVec rec = service::thrustOf(cmd.thrust(), n);
+    const double du = (out.thrust - rec).cwiseAbs().maxCoeff();
+    ++r.compared;
+    r.sum_du += du;
+    if (du > r.max_du) {
+      r.max_du = du;
+      r.max_du_step = k;
+    }
+    if (du > f.tolerance) {
+      ++r.beyond;
+      if (r.first_beyond < 0) r.first_beyond = k;
+    }
+    if (static_cast<int>(out.law) != cmd.law() || static_cast<int>(out.status) != rec_status) {
+      ++r.law_diffs;
+      ++r.law_diff_reasons[std::string("recorded ") + statusName(rec_status) + ", replayed " + control::toString(out.status)];
+    }
+    if (f.plot) r.series.emplace_back(k, st.sim_time_s(), rec, out.thrust);
+  }
+  r.end = controller->snapshot();
+  r.last_step = last_processed;
+  return r;
+}
 
 int intoController(const ReplayFlags& f, const LogData& d) {
   // The configuration: the one recorded in the log, or a changed one.
@@ -69,78 +206,85 @@ int intoController(const ReplayFlags& f, const LogData& d) {
     std::fprintf(stderr, "holdfast replay: the configuration has %d thrusters, the log %d\n", n, d.thrusters);
     return 2;
   }
+  if (!recorded && f.jobs > 1) {
+    std::fprintf(stderr, "holdfast replay: --jobs %d: a changed configuration replays on one thread (the recorded "
+                         "controller state that later chunks would start from belongs to the recorded tuning)\n", f.jobs);
+    return 2;
+  }
   // Replay waits for every solve: the solver stops on iterations, so its
   // result does not depend on the machine; steps where the deadline fired are
   // replayed as the fallback they were.
   co.deadline_s = 0.0;
-  auto controller = std::make_unique<control::Controller>(co);
-
-  const auto& states = d.steps->states();
-  const auto& commands = d.steps->commands();
-  const auto& actuators = d.steps->actuators();
-  const auto& healths = d.steps->healths();
-  const auto& statuses = d.steps->statuses();
-  const auto& disturbances = d.steps->disturbances();
   const config::ScenarioSpec sc = config::scenario(lc.merged, "");
+  const bool optimizer = control::usesOptimizer(co.kind);
+  const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
 
-  long long compared = 0, beyond = 0, law_diffs = 0, replayed_deadline = 0, restarts = 0;
-  long long first_beyond = -1;
-  double max_du = 0.0, sum_du = 0.0;
-  long long max_du_step = -1;
-  std::map<std::string, long long> law_diff_reasons;
-  std::vector<std::tuple<long long, double, model::ThrustVec, model::ThrustVec>> series;  // for --plot
-  long long last_processed = -2;
+  std::vector<long long> keys;  // the steps the controller answered
+  for (const auto& [k, st] : d.steps->states()) {
+    if (d.steps->commands().count(k)) keys.push_back(k);
+  }
+  // With the recorded configuration the run splits into chunks, each started
+  // from the controller state the log recorded there, and the seams are
+  // checked: the state the chunk before ended in must be the recorded one.
+  int jobs = f.jobs > 0 ? f.jobs : (recorded ? static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency()))) : 1);
+  std::vector<size_t> cuts{0};
+  std::vector<std::optional<control::Controller::Snapshot>> starts{std::nullopt};
+  for (int j = 1; j < jobs; ++j) {
+    for (size_t i = std::max(cuts.back() + 1, keys.size() * static_cast<size_t>(j) / static_cast<size_t>(jobs)); i < keys.size(); ++i) {
+      if (auto s = recordedSnapshot(d, keys[i], plan_size, optimizer); s && keys[i - 1] == keys[i] - 1) {
+        cuts.push_back(i);
+        starts.push_back(std::move(s));
+        break;
+      }
+    }
+  }
+  cuts.push_back(keys.size());
+  const size_t chunks = cuts.size() - 1;
+
   const auto t0 = std::chrono::steady_clock::now();
-  for (const auto& [k, st] : states) {
-    const auto cmd = commands.find(k);
-    if (cmd == commands.end()) continue;  // the controller did not answer this step
-    if (last_processed >= 0 && last_processed != k - 1 && commands.find(k - 1) == commands.end()) {
-      // The recorded controller was gone and came back: a new process, fresh state.
-      controller = std::make_unique<control::Controller>(co);
-      ++restarts;
+  std::vector<ChunkResult> parts(chunks);
+  {
+    std::vector<std::thread> threads;
+    for (size_t c = 1; c < chunks; ++c) {
+      threads.emplace_back([&, c] { parts[c] = replayChunk(co, d, sc, keys, cuts[c], cuts[c + 1], starts[c], f); });
     }
-    const bool continuing = last_processed == k - 1;
-    if (const auto h = healths.find(k - 1); continuing && h != healths.end()) {
-      std::vector<bool> mask(static_cast<size_t>(n));
-      for (int i = 0; i < n; ++i) mask[static_cast<size_t>(i)] = h->second.healthy()[static_cast<size_t>(i)];
-      controller->setHealth(mask);
+    parts[0] = replayChunk(co, d, sc, keys, cuts[0], cuts[1], starts[0], f);
+    for (auto& t : threads) t.join();
+  }
+  // Merge, and check the seams.
+  long long compared = 0, beyond = 0, law_diffs = 0, replayed_deadline = 0, restarts = 0, warm_restored = 0;
+  long long first_beyond = -1, max_du_step = -1;
+  double max_du = 0.0, sum_du = 0.0, max_warm_diff = 0.0, max_seam_diff = 0.0;
+  std::map<std::string, long long> law_diff_reasons;
+  std::vector<std::tuple<long long, double, model::ThrustVec, model::ThrustVec>> series;
+  for (size_t c = 0; c < chunks; ++c) {
+    ChunkResult& p = parts[c];
+    compared += p.compared;
+    beyond += p.beyond;
+    law_diffs += p.law_diffs;
+    replayed_deadline += p.replayed_deadline;
+    restarts += p.restarts;
+    warm_restored += p.warm_restored;
+    if (first_beyond < 0) first_beyond = p.first_beyond;
+    if (p.max_du > max_du) {
+      max_du = p.max_du;
+      max_du_step = p.max_du_step;
     }
-    control::ControlInput in;
-    in.step = k;
-    in.time_s = st.sim_time_s();
-    in.x = service::stateOf(st);
-    const auto s = statuses.find(k);
-    in.eta_d = s != statuses.end() ? service::vec6(s->second.eta_d()) : sc.setpoint_eta;
-    if (const auto dist = disturbances.find(k); dist != disturbances.end()) in.tau_e_inertial = service::vec6(dist->second.tau_e());
-    if (const auto a = actuators.find(k - 1); continuing && a != actuators.end()) {
-      in.has_applied = true;
-      in.u_applied = service::thrustOf(a->second.thrust(), n);
+    sum_du += p.sum_du;
+    max_warm_diff = std::max(max_warm_diff, p.max_warm_diff);
+    for (const auto& [r, n_r] : p.law_diff_reasons) law_diff_reasons[r] += n_r;
+    series.insert(series.end(), std::make_move_iterator(p.series.begin()), std::make_move_iterator(p.series.end()));
+    if (c + 1 < chunks) {
+      const double seam = snapshotDifference(p.end, *starts[c + 1]);
+      max_seam_diff = std::max(max_seam_diff, seam);
+      if (seam > f.tolerance) {
+        ++beyond;
+        if (first_beyond < 0 || keys[cuts[c + 1]] < first_beyond) first_beyond = keys[cuts[c + 1]];
+      }
     }
-    const int rec_status = cmd->second.status();
-    in.force_fallback = rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
-    if (in.force_fallback) ++replayed_deadline;
-    const control::ControlOutput out = controller->step(in, std::chrono::steady_clock::now());
-    last_processed = k;
-
-    const model::ThrustVec rec = service::thrustOf(cmd->second.thrust(), n);
-    const double du = (out.thrust - rec).cwiseAbs().maxCoeff();
-    ++compared;
-    sum_du += du;
-    if (du > max_du) {
-      max_du = du;
-      max_du_step = k;
-    }
-    if (du > f.tolerance) {
-      ++beyond;
-      if (first_beyond < 0) first_beyond = k;
-    }
-    if (static_cast<int>(out.law) != cmd->second.law() || static_cast<int>(out.status) != rec_status) {
-      ++law_diffs;
-      ++law_diff_reasons[std::string("recorded ") + statusName(rec_status) + ", replayed " + control::toString(out.status)];
-    }
-    if (f.plot) series.emplace_back(k, st.sim_time_s(), rec, out.thrust);
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto& states = d.steps->states();
   const double sim_s = states.empty() ? 0.0 : states.rbegin()->second.sim_time_s() - states.begin()->second.sim_time_s();
 
   std::string plot_path;
@@ -177,7 +321,9 @@ int intoController(const ReplayFlags& f, const LogData& d) {
     j.field("max_abs_du_step", max_du_step).field("mean_abs_du", compared ? sum_du / static_cast<double>(compared) : 0.0);
     j.field("steps_beyond_tolerance", beyond).field("first_step_beyond_tolerance", first_beyond);
     j.field("law_differences", law_diffs).field("replayed_deadline_fallbacks", replayed_deadline);
-    j.field("controller_restarts", restarts);
+    j.field("controller_restarts", restarts).field("warm_starts_restored", warm_restored);
+    j.field("max_abs_warm_start_difference", max_warm_diff).field("chunks", static_cast<long long>(chunks));
+    j.field("max_seam_state_difference", max_seam_diff);
     j.key("law_difference_reasons").beginObject();
     for (const auto& [r, c] : law_diff_reasons) j.field(r, c);
     j.endObject();
@@ -194,7 +340,13 @@ int intoController(const ReplayFlags& f, const LogData& d) {
                 compared ? sum_du / static_cast<double>(compared) : 0.0);
     std::printf("  beyond %.0e N           %lld steps%s\n", f.tolerance, beyond,
                 first_beyond >= 0 ? (", first at step " + std::to_string(first_beyond)).c_str() : "");
-    std::printf("  recorded deadline misses replayed as the fallback they were: %lld\n", replayed_deadline);
+    std::printf("  recorded deadline misses replayed as the fallback they were: %lld (warm start restored as recorded)\n",
+                replayed_deadline);
+    if (optimizer) std::printf("  max |warm start - recorded| %.3g N\n", max_warm_diff);
+    if (chunks > 1) {
+      std::printf("  %zu chunks in parallel, each from the recorded controller state; max seam difference %.3g\n", chunks,
+                  max_seam_diff);
+    }
     std::printf("  steps where the law or status differs: %lld\n", law_diffs);
     for (const auto& [r, c] : law_diff_reasons) std::printf("    %lld x %s\n", c, r.c_str());
     if (restarts) std::printf("  the recorded controller restarted %lld time(s); replayed from a fresh state\n", restarts);
@@ -261,6 +413,7 @@ int runReplay(const ReplayFlags& f) {
     return 2;
   }
   LogData d;
+  telemetry::quietProtobufLogs();  // damage is reported below, once
   try {
     d = readLog(f.log);
   } catch (const std::exception& e) {
@@ -291,6 +444,8 @@ void addReplayCommand(CLI::App& root, std::vector<Command>& out) {
   r->add_option("--tolerance", f->tolerance, "Largest |du| (N) that counts as the same command")->capture_default_str();
   r->add_flag("--plot", f->plot, "Write a comparison plot (recorded and replayed thrust)");
   r->add_flag("--json", f->json, "One JSON object");
+  r->add_option("--jobs", f->jobs, "--into-controller: threads (default: 2 with the recorded configuration, else 1)")
+      ->check(CLI::Range(1, 64));
   r->add_option("--rate", f->rate, "--publish: times real time")->capture_default_str();
   r->add_option("--domain", f->domain, "--publish: DDS domain id (default 0)")->check(CLI::Range(0, 232));
   r->add_option("--dds-profile", f->dds_profile, "--publish: Fast DDS QoS XML");

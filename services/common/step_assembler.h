@@ -29,6 +29,7 @@ class StepAssembler {
   long long newestStep() const { return newest_; }
   model::State newestState() const;
   int thrusters() const { return n_; }
+  void setThrusters(int n) { n_ = n; }
 
   const std::map<long long, msg::VehicleState>& states() const { return states_; }
   const std::map<long long, msg::Disturbance>& disturbances() const { return disturbances_; }

@@ -187,6 +187,9 @@ int runController(const ControllerNodeOptions& o) {
     st.setpoint_age_s(setpoint_seq == 0 ? 0.0 : std::chrono::duration<double>(Clock::now() - setpoint_arrival).count());
     st.holding_last_setpoint(false);
     st.detail(std::string(out.detail).substr(0, 95));
+    // For replay: the plan this step's solve started from (IDL bound 3200;
+    // a longer plan is not recorded and replay cannot start mid-run).
+    if (const auto& w = controller.lastWarmStart(); w.size() <= 3200) st.warm_start().assign(w.begin(), w.end());
     status_out->write(st);
   }
 

@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <memory>
 #include <thread>
 
 #include "common/config/setup.h"
+#include "common/model/plant.h"
 #include "tests/support/runs.h"
 
 namespace holdfast::control {
@@ -215,6 +217,53 @@ TEST(Observer, EstimatesAConstantCurrent) {
   // The estimate includes the restoring force the model also has, so compare
   // with what the model cannot explain: the current.
   EXPECT_LT((obs.estimateInertial() - current).norm(), 0.05 * current.norm()) << obs.estimateInertial().transpose();
+}
+
+// Replay starts part-way through a log from the recorded state: a controller
+// restored from another's snapshot must then act exactly as that one does.
+TEST(Snapshot, ARestoredControllerContinuesExactlyAsTheOriginal) {
+  for (const char* kind : {"pid", "lbmpc"}) {
+    const ControllerOptions o = options(kind);
+    const model::Plant plant(o.model, o.s, {0.02, 0.001});
+    Controller a(o);
+    State x = moving();
+    x.head<3>() << 3, -2, 1;
+    const Vec6 current = (Vec6() << 0.5, -0.3, 0.2, 0, 0, 0).finished();
+    ThrustVec u_prev = ThrustVec::Zero(6);
+    std::unique_ptr<Controller> b;
+    double worst = 0;
+    for (int k = 0; k < 120; ++k) {
+      ControlInput in = input(k, x);
+      in.has_applied = k > 0;
+      in.u_applied = u_prev;
+      if (k == 60) {
+        b = std::make_unique<Controller>(o);
+        ASSERT_TRUE(b->restore(a.snapshot()));
+      }
+      const ControlOutput out = a.step(in, Clock::now());
+      if (b) {
+        const ControlOutput other = b->step(in, Clock::now());
+        worst = std::max(worst, (other.thrust - out.thrust).cwiseAbs().maxCoeff());
+        EXPECT_EQ(other.law, out.law) << kind << " step " << k;
+        EXPECT_EQ(b->lastWarmStart(), a.lastWarmStart()) << kind << " step " << k;
+      }
+      State next;
+      ASSERT_EQ(plant.step(x, out.thrust, current, &next), model::PlantStatus::kOk);
+      x = next;
+      u_prev = out.thrust;
+    }
+    EXPECT_EQ(worst, 0.0) << kind;
+    // ...and one without the snapshot does not (the test can fail).
+    Controller fresh(o);
+    const ControlOutput f = fresh.step(input(200, x), Clock::now());
+    const ControlOutput g = a.step(input(200, x), Clock::now());
+    EXPECT_GT((f.thrust - g.thrust).cwiseAbs().maxCoeff(), 1e-6) << kind;
+  }
+  // A warm start of the wrong size is refused.
+  Controller c(options("lbmpc"));
+  Controller::Snapshot bad;
+  bad.warm.assign(7, 0.0);
+  EXPECT_FALSE(c.restore(bad));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "tests/support/process.h"
+#include "tests/support/sil_run.h"
 #include "tests/support/temp_dir.h"
 
 namespace holdfast {
@@ -18,99 +19,15 @@ namespace {
 
 using testing::binary;
 using testing::runCommand;
+using testing::number;
+using testing::processJson;
+using testing::Csv;
+using testing::readCsv;
+using testing::SilRun;
+using testing::cli;
+using testing::pidOf;
 
-// Minimal readers for the summary JSON and the CSV.
-double number(const std::string& json, const std::string& key, size_t from = 0) {
-  const size_t p = json.find("\"" + key + "\":", from);
-  if (p == std::string::npos) return std::nan("");
-  const char* s = json.c_str() + p + key.size() + 3;
-  if (std::string(s, 4) == "null") return std::nan("");
-  return std::strtod(s, nullptr);
-}
-
-// The "stats" object of process `name` in the summary.
-std::string processJson(const std::string& json, const std::string& name) {
-  const size_t p = json.find("\"name\":\"" + name + "\"");
-  if (p == std::string::npos) return "";
-  const size_t e = json.find("{\"name\":", p + 1);
-  return json.substr(p, e == std::string::npos ? std::string::npos : e - p);
-}
-
-struct Csv {
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  int col(const std::string& name) const {
-    for (size_t i = 0; i < header.size(); ++i) {
-      if (header[i] == name) return static_cast<int>(i);
-    }
-    return -1;
-  }
-  double at(size_t row, const std::string& name) const { return std::stod(rows[row][static_cast<size_t>(col(name))]); }
-};
-
-Csv readCsv(const std::string& path) {
-  Csv c;
-  std::ifstream in(path);
-  std::string line;
-  const auto split = [](const std::string& l) {
-    std::vector<std::string> out;
-    std::stringstream ss(l);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) out.push_back(cell);
-    if (!l.empty() && l.back() == ',') out.push_back("");
-    return out;
-  };
-  if (std::getline(in, line)) c.header = split(line);
-  while (std::getline(in, line)) c.rows.push_back(split(line));
-  return c;
-}
-
-std::string cli() { return binary("holdfast-cli"); }
-
-struct SilRun {
-  int exit_code = -1;
-  std::string json;
-  std::string csv;
-  std::string dir;
-};
-
-// `holdfast sil ARGS --json --no-plot` in the background; `during` runs while
-// it does, with the run directory once pids.json exists.
-SilRun sil(const testing::TempDir& runs, const std::string& args,
-        const std::function<void(const std::string& dir)>& during = nullptr) {
-  SilRun r;
-  const std::string csv = runs.file("run-" + std::to_string(std::rand()) + ".csv");
-  std::thread t;
-  if (during) {
-    t = std::thread([&] {
-      for (int i = 0; i < 400; ++i) {
-        for (const auto& e : std::filesystem::directory_iterator(runs.path())) {
-          if (e.is_directory() && std::filesystem::exists(e.path() / "pids.json")) {
-            during(e.path().string());
-            return;
-          }
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(25));
-      }
-    });
-  }
-  const auto res = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --json --no-plot --csv " +
-                                  csv + " " + args,
-                              /*merge_stderr=*/false);
-  if (t.joinable()) t.join();
-  r.exit_code = res.exit_code;
-  r.json = res.output;
-  r.csv = csv;
-  const size_t p = r.json.find("\"output_dir\":\"");
-  if (p != std::string::npos) r.dir = r.json.substr(p + 14, r.json.find('"', p + 14) - p - 14);
-  return r;
-}
-
-long long pidOf(const std::string& dir, const std::string& name) {
-  std::ifstream in(dir + "/pids.json");
-  const std::string s((std::istreambuf_iterator<char>(in)), {});
-  return static_cast<long long>(number(s, name));
-}
+using testing::sil;
 
 const char* kState[] = {"x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"};
 

@@ -1,0 +1,254 @@
+// `holdfast log` and `holdfast replay` on logs the real SIL wrote: what a DP
+// engineer does the morning after. Real processes, real files.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "tests/support/process.h"
+#include "tests/support/sil_run.h"
+#include "tests/support/files.h"
+#include "tests/support/temp_dir.h"
+
+namespace holdfast {
+namespace {
+
+using testing::cli;
+using testing::number;
+using testing::runCommand;
+
+using holdfast::testing::slurp;
+using holdfast::testing::spit;
+
+size_t lines(const std::string& path) {
+  std::ifstream in(path);
+  size_t n = 0;
+  std::string l;
+  while (std::getline(in, l)) ++n;
+  return n;
+}
+
+// The event count `holdfast log info` prints for a channel (-1: not listed).
+long long eventsListed(const std::string& info, const std::string& channel) {
+  const size_t p = info.find("  " + channel + " ");
+  return p == std::string::npos ? -1 : std::atoll(info.c_str() + p + channel.size() + 3);
+}
+
+std::string logOf(const testing::SilRun& r) {
+  const size_t p = r.json.find("\"log\":\"");
+  return p == std::string::npos ? "" : r.json.substr(p + 7, r.json.find('"', p + 7) - p - 7);
+}
+
+// One 10 s lockstep SIL log shared by the tests of this file (written once).
+class LogCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    runs_ = new testing::TempDir();
+    const testing::SilRun r = testing::sil(*runs_, "--duration 10");
+    ASSERT_EQ(r.exit_code, 0) << r.json;
+    log_ = logOf(r);
+    run_id_ = r.json.substr(r.json.find("\"run_id\":\"") + 10, 26);
+    ASSERT_TRUE(std::filesystem::exists(log_)) << r.json;
+  }
+  static void TearDownTestSuite() { delete runs_; }
+  static testing::TempDir* runs_;
+  static std::string log_, run_id_;
+};
+testing::TempDir* LogCli::runs_ = nullptr;
+std::string LogCli::log_, LogCli::run_id_;
+
+TEST_F(LogCli, InfoListsChannelsCountsRunAndASoundTail) {
+  const auto r = runCommand(cli() + " log info " + log_);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(eventsListed(r.output, "rt/holdfast/vehicle_state"), 501) << r.output;
+  EXPECT_EQ(eventsListed(r.output, "rt/holdfast/thrust_command"), 501) << r.output;
+  EXPECT_NE(r.output.find(run_id_.substr(0, 20)), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("scenario nominal, controller lbmpc"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("0 dropped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("integrity:  intact"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("closed by the logger"), std::string::npos) << r.output;
+  const auto j = runCommand(cli() + " log info --json " + log_, false);
+  ASSERT_EQ(j.exit_code, 0);
+  EXPECT_EQ(number(j.output, "logger_dropped"), 0);
+  EXPECT_NEAR(number(j.output, "simulated_s"), 10.0, 1e-9);
+  EXPECT_NE(j.output.find("\"closed\":true"), std::string::npos) << j.output;
+}
+
+TEST_F(LogCli, ExportWritesEveryEventAsCsvAndJsonLines) {
+  testing::TempDir out;
+  const auto c = runCommand(cli() + " log export " + log_ + " --csv " + out.file("csv"));
+  ASSERT_EQ(c.exit_code, 0) << c.output;
+  EXPECT_EQ(lines(out.file("csv/rt_holdfast_vehicle_state.csv")), 502u);  // header + 501
+  EXPECT_EQ(lines(out.file("csv/rt_holdfast_controller_status.csv")), 502u);
+  EXPECT_EQ(lines(out.file("csv/steps.csv")), 501u);  // header + steps 0..499
+  const auto j = runCommand(cli() + " log export " + log_ + " --jsonl " + out.file("all.jsonl"));
+  ASSERT_EQ(j.exit_code, 0) << j.output;
+  const auto info = runCommand(cli() + " log info --json " + log_, false);
+  EXPECT_EQ(static_cast<double>(lines(out.file("all.jsonl"))) + 1, number(info.output, "events"));  // all but the schema
+  const std::string first = slurp(out.file("all.jsonl")).substr(0, 400);
+  EXPECT_NE(first.find("\"channel\":\"holdfast.run\""), std::string::npos) << first;
+}
+
+TEST_F(LogCli, PlotWritesAPng) {
+  testing::TempDir out;
+  const auto r = runCommand(cli() + " log plot " + log_ + " --out " + out.file("p.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  ASSERT_TRUE(std::filesystem::exists(out.file("p.png")));
+  EXPECT_GT(std::filesystem::file_size(out.file("p.png")), 20000u);
+  EXPECT_EQ(slurp(out.file("p.png")).substr(1, 3), "PNG");
+}
+
+TEST_F(LogCli, ReplayReproducesTheRecordedCommandsExactly) {
+  for (const char* jobs : {"", " --jobs 1"}) {
+    const auto r = runCommand(cli() + " replay " + log_ + " --into-controller --json" + jobs, false);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_EQ(number(r.output, "steps_compared"), 501) << r.output;
+    EXPECT_EQ(number(r.output, "max_abs_du"), 0) << r.output;
+    EXPECT_EQ(number(r.output, "steps_beyond_tolerance"), 0) << r.output;
+    EXPECT_EQ(number(r.output, "law_differences"), 0) << r.output;
+    EXPECT_EQ(number(r.output, "max_abs_warm_start_difference"), 0) << r.output;
+    EXPECT_EQ(number(r.output, "max_seam_state_difference"), 0) << r.output;
+  }
+  const auto text = runCommand(cli() + " replay " + log_ + " --into-controller");
+  EXPECT_NE(text.output.find("reproduces the recorded commands"), std::string::npos) << text.output;
+}
+
+TEST_F(LogCli, ReplayWithAChangedTuningShowsWhereItActsDifferently) {
+  testing::TempDir out;
+  std::string cfg = slurp(std::filesystem::path(log_).parent_path() / "config.pbtxt");
+  const size_t p = cfg.find("input_weight: 0.01");
+  ASSERT_NE(p, std::string::npos);
+  cfg.replace(p, 18, "input_weight: 3");
+  spit(out.file("heavier.pbtxt"), cfg);
+  const std::string log = out.file("copy.lcm");
+  std::filesystem::copy_file(log_, log);
+  const auto r = runCommand(cli() + " replay " + log + " --into-controller --config " + out.file("heavier.pbtxt") +
+                                " --plot --json", false);
+  EXPECT_EQ(r.exit_code, 1) << r.output;  // beyond tolerance
+  EXPECT_GT(number(r.output, "steps_beyond_tolerance"), 10) << r.output;
+  EXPECT_GT(number(r.output, "max_abs_du"), 0.1) << r.output;
+  EXPECT_GE(number(r.output, "first_step_beyond_tolerance"), 0) << r.output;
+  ASSERT_TRUE(std::filesystem::exists(out.file("copy.replay.png"))) << r.output;
+  EXPECT_GT(std::filesystem::file_size(out.file("copy.replay.png")), 10000u);
+  // A bad flag or file says which.
+  const auto bad = runCommand(cli() + " replay " + log + " --into-controller --config " + out.file("missing.pbtxt"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("missing.pbtxt"), std::string::npos) << bad.output;
+  const auto tol = runCommand(cli() + " replay " + log + " --into-controller --tolerance -1");
+  EXPECT_EQ(tol.exit_code, 2);
+  EXPECT_NE(tol.output.find("--tolerance"), std::string::npos) << tol.output;
+}
+
+TEST_F(LogCli, DamagedFilesAreReportedAndReadAsFarAsPossible) {
+  testing::TempDir out;
+  const std::string bytes = slurp(log_);
+  // Truncated: the tail is torn; everything before it still works.
+  const std::string cut = out.file("cut.lcm");
+  spit(cut, bytes.substr(0, bytes.size() * 2 / 3 + 5));
+  auto r = runCommand(cli() + " log info " + cut);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("torn tail"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("was not closed"), std::string::npos) << r.output;
+  r = runCommand(cli() + " replay " + cut + " --into-controller");
+  EXPECT_EQ(r.exit_code, 0) << r.output;  // what is there replays exactly
+  EXPECT_NE(r.output.find("damaged"), std::string::npos) << r.output;
+  r = runCommand(cli() + " log export " + cut + " --jsonl " + out.file("cut.jsonl"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  // Overwritten in the middle: skipped and said so.
+  std::string mid = bytes;
+  for (size_t i = mid.size() / 2; i < mid.size() / 2 + 2000; ++i) mid[i] = 'Z';
+  const std::string hole = out.file("hole.lcm");
+  spit(hole, mid);
+  r = runCommand(cli() + " log info " + hole);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("skipped"), std::string::npos) << r.output;
+  r = runCommand(cli() + " log plot " + hole + " --out " + out.file("hole.png"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  // Not a log, empty: nothing readable, exit 1, and say so.
+  const std::string text = out.write("notes.lcm", std::string(3000, 'q'));
+  const std::string empty = out.write("empty.lcm", "");
+  for (const std::string& f : {text, empty}) {
+    for (const char* cmd : {" log info ", " log export --jsonl /dev/null ", " replay --into-controller "}) {
+      r = runCommand(cli() + cmd + f);
+      EXPECT_EQ(r.exit_code, 1) << cmd << f << "\n" << r.output;
+      EXPECT_NE(r.output.find("nothing"), std::string::npos) << r.output;
+    }
+  }
+  r = runCommand(cli() + " log info " + out.file("no-such.lcm"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("no-such.lcm"), std::string::npos) << r.output;
+  // Without its schema event: still lists channels and counts.
+  const size_t second = bytes.find("\xED\xA1\xDA\x01", 4);
+  const std::string noschema = out.file("noschema.lcm");
+  spit(noschema, bytes.substr(second));
+  r = runCommand(cli() + " log info " + noschema);
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("schema:     missing"), std::string::npos) << r.output;
+  EXPECT_EQ(eventsListed(r.output, "rt/holdfast/vehicle_state"), 501) << r.output;
+}
+
+TEST_F(LogCli, ReplayPublishFeedsAControllerProcessOnDds) {
+  testing::TempDir out;
+  const int domain = 200 + static_cast<int>(::getpid() % 30);
+  const std::string cfg = (std::filesystem::path(log_).parent_path() / "config.pbtxt").string();
+  const std::string common = " --config " + cfg + " --domain " + std::to_string(domain) + " --realtime";
+  const std::string newlog = out.file("bench.lcm");
+  // A logger and a controller, as on the bench, then the recorded inputs at 4x.
+  const std::string start = testing::binary("holdfast-logger") + common + " --out " + newlog + " >" + out.file("l.out") +
+                            " 2>&1 & echo $! > " + out.file("l.pid") + "; " + testing::binary("holdfast-controller") +
+                            common + " >" + out.file("c.out") + " 2>&1 & echo $! > " + out.file("c.pid");
+  ASSERT_EQ(std::system(start.c_str()), 0);
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  const auto r = runCommand(cli() + " replay " + log_ + " --publish --rate 4 --domain " + std::to_string(domain));
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  for (const char* pid : {"c.pid", "l.pid"}) ::kill(std::stoi(slurp(out.file(pid))), SIGINT);
+  for (int i = 0; i < 100 && slurp(out.file("l.out")).find("STATS") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("published 501 states"), std::string::npos) << r.output;
+  const auto info = runCommand(cli() + " log info --json " + newlog, false);
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  const size_t tc = info.output.find("\"rt/holdfast/thrust_command\"");
+  ASSERT_NE(tc, std::string::npos) << info.output;
+  // The controller answered (nearly) every state the replay published.
+  EXPECT_GE(number(info.output, "events", tc), 480) << info.output;
+  EXPECT_LE(number(info.output, "events", tc), 501) << info.output;
+}
+
+// kill -9 of the logger mid-run: the file is readable up to its last flush
+// and `log info` says the tail is torn.
+TEST(LogFaults, KilledLoggerLeavesAReadableLogWithATornTail) {
+  testing::TempDir runs;
+  long long killed_us = 0;
+  const testing::SilRun r = testing::sil(runs, "--realtime --duration 5", [&](const std::string& dir) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    killed_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                    std::chrono::system_clock::now().time_since_epoch()).count();
+    ::kill(static_cast<pid_t>(testing::pidOf(dir, "holdfast-logger")), SIGKILL);
+  });
+  EXPECT_EQ(r.exit_code, 1) << r.json;  // a process died
+  const std::string log = logOf(r);
+  const auto info = runCommand(cli() + " log info " + log);
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  EXPECT_NE(info.output.find("tail:       torn"), std::string::npos) << info.output;
+  const auto j = runCommand(cli() + " log info --json " + log, false);
+  EXPECT_NE(j.output.find("\"closed\":false"), std::string::npos) << j.output;
+  const double last_us = number(j.output, "last_event_us");
+  const double lost_ms = (static_cast<double>(killed_us) - last_us) * 1e-3;
+  std::printf("logger killed: the log ends %.1f ms before the kill (flush period 100 ms)\n", lost_ms);
+  // The design bound is one flush period (100 ms); the slack is for a loaded
+  // CI machine, where the kill itself can come late.
+  EXPECT_LT(lost_ms, 600.0);
+  EXPECT_GT(number(j.output, "events"), 100);
+  const auto replay = runCommand(cli() + " replay " + log + " --into-controller", false);
+  EXPECT_NE(replay.output.find("steps compared"), std::string::npos) << replay.output;
+}
+
+}  // namespace
+}  // namespace holdfast

@@ -1,0 +1,123 @@
+#!/usr/bin/python3
+"""`tools/holdfast bench telemetry`: the logger's throughput and the replay's speed.
+
+  * logger: a real holdfast-logger process and holdfast_bench_flood (another
+    process) publishing four topics at RATE messages/s for SECONDS s on a free
+    DDS domain; drops = published - events in the log, per channel (counted
+    from the log itself, not from the logger's own counters);
+  * replay: `holdfast sil` (60 s, LBMPC, lockstep) writes a log, then
+    `holdfast-cli replay LOG --into-controller` three times: the replay loop's
+    real-time factor and the whole command's wall time (process start, reading
+    the log, replay, report);
+and writes the `telemetry` section of bench/results.md.
+
+usage: bench_telemetry.py ROOT BIN_DIR [RATE SECONDS]
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def free_domain():
+    # The SIL supervisor's lock files; the bench takes a high domain of its own.
+    for d in range(200, 232):
+        if not os.path.exists("/tmp/holdfast-domain-%d.lock" % d):
+            return d
+    return 231
+
+
+def logger_bench(root, bin_dir, tmp, rate, seconds):
+    domain = free_domain()
+    log = os.path.join(tmp, "flood.lcm")
+    logger = subprocess.Popen([os.path.join(bin_dir, "holdfast-logger"), "--config",
+                               os.path.join(root, "deploy", "config", "sasuv6.pbtxt"), "--domain", str(domain),
+                               "--realtime", "--run-id", "bench-logger", "--mode", "bench", "--out", log],
+                              stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    for line in logger.stdout:
+        if line.startswith("READY"):
+            break
+    else:
+        raise SystemExit("bench_telemetry.py: holdfast-logger did not start")
+    flood = subprocess.run([os.path.join(bin_dir, "holdfast_bench_flood"), str(domain),
+                            os.path.join(root, "deploy", "dds", "sil.xml"), str(rate), str(seconds)],
+                           capture_output=True, text=True)
+    logger.send_signal(signal.SIGINT)
+    stats = None
+    for line in logger.stdout:
+        if line.startswith("STATS"):
+            stats = json.loads(line.split(" ", 2)[2])
+    logger.wait(timeout=30)
+    if flood.returncode != 0:
+        sys.stderr.write(flood.stderr[-2000:])
+        raise SystemExit("bench_telemetry.py: holdfast_bench_flood exited %d" % flood.returncode)
+    published = json.loads(flood.stdout.strip().splitlines()[-1])
+    info = json.loads(subprocess.run([os.path.join(bin_dir, "holdfast-cli"), "log", "info", log, "--json"],
+                                     capture_output=True, text=True, check=True).stdout)
+    total_pub = sum(published["published"].values())
+    total_log = sum(info["channels"].get(ch, {"events": 0})["events"] for ch in published["published"])
+    return {
+        "logger: offered rate [messages/s]": rate,
+        "logger: duration [s]": published["wall_s"],
+        "logger: messages published": total_pub,
+        "logger: messages in the log": total_log,
+        "logger: messages lost (published - in the log)": total_pub - total_log,
+        "logger: drops the logger counted": stats["dropped"] if stats else -1,
+        "logger: sustained rate written [messages/s]": total_log / published["wall_s"],
+        "logger: log size [MiB]": os.path.getsize(log) / 2**20,
+        "logger: target [messages/s, zero drops]": 20000,
+    }
+
+
+def replay_bench(bin_dir, tmp):
+    env = dict(os.environ, HOLDFAST_RUNS_DIR=tmp)
+    out = subprocess.run([os.path.join(bin_dir, "holdfast-cli"), "sil", "--no-plot", "--json"], capture_output=True,
+                         text=True, env=env)
+    if out.returncode != 0:
+        sys.stderr.write(out.stderr[-2000:])
+        raise SystemExit("bench_telemetry.py: holdfast sil exited %d" % out.returncode)
+    log = json.loads(out.stdout)["log"]
+    figures = {}
+    for i in range(3):
+        t0 = time.monotonic()
+        r = subprocess.run([os.path.join(bin_dir, "holdfast-cli"), "replay", log, "--into-controller", "--json"],
+                           capture_output=True, text=True)
+        wall = time.monotonic() - t0
+        if r.returncode != 0:
+            sys.stderr.write(r.stdout[-2000:] + r.stderr[-2000:])
+            raise SystemExit("bench_telemetry.py: replay exited %d" % r.returncode)
+        d = json.loads(r.stdout)
+        figures["replay run %d: replay loop, times real time" % (i + 1)] = d["realtime_factor"]
+        figures["replay run %d: whole command, times real time" % (i + 1)] = d["sim_s"] / wall
+        figures["replay run %d: max |du| [N]" % (i + 1)] = d["max_abs_du"]
+    figures["replay: chunks (threads)"] = d["chunks"]
+    figures["replay: steps"] = d["steps_compared"]
+    figures["replay: target, times real time"] = 100
+    return figures
+
+
+def main():
+    root, bin_dir = sys.argv[1], sys.argv[2]
+    rate = float(sys.argv[3]) if len(sys.argv) > 3 else 25000
+    seconds = float(sys.argv[4]) if len(sys.argv) > 4 else 60
+    with tempfile.TemporaryDirectory() as tmp:
+        figures = logger_bench(root, bin_dir, tmp, rate, seconds)
+        figures.update(replay_bench(bin_dir, tmp))
+    out = os.path.join(tempfile.gettempdir(), "holdfast-bench-telemetry.json")
+    with open(out, "w") as f:
+        json.dump(figures, f)
+    note = ("Logger: one holdfast-logger process (real-time QoS, as at sea) and holdfast_bench_flood in another "
+            "process publishing vehicle_state, disturbance, thrust_command and controller_status (with a 30-value warm "
+            "start) in equal shares, over Fast DDS 2.9.1 shared memory; losses are counted from the log. Replay: a 60 s "
+            "lockstep LBMPC SIL log (nominal scenario) replayed with the recorded configuration; the loop figure is "
+            "the controller's work only, the whole-command figure includes process start and reading the log.")
+    subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"), os.path.join(root, "bench", "results.md"),
+                    "telemetry", "Telemetry: logger throughput and replay speed (tools/holdfast bench telemetry)", out,
+                    note], check=True)
+
+
+if __name__ == "__main__":
+    main()
