@@ -221,6 +221,26 @@ TEST_F(LogCli, ReplayPublishFeedsAControllerProcessOnDds) {
   EXPECT_LE(number(info.output, "events", tc), 501) << info.output;
 }
 
+// A run with deadline misses (a deadline far below the solve time): replay
+// applies the recorded fallback at those steps, restores the warm start as
+// recorded, reports them, and matches every other step exactly.
+TEST(LogReplay, RecordedDeadlineMissesAreReplayedAsTheFallbackTheyWere) {
+  testing::TempDir runs;
+  const testing::SilRun r = testing::sil(runs, "--duration 6 --deadline-ms 0.3");
+  ASSERT_EQ(r.exit_code, 0) << r.json;
+  const double misses = number(r.json, "deadline_misses");
+  ASSERT_GT(misses, 0) << r.json;
+  const auto rep = runCommand(cli() + " replay " + logOf(r) + " --into-controller --json", false);
+  ASSERT_EQ(rep.exit_code, 0) << rep.output;
+  // The summary counts steps 0..T-1; the log also holds the command for the
+  // final state T.
+  EXPECT_NEAR(number(rep.output, "replayed_deadline_fallbacks"), misses, 1) << rep.output;
+  EXPECT_EQ(number(rep.output, "warm_starts_restored"), number(rep.output, "replayed_deadline_fallbacks")) << rep.output;
+  EXPECT_LT(misses, number(rep.output, "steps_compared")) << "some steps must solve in time";
+  EXPECT_EQ(number(rep.output, "max_abs_du"), 0) << rep.output;
+  EXPECT_EQ(number(rep.output, "law_differences"), 0) << rep.output;
+}
+
 // kill -9 of the logger mid-run: the file is readable up to its last flush
 // and `log info` says the tail is torn.
 TEST(LogFaults, KilledLoggerLeavesAReadableLogWithATornTail) {
