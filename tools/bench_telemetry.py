@@ -59,16 +59,17 @@ def logger_bench(root, bin_dir, tmp, rate, seconds):
                                      capture_output=True, text=True, check=True).stdout)
     total_pub = sum(published["published"].values())
     total_log = sum(info["channels"].get(ch, {"events": 0})["events"] for ch in published["published"])
+    size = os.path.getsize(log) / 2**20
+    os.remove(log)
+    p = "logger at %d/s: " % rate
     return {
-        "logger: offered rate [messages/s]": rate,
-        "logger: duration [s]": published["wall_s"],
-        "logger: messages published": total_pub,
-        "logger: messages in the log": total_log,
-        "logger: messages lost (published - in the log)": total_pub - total_log,
-        "logger: drops the logger counted": stats["dropped"] if stats else -1,
-        "logger: sustained rate written [messages/s]": total_log / published["wall_s"],
-        "logger: log size [MiB]": os.path.getsize(log) / 2**20,
-        "logger: target [messages/s, zero drops]": 20000,
+        p + "duration [s]": published["wall_s"],
+        p + "messages published": total_pub,
+        p + "messages in the log": total_log,
+        p + "messages lost (published - in the log)": total_pub - total_log,
+        p + "drops the logger counted": stats["dropped"] if stats else -1,
+        p + "sustained rate written [messages/s]": total_log / published["wall_s"],
+        p + "log size [MiB]": size,
     }
 
 
@@ -101,17 +102,20 @@ def replay_bench(bin_dir, tmp):
 
 def main():
     root, bin_dir = sys.argv[1], sys.argv[2]
-    rate = float(sys.argv[3]) if len(sys.argv) > 3 else 25000
+    rates = [int(sys.argv[3])] if len(sys.argv) > 3 else [20000, 30000]
     seconds = float(sys.argv[4]) if len(sys.argv) > 4 else 60
+    figures = {"logger: target [messages/s for 60 s, zero drops]": 20000}
     with tempfile.TemporaryDirectory() as tmp:
-        figures = logger_bench(root, bin_dir, tmp, rate, seconds)
+        for rate in rates:
+            figures.update(logger_bench(root, bin_dir, tmp, rate, seconds))
         figures.update(replay_bench(bin_dir, tmp))
     out = os.path.join(tempfile.gettempdir(), "holdfast-bench-telemetry.json")
     with open(out, "w") as f:
         json.dump(figures, f)
     note = ("Logger: one holdfast-logger process (real-time QoS, as at sea) and holdfast_bench_flood in another "
             "process publishing vehicle_state, disturbance, thrust_command and controller_status (with a 30-value warm "
-            "start) in equal shares, over Fast DDS 2.9.1 shared memory; losses are counted from the log. Replay: a 60 s "
+            "start) in equal shares, over Fast DDS 2.9.1 shared memory, after 1 s for discovery to settle; losses are "
+            "counted from the log (published minus logged) and, separately, by the logger itself. Replay: a 60 s "
             "lockstep LBMPC SIL log (nominal scenario) replayed with the recorded configuration; the loop figure is "
             "the controller's work only, the whole-command figure includes process start and reading the log.")
     subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"), os.path.join(root, "bench", "results.md"),

@@ -50,6 +50,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "holdfast_bench_flood: no logger on domain %d after 10 s\n", domain);
     return 1;
   }
+  // Matching is not symmetric: a writer can see the reader a few ms before
+  // the reader knows the writer, and best-effort samples sent in between are
+  // lost by design (the logger counts them as lost). The benchmark measures
+  // sustained throughput, so it lets discovery finish first.
+  std::this_thread::sleep_for(std::chrono::seconds(1));
   msg::VehicleState vs;
   msg::Disturbance d;
   msg::ThrustCommand tc;
