@@ -125,6 +125,8 @@ control::ControllerOptions controllerOptions(const Config& c) {
   o.mpc.contraction_penalty_weight = m.contraction_penalty_weight();
   o.mpc.contraction_backoff_n = m.contraction_backoff_n();
   o.mpc.contraction_smoothing_n = m.contraction_smoothing_n();
+  o.mpc.contraction_tolerance_w = m.contraction_tolerance_w();
+  o.mpc.contraction_form = m.contraction_form() == "per_axis" ? control::ContractionForm::kPerAxis : control::ContractionForm::kScalar;
   o.mpc.derivatives = m.derivatives() == "autodiff" ? control::Derivatives::kAutodiff
                                                     : control::Derivatives::kAnalytic;
   o.mpc.max_iterations = m.max_iterations();

@@ -114,6 +114,19 @@ double Controller::contractionMargin(const model::AllocMatrix& s, const State& x
   return x.tail<6>().dot(s * (u_omega - u0));
 }
 
+bool Controller::contractionHolds(const MpcOptions& mpc, const model::AllocMatrix& s, const State& x,
+                                  const ThrustVec& u0, const ThrustVec& u_omega) {
+  const auto nu = x.tail<6>();
+  const double scale = (s.transpose() * nu).cwiseAbs().sum() * std::max(u0.cwiseAbs().maxCoeff(), 1.0);
+  const double rounding = 1e-12 * (1.0 + scale);
+  if (mpc.contraction_form == ContractionForm::kPerAxis) {
+    // Each axis: nu_i (S (u_omega - u0))_i >= -tol / 6 (E17); implies the sum.
+    const Vec6 per_axis = nu.cwiseProduct(s * (u_omega - u0));
+    return per_axis.minCoeff() >= -mpc.contraction_tolerance_w / 6.0 - rounding;
+  }
+  return contractionMargin(s, x, u0, u_omega) >= -mpc.contraction_tolerance_w - rounding;
+}
+
 ThrustVec Controller::secondaryThrust(const Vec6& wrench, bool* saturated) const {
   const model::BoundedAllocation a = model::allocateBounded(s_health_, wrench, lower_, upper_);
   *saturated = a.saturated;
@@ -249,11 +262,8 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
           // (18) as written (paper E9): Wdot(omega) - Wdot(u0) on the model...
           out.contraction_margin = law_.lyapunovRate(in.x, in.eta_d, s_health_ * out.u_secondary + tau_e_body) -
                                    law_.lyapunovRate(in.x, in.eta_d, s_health_ * u0 + tau_e_body);
-          // ...checked in its exact reduced form nu^T S (u_omega - u0) >= 0 (E12),
-          // to rounding.
-          const double reduced = contractionMargin(s_health_, in.x, u0, out.u_secondary);
-          const double scale = (s_health_.transpose() * in.x.tail<6>()).cwiseAbs().sum() * options_.u_max;
-          contraction_ok = reduced >= -1e-12 * (1.0 + scale);
+          // ...checked in its exact reduced form (E12), in the configured form (E17).
+          contraction_ok = contractionHolds(options_.mpc, s_health_, in.x, u0, out.u_secondary);
         }
         if (!bounds_ok) {
           out = fallback(out, StepStatus::kBoundViolated, "first move outside the thrust box: secondary law");

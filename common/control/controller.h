@@ -122,6 +122,9 @@ class Controller {
   // with a rounding tolerance. Public for tests.
   static double contractionMargin(const model::AllocMatrix& s, const State& x, const ThrustVec& u0,
                                   const ThrustVec& u_omega);
+  // Whether u0 passes (18) in the configured form and tolerance (paper E17).
+  static bool contractionHolds(const MpcOptions& mpc, const model::AllocMatrix& s, const State& x,
+                               const ThrustVec& u0, const ThrustVec& u_omega);
 
  private:
   // One job and one result slot, allocated once: submitting does not allocate.

@@ -68,11 +68,18 @@ struct Mpc::Shared {
   Eigen::Matrix<double, 12, 12> terminal0 = Eigen::Matrix<double, 12, 12>::Zero();
   mutable model::Mat12 terminal_g = model::Mat12::Zero();  // d r_T / d x_N
   double sqrt_y = 0.0, sqrt_wb = 0.0, sqrt_wc = 0.0;
-  // (18) as a^T (u0 - u_omega) <= 0, stored as the unit normal and offset.
-  bool contraction_active = false;
-  model::ThrustVec a_unit;
-  double a_dot_uomega = 0.0;
-  double contraction_backoff = 0.0;  // <= options' back-off, so the penalty stays satisfiable
+  // (18) as rows a_r^T (u0 - u_omega) <= tol_r: one row (as printed) or one
+  // per axis (E17), each stored as its unit normal and the offset
+  // a_unit^T u_omega + tol_r / |a_r|; an inactive row (a_r = 0, or a
+  // tolerance that puts the hyperplane out of reach) is skipped.
+  struct ContractionRow {
+    bool active = false;
+    model::ThrustVec a_unit;
+    double a_dot_uomega = 0.0;
+    double backoff = 0.0;  // <= options' back-off, so the penalty stays satisfiable
+  };
+  std::vector<ContractionRow> rows;
+  bool contraction_active = false;  // any row
   // Rollout scratch, sized once.
   mutable std::vector<model::Mat12> phi;
   mutable std::vector<model::Mat12xN> gamma;
@@ -253,18 +260,26 @@ class StageCost final : public ceres::CostFunction {
 class ContractionCost final : public ceres::CostFunction {
  public:
   explicit ContractionCost(const Mpc::Shared* sh) : sh_(sh) {
-    set_num_residuals(1);
+    set_num_residuals(static_cast<int>(sh->rows.size()));
     mutable_parameter_block_sizes()->push_back(sh->n);
   }
   bool Evaluate(double const* const* params, double* r, double** jac) const override {
     const Mpc::Shared& s = *sh_;
-    double* j = jac != nullptr ? jac[0] : nullptr;
+    for (size_t row = 0; row < s.rows.size(); ++row) {
+      evaluateRow(s.rows[row], params[0], r + row, jac != nullptr ? jac[0] + row * static_cast<size_t>(s.n) : nullptr);
+    }
+    return true;
+  }
+
+ private:
+  void evaluateRow(const Mpc::Shared::ContractionRow& c, const double* u, double* r, double* j) const {
+    const Mpc::Shared& s = *sh_;
     if (j != nullptr) std::fill(j, j + s.n, 0.0);
     r[0] = 0.0;
-    if (!s.contraction_active) return true;  // nu = 0: (18) is vacuous (paper E12)
-    double dist = -s.a_dot_uomega;
-    for (int i = 0; i < s.n; ++i) dist += s.a_unit(i) * params[0][i];
-    const double v = dist + s.contraction_backoff;
+    if (!c.active) return;  // nu = 0: (18) is vacuous (paper E12)
+    double dist = -c.a_dot_uomega;
+    for (int i = 0; i < s.n; ++i) dist += c.a_unit(i) * u[i];
+    const double v = dist + c.backoff;
     // A smooth hinge (softplus of width w): a kink here makes Levenberg-
     // Marquardt oscillate across the hyperplane, and (18)'s hyperplane turns
     // with nu at every sample. w = 0 is the plain max(0, v).
@@ -280,12 +295,10 @@ class ContractionCost final : public ceres::CostFunction {
     }
     r[0] = s.sqrt_wc * h;
     if (j != nullptr && dh != 0.0) {
-      for (int i = 0; i < s.n; ++i) j[i] = s.sqrt_wc * dh * s.a_unit(i);
+      for (int i = 0; i < s.n; ++i) j[i] = s.sqrt_wc * dh * c.a_unit(i);
     }
-    return true;
   }
 
- private:
   const Mpc::Shared* sh_;
 };
 
@@ -405,7 +418,8 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
   s.sqrt_y = std::sqrt(options_.sample_period_s * options_.input_weight);
   s.sqrt_wb = std::sqrt(options_.bound_penalty_weight);
   s.sqrt_wc = std::sqrt(options_.contraction_penalty_weight);
-  s.a_unit = model::ThrustVec::Zero(n_);
+  s.rows.assign(options_.contraction_form == ContractionForm::kPerAxis ? 6 : 1, Shared::ContractionRow{});
+  for (auto& row : s.rows) row.a_unit = model::ThrustVec::Zero(n_);
   s.phi.assign(static_cast<size_t>(nh), model::Mat12::Identity());
   s.gamma.assign(static_cast<size_t>(nh), model::Mat12xN::Zero(12, n_));
   s.in.u_omega = model::ThrustVec::Zero(n_);
@@ -497,22 +511,39 @@ void Mpc::prepare(const MpcInput& input) {
     s.terminal.row(2 * i) = w * s.terminal0.row(2 * i);
     s.terminal.row(2 * i + 1) = w * s.terminal0.row(2 * i + 1);
   }
-  // (18) reduces to a^T (u0 - u_omega) <= 0 with a = S^T nu (paper E12).
-  const model::ThrustVec a = input.s.transpose() * input.x0.tail<6>();
-  const double an = a.norm();
-  s.contraction_active = options_.contraction && an > 1e-300;
-  s.a_unit = s.contraction_active ? model::ThrustVec(a / an) : model::ThrustVec::Zero(n_);
-  s.a_dot_uomega = s.a_unit.dot(input.u_omega);
-  // Room between u_omega and the far side of the (backed-off) box along a:
-  // when the secondary law already brakes with all it has, the back-off must
-  // shrink or no first move could satisfy the penalty's target.
-  double slack = 0.0;
-  for (int i = 0; i < n_; ++i) {
-    const double back = std::min(options_.bound_backoff_n, 0.25 * (input.upper(i) - input.lower(i)));
-    const double lo = input.lower(i) + back, hi = input.upper(i) - back;
-    slack += s.a_unit(i) * input.u_omega(i) - std::min(s.a_unit(i) * lo, s.a_unit(i) * hi);
+  // (18) reduces to a^T (u0 - u_omega) <= 0 with a = S^T nu (paper E12); per
+  // axis, a_i = nu_i S_i^T (row i of S).
+  const Vec6 nu = input.x0.tail<6>();
+  const bool per_axis = s.rows.size() == 6;
+  const double tol = options_.contraction_tolerance_w / static_cast<double>(s.rows.size());
+  s.contraction_active = false;
+  for (size_t r = 0; r < s.rows.size(); ++r) {
+    Shared::ContractionRow& c = s.rows[r];
+    const model::ThrustVec a = per_axis ? model::ThrustVec(nu(static_cast<Eigen::Index>(r)) *
+                                                           input.s.row(static_cast<Eigen::Index>(r)).transpose())
+                                        : model::ThrustVec(input.s.transpose() * nu);
+    const double an = a.norm();
+    // With a tolerance eps (W) the hyperplane moves eps/|a| N out from
+    // u_omega: near rest (|a| -> 0) the relaxed (18) stops binding instead of
+    // flipping its half-space with the sign of nu (paper E17).
+    const double offset = an > 0.0 ? tol / an : 0.0;
+    c.active = options_.contraction && an > 1e-300 && offset < 1e6;
+    c.a_unit = c.active ? model::ThrustVec(a / an) : model::ThrustVec::Zero(n_);
+    c.a_dot_uomega = c.a_unit.dot(input.u_omega) + (c.active ? offset : 0.0);
+    // Room between the hyperplane and the far side of the (backed-off) box
+    // along a: when the secondary law already brakes with all it has, the
+    // back-off must shrink or no first move could satisfy the penalty.
+    double slack = c.active ? offset : 0.0;
+    for (int i = 0; i < n_; ++i) {
+      const double back = std::min(options_.bound_backoff_n, 0.25 * (input.upper(i) - input.lower(i)));
+      const double lo = input.lower(i) + back, hi = input.upper(i) - back;
+      slack += c.a_unit(i) * input.u_omega(i) - std::min(c.a_unit(i) * lo, c.a_unit(i) * hi);
+    }
+    // Per axis the rows must hold together: u_omega itself (which satisfies
+    // every row) must keep a margin, so the back-off is at most half the offset.
+    c.backoff = std::clamp(0.5 * (per_axis ? std::min(slack, offset) : slack), 0.0, options_.contraction_backoff_n);
+    s.contraction_active = s.contraction_active || c.active;
   }
-  s.contraction_backoff = std::clamp(0.5 * slack, 0.0, options_.contraction_backoff_n);
 }
 
 MpcSummary Mpc::solve(const MpcInput& input, const std::atomic<bool>* abort) {
@@ -559,15 +590,31 @@ void Mpc::makeWarmStartFeasible() {
     plan_[k] = std::isfinite(plan_[k]) ? std::clamp(plan_[k], lo(i), hi(i)) : 0.5 * (lo(i) + hi(i));
   }
   if (!s.contraction_active) return;
-  // u(l) = clip(v - l a, box) is monotone in l along a: bisect for the
-  // smallest l >= 0 with a^T (u(l) - u_omega) <= -backoff.
   const ThrustVec v = firstMove();
+  if (s.rows.size() > 1) {
+    // Per axis: the blend u(t) = u_omega + t (v - u_omega) stays in the box
+    // and every row is affine in t; take the largest t <= 1 that satisfies all.
+    const ThrustVec uo = in.u_omega.cwiseMax(lo).cwiseMin(hi);
+    double t = 1.0;
+    for (const auto& c : s.rows) {
+      if (!c.active) continue;
+      const double at0 = c.a_unit.dot(uo) - c.a_dot_uomega + c.backoff;  // <= 0 by the back-off's choice
+      const double slope = c.a_unit.dot(v - uo);
+      if (at0 + slope * t > 0.0 && slope > 0.0) t = std::max(0.0, std::min(t, -at0 / slope));
+    }
+    const ThrustVec u = uo + t * (v - uo);
+    for (int i = 0; i < n_; ++i) plan_[static_cast<size_t>(i)] = u(i);
+    return;
+  }
+  // Scalar: u(l) = clip(v - l a, box) is monotone in l along a: bisect for
+  // the smallest l >= 0 with a^T (u(l) - u_omega) <= -backoff.
+  const Shared::ContractionRow& c = s.rows.front();
   const auto at = [&](double l) {
     ThrustVec u(n_);
-    for (int i = 0; i < n_; ++i) u(i) = std::clamp(v(i) - l * s.a_unit(i), lo(i), hi(i));
+    for (int i = 0; i < n_; ++i) u(i) = std::clamp(v(i) - l * c.a_unit(i), lo(i), hi(i));
     return u;
   };
-  const auto excess = [&](const ThrustVec& u) { return s.a_unit.dot(u) - s.a_dot_uomega + s.contraction_backoff; };
+  const auto excess = [&](const ThrustVec& u) { return c.a_unit.dot(u) - c.a_dot_uomega + c.backoff; };
   if (excess(at(0.0)) <= 0.0) return;
   double l_lo = 0.0, l_hi = 1.0;
   for (int it = 0; it < 60 && excess(at(l_hi)) > 0.0; ++it) l_hi *= 2.0;

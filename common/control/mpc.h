@@ -41,6 +41,10 @@ enum class Derivatives { kAnalytic, kAutodiff };
 // kTiny: ceres::TinySolver on the same residuals (dense LM, no per-solve
 // preprocessing); kProblem: a ceres::Problem (needed for parameter bounds).
 enum class SolverBackend { kTiny, kProblem };
+// (18) as printed: one scalar inequality on the total Lyapunov power; or one
+// per axis, nu_i (S (u0 - u_omega))_i <= tol / 6, which implies it and keeps
+// the optimiser from trading power between axes (paper E17).
+enum class ContractionForm { kScalar, kPerAxis };
 
 struct MpcOptions {
   int horizon = 5;                 // N
@@ -61,6 +65,9 @@ struct MpcOptions {
   double contraction_penalty_weight = 1e4;
   double contraction_backoff_n = 0.01;    // distance kept from the (18) hyperplane, N
   double contraction_smoothing_n = 0.0;   // softplus width of the (18) penalty; 0: plain hinge
+  // (18) relaxed: nu^T S (u0 - u_omega) <= tolerance (W); 0: as printed (E17).
+  double contraction_tolerance_w = 0.0;
+  ContractionForm contraction_form = ContractionForm::kScalar;
   Derivatives derivatives = Derivatives::kAnalytic;
   int max_iterations = 20;
   double max_solver_time_s = 0.0;         // <= 0: no wall-clock limit (lockstep determinism)

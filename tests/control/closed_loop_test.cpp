@@ -57,11 +57,43 @@ TEST(Lbmpc, EveryAppliedOptimiserMoveSatisfiesTheContractionConstraint) {
   long long checked = 0;
   for (const auto& s : r.steps) {
     if (s.law != control::ActiveLaw::kOptimizer || s.x.tail<6>().norm() == 0.0) continue;
-    // (18) as written: Wdot(omega) - Wdot(u0) >= 0 (to rounding).
-    ASSERT_GE(s.contraction_margin, -1e-9) << "step " << s.step;
+    // (18) as written, Wdot(omega) - Wdot(u0) >= 0, relaxed by the configured
+    // tolerance (E17; the per-axis rows sum to at most that).
+    ASSERT_GE(s.contraction_margin, -setup.controller.mpc.contraction_tolerance_w - 1e-9) << "step " << s.step;
     ++checked;
   }
   EXPECT_GT(checked, 300);
+}
+
+// Sum of |u(k) - u(k-1)| over all thrusters, after t0: the thrust a propeller
+// is asked to swing through. A two-sample limit cycle shows up here first.
+double thrustVariationAfter(const sim::RunResult& r, double t0) {
+  double tv = 0.0;
+  for (size_t k = 1; k < r.steps.size(); ++k) {
+    if (r.steps[k].t > t0) tv += (r.steps[k].u_cmd - r.steps[k - 1].u_cmd).cwiseAbs().sum();
+  }
+  return tv;
+}
+
+TEST(Lbmpc, PerAxisContractionDoesNotChatterWhereThePrintedFormDoes) {
+  // Paper E17: with (18) as one scalar inequality the first move chatters
+  // between two thrust patterns near rest (a two-sample limit cycle in yaw
+  // rate); one inequality per axis does not. Nominal scenario, 10 s.
+  sim::RunSetup per_axis = setupFor(overrides("lbmpc", "5,5,5,0,0,-1.5707963267948966", 10.0));
+  ASSERT_EQ(per_axis.controller.mpc.contraction_form, control::ContractionForm::kPerAxis);
+  sim::RunSetup printed = per_axis;
+  printed.controller.mpc.contraction_form = control::ContractionForm::kScalar;
+  printed.controller.mpc.contraction_tolerance_w = 0.0;
+  const sim::RunResult a = sim::runClosedLoop(per_axis);
+  const sim::RunResult b = sim::runClosedLoop(printed);
+  ASSERT_TRUE(a.metrics.settle_time_s.has_value());
+  ASSERT_TRUE(b.metrics.settle_time_s.has_value());
+  const double tv_a = thrustVariationAfter(a, 3.0), tv_b = thrustVariationAfter(b, 3.0);
+  // Measured: 59 N per axis, 914 N as printed (docs/paper-errata.md E17).
+  EXPECT_LT(tv_a, 200.0);
+  EXPECT_GT(tv_b, 3.0 * tv_a);
+  // Not bought with a slower settle: within 0.5 s of the printed form.
+  EXPECT_LT(*a.metrics.settle_time_s, *b.metrics.settle_time_s + 0.5);
 }
 
 TEST(Lbmpc, SettlesTheHeavyScenarioWithinTheThrustLimits) {

@@ -59,6 +59,36 @@ TEST(Contraction, IsVacuousAtRest) {  // paper E12
   EXPECT_EQ(Controller::contractionMargin(o.s, x, u0, uw), 0.0);
 }
 
+TEST(Contraction, PerAxisFormRefusesTradingPowerBetweenAxes) {  // paper E17
+  // A move that adds surge power and removes as much yaw power passes the
+  // printed scalar (18) exactly (margin 0) but fails the per-axis form.
+  ControllerOptions o = options("lbmpc");
+  State x = State::Zero();
+  x(6) = 0.5;   // u, m/s
+  x(11) = 0.5;  // r, rad/s
+  const Vec6 w = (Vec6() << -2.0, 0, 0, 0, 0, 2.0).finished();  // S (u0 - u_omega)
+  const ThrustVec uw = ThrustVec::Zero(6);
+  const ThrustVec u0 = uw + o.s.fullPivLu().solve(w);
+  ASSERT_NEAR((o.s * (u0 - uw) - w).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(Controller::contractionMargin(o.s, x, u0, uw), 0.0, 1e-12);
+  o.mpc.contraction_tolerance_w = 0.0;
+  o.mpc.contraction_form = ContractionForm::kScalar;
+  EXPECT_TRUE(Controller::contractionHolds(o.mpc, o.s, x, u0, uw));
+  o.mpc.contraction_form = ContractionForm::kPerAxis;
+  EXPECT_FALSE(Controller::contractionHolds(o.mpc, o.s, x, u0, uw));  // yaw row: -1 W
+  o.mpc.contraction_tolerance_w = 5.0;                               // 5/6 W per row: still short
+  EXPECT_FALSE(Controller::contractionHolds(o.mpc, o.s, x, u0, uw));
+  o.mpc.contraction_tolerance_w = 6.5;                               // 1.08 W per row
+  EXPECT_TRUE(Controller::contractionHolds(o.mpc, o.s, x, u0, uw));
+  // ...and the per-axis form never passes a move the scalar form (same
+  // tolerance) refuses.
+  const ThrustVec bad = uw + o.s.fullPivLu().solve((Vec6() << 20.0, 0, 0, 0, 0, 0).finished());
+  o.mpc.contraction_form = ContractionForm::kScalar;
+  EXPECT_FALSE(Controller::contractionHolds(o.mpc, o.s, x, bad, uw));
+  o.mpc.contraction_form = ContractionForm::kPerAxis;
+  EXPECT_FALSE(Controller::contractionHolds(o.mpc, o.s, x, bad, uw));
+}
+
 TEST(Contraction, AWeakPenaltyIsCaughtByTheExactCheck) {
   // With almost no penalty the solver ignores (18); the exact check must
   // catch it and apply the secondary law.
@@ -75,7 +105,7 @@ TEST(Contraction, AWeakPenaltyIsCaughtByTheExactCheck) {
       EXPECT_EQ(out.law, ActiveLaw::kSecondary);
       EXPECT_EQ(out.thrust, out.u_secondary);
     } else {
-      EXPECT_GE(Controller::contractionMargin(o.s, x, out.thrust, out.u_secondary), -1e-9);
+      EXPECT_TRUE(Controller::contractionHolds(o.mpc, o.s, x, out.thrust, out.u_secondary));
     }
     x.tail<6>() *= -1.0;  // turn the constraint round
   }

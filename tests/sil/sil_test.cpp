@@ -35,7 +35,10 @@ class Equality : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Equality, LockstepSilEqualsSimAtEveryStep) {
   testing::TempDir runs;
-  const std::string args = std::string("--controller ") + GetParam() + " --duration 8";
+  // --deadline-ms 0: wait for every solve. With the 10 ms watchdog a solve
+  // that is late on a loaded machine (ten processes on two cores) falls
+  // back in one run and not in the other, and the runs rightly differ.
+  const std::string args = std::string("--controller ") + GetParam() + " --duration 8 --deadline-ms 0";
   const std::string sim_csv = runs.file("sim.csv");
   const auto s = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sim --no-plot --csv " + sim_csv +
                             " " + args);
@@ -49,7 +52,7 @@ TEST_P(Equality, LockstepSilEqualsSimAtEveryStep) {
   for (size_t k = 0; k < a.rows.size(); ++k) {
     for (const char* v : kState) worst = std::max(worst, std::abs(a.at(k, v) - b.at(k, v)));
   }
-  EXPECT_LE(worst, 1e-9) << GetParam();
+  EXPECT_LE(worst, 1e-9) << GetParam() << "\n" << r.json;
   EXPECT_EQ(number(r.json, "dropped_messages"), 0);
 }
 
