@@ -24,7 +24,8 @@ add_library(holdfast_control STATIC
   control/mpc.cpp
   control/observer.cpp
   control/secondary_law.cpp
-  control/types.cpp)
+  control/types.cpp
+  ops/setpoint.cpp)
 target_include_directories(holdfast_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_control
   PUBLIC holdfast_model Threads::Threads

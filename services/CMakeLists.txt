@@ -6,6 +6,7 @@ add_executable(holdfast_cli
   cli/config_command.cpp
   cli/log_command.cpp
   cli/main.cpp
+  cli/operator_command.cpp
   cli/recorder.cpp
   cli/replay_command.cpp
   cli/run_common.cpp

@@ -28,6 +28,7 @@ ConfigCheck checkConfig(const LoadedConfig& loaded, const std::string& scenario_
   const ScenarioSpec sc = scenario(c, scenario_name);
   r.scenario = sc.name;
   const Actuators act = actuators(c);
+  (void)operations(c);  // throws on an empty setpoint box
   r.thrusters = act.count();
   r.allocation_from_geometry = act.from_geometry;
   r.u_max = act.max_thrust_n;

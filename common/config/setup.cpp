@@ -176,4 +176,24 @@ ScenarioSpec scenario(const Config& c, const std::string& name) {
   throw ConfigError("scenario \"" + want + "\" does not exist; the configuration has: " + list);
 }
 
+ops::OperationsSpec operations(const Config& c) {
+  const Operations& o = c.operations();
+  ops::OperationsSpec s;
+  s.telemetry_rate_hz = o.telemetry_rate_hz();
+  s.setpoint_lifetime_s = o.setpoint_lifetime_s();
+  for (int i = 0; i < 3; ++i) {
+    s.setpoint_min_m(i) = o.setpoint_min_m(i);
+    s.setpoint_max_m(i) = o.setpoint_max_m(i);
+    if (s.setpoint_min_m(i) > s.setpoint_max_m(i)) {
+      throw ConfigError("operations.setpoint_min_m[" + std::to_string(i) + "] = " + std::to_string(s.setpoint_min_m(i)) +
+                        " is above operations.setpoint_max_m[" + std::to_string(i) + "] = " +
+                        std::to_string(s.setpoint_max_m(i)) + ": the setpoint box is empty");
+    }
+  }
+  s.setpoint_max_tilt_rad = o.setpoint_max_tilt_rad();
+  s.setpoint_ack_timeout_s = o.setpoint_ack_timeout_s();
+  s.link_timeout_s = o.link_timeout_s();
+  return s;
+}
+
 }  // namespace holdfast::config

@@ -11,6 +11,7 @@
 #include "common/model/allocation.h"
 #include "common/model/disturbance.h"
 #include "common/model/dynamics.h"
+#include "common/ops/setpoint.h"
 
 namespace holdfast::config {
 
@@ -58,5 +59,7 @@ control::ControllerOptions controllerOptions(const Config& c);
 // ConfigError listing the scenarios that exist.
 ScenarioSpec scenario(const Config& c, const std::string& name);
 std::vector<std::string> scenarioNames(const Config& c);
+// operations {}: throws ConfigError when the setpoint box is empty.
+ops::OperationsSpec operations(const Config& c);
 
 }  // namespace holdfast::config

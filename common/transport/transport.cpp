@@ -15,9 +15,16 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+
+#include <arpa/inet.h>
+
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <deque>
+#include <filesystem>
 #include <map>
 #include <set>
 
@@ -168,6 +175,68 @@ void loadProfiles(const std::string& file) {
   loaded.insert(file);
 }
 
+// The endpoint QoS shared by every participant profile file: qos.xml in the
+// same directory (none when the file is itself qos.xml or there is none).
+std::string qosFileBeside(const std::string& profiles_file) {
+  if (profiles_file.empty()) return "";
+  const std::filesystem::path p(profiles_file);
+  if (p.filename() == "qos.xml") return "";
+  const std::filesystem::path q = p.parent_path() / "qos.xml";
+  return std::filesystem::exists(q) ? q.string() : "";
+}
+
+bool isIPv4(const std::string& a) {
+  in_addr tmp{};
+  return inet_pton(AF_INET, a.c_str(), &tmp) == 1;
+}
+
+// Initial peers and the interface allow-list of the profile's UDPv4
+// transport, from the deployment (addresses are not QoS: they come from the
+// command line or the environment file, deploy/README.md).
+std::vector<std::string> listFromEnvironment(const char* name) {
+  std::vector<std::string> out;
+  const char* v = std::getenv(name);
+  if (v == nullptr) return out;
+  std::string item;
+  for (const char* p = v;; ++p) {
+    if (*p == ',' || *p == ' ' || *p == '\0') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+      if (*p == '\0') break;
+    } else {
+      item += *p;
+    }
+  }
+  return out;
+}
+
+void applyAddresses(dds::DomainParticipantQos* qos, ParticipantOptions o) {
+  if (o.peers.empty()) o.peers = listFromEnvironment("HOLDFAST_DDS_PEERS");
+  if (o.interfaces.empty()) o.interfaces = listFromEnvironment("HOLDFAST_DDS_INTERFACES");
+  for (const std::string& a : o.peers) {
+    if (!isIPv4(a)) throw TransportError("DDS initial peer '" + a + "' is not an IPv4 address");
+    eprosima::fastrtps::rtps::Locator_t l;
+    l.kind = LOCATOR_KIND_UDPv4;
+    eprosima::fastrtps::rtps::IPLocator::setIPv4(l, a);
+    qos->wire_protocol().builtin.initialPeersList.push_back(l);
+  }
+  if (o.interfaces.empty()) return;
+  bool found = false;
+  for (auto& t : qos->transport().user_transports) {
+    if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
+      for (const std::string& a : o.interfaces) {
+        if (!isIPv4(a)) throw TransportError("DDS interface '" + a + "' is not an IPv4 address");
+        udp->interfaceWhiteList.push_back(a);
+      }
+      found = true;
+    }
+  }
+  if (!found) {
+    throw TransportError("DDS profiles file '" + o.profiles_file +
+                         "' has no UDPv4 user transport to restrict to the given interfaces");
+  }
+}
+
 }  // namespace
 
 Participant::Participant(const ParticipantOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {
@@ -175,6 +244,7 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
     throw TransportError("DDS domain id " + std::to_string(options_.domain) + " is outside 0..232");
   }
   routeFastDdsLog(options_.log_warnings);
+  loadProfiles(qosFileBeside(options_.profiles_file));
   loadProfiles(options_.profiles_file);
   auto* factory = dds::DomainParticipantFactory::get_instance();
   dds::DomainParticipantQos qos = factory->get_default_participant_qos();
@@ -184,6 +254,7 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
                          options_.participant_profile + "'");
   }
   qos.name(options_.name);
+  applyAddresses(&qos, options_);
   applyPrivacyProperties(&qos);
   if (!options_.security_dir.empty()) applySecurity(&qos, options_.security_dir, options_.name);
   impl_->participant = factory->create_participant(options_.domain, qos);

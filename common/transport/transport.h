@@ -27,7 +27,7 @@ class TransportError : public std::runtime_error {
 // Topic names, ROS 2 style (rt/ prefix; types are holdfast::msg::dds_::X_).
 namespace topic {
 inline constexpr const char* kVehicleState = "rt/holdfast/vehicle_state";
-inline constexpr const char* kVehicleStateTelemetry = "rt/holdfast/vehicle_state_telemetry";
+inline constexpr const char* kVehicleStateTelemetry = "rt/holdfast/vehicle_state_telemetry";  // decimated, for the topside
 inline constexpr const char* kDisturbance = "rt/holdfast/disturbance";
 inline constexpr const char* kSetpoint = "rt/holdfast/setpoint";
 inline constexpr const char* kThrustCommand = "rt/holdfast/thrust_command";
@@ -74,7 +74,14 @@ struct ParticipantOptions {
   std::string name = "holdfast";
   std::string profiles_file;                  // deploy/dds/sil.xml, vehicle.xml, topside.xml
   std::string participant_profile = "holdfast_participant";
-  std::string security_dir;                   // issue #6: DDS Security; empty: none
+  std::string security_dir;                   // DDS Security (deploy/security/make-pki); empty: none
+  // Split deployment: unicast initial peers (IPv4; the other computer, and
+  // 127.0.0.1 for this one) and the UDPv4 interface allow-list (IPv4
+  // addresses of this computer's interfaces). Empty: from the environment,
+  // HOLDFAST_DDS_PEERS and HOLDFAST_DDS_INTERFACES (comma-separated), else
+  // the profile's own.
+  std::vector<std::string> peers;
+  std::vector<std::string> interfaces;
   bool log_warnings = true;                   // Fast DDS warnings on stderr (errors always)
 };
 

@@ -1,7 +1,9 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Holdfast QoS for the SIL: five processes on one machine. Loaded by name
-  from common/transport; the code only names profiles.
+  Holdfast participant profile for the SIL: five processes on one machine.
+  The endpoint QoS (lockstep, realtime, setpoint, logger, telemetry, link)
+  is in qos.xml beside this file, shared with vehicle.xml and topside.xml;
+  common/transport loads both and the code only names profiles.
 
   Why these values (Fast DDS 2.9.1 defaults in brackets):
   * Lockstep topics are reliable: every step needs its message. A reliable
@@ -57,103 +59,5 @@
       </rtps>
     </participant>
 
-    <!-- Lockstep control topics: reliable, fast repair, never blocking. -->
-    <data_writer profile_name="lockstep">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
-      </topic>
-      <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
-        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>OFF</kind></data_sharing>
-      </qos>
-      <times>
-        <initialHeartbeatDelay><nanosec>1000000</nanosec></initialHeartbeatDelay>
-        <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
-        <nackResponseDelay><nanosec>0</nanosec></nackResponseDelay>
-      </times>
-    </data_writer>
-    <data_reader profile_name="lockstep">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
-      </topic>
-      <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
-        <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
-      </qos>
-      <times>
-        <heartbeatResponseDelay><nanosec>0</nanosec></heartbeatResponseDelay>
-      </times>
-    </data_reader>
-
-    <!-- Real-time control topics: the newest sample only. -->
-    <data_writer profile_name="realtime">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
-      </topic>
-      <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
-        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>OFF</kind></data_sharing>
-      </qos>
-    </data_writer>
-    <data_reader profile_name="realtime">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
-      </topic>
-      <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
-      </qos>
-    </data_reader>
-
-    <!-- Setpoints: reliable, the last one kept for late joiners. -->
-    <data_writer profile_name="setpoint">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
-      </topic>
-      <qos>
-        <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
-        <data_sharing><kind>OFF</kind></data_sharing>
-      </qos>
-      <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
-      </times>
-    </data_writer>
-    <data_reader profile_name="setpoint">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
-      </topic>
-      <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
-        <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
-      </qos>
-    </data_reader>
-
-    <!-- The logger and monitors: reliable with a deep queue, so nothing is
-         lost on this host, yet never able to block a KEEP_LAST writer. -->
-    <data_reader profile_name="logger">
-      <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
-      </topic>
-      <qos>
-        <data_sharing><kind>OFF</kind></data_sharing>
-        <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>TRANSIENT_LOCAL</kind></durability>
-      </qos>
-      <times>
-        <heartbeatResponseDelay><nanosec>0</nanosec></heartbeatResponseDelay>
-      </times>
-    </data_reader>
   </profiles>
 </dds>

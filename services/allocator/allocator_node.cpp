@@ -72,6 +72,8 @@ int runAllocator(const AllocatorNodeOptions& o) {
     st.sim_time_s(static_cast<double>(step) * dt);
     st.thruster_count(static_cast<unsigned char>(n));
     for (int i = 0; i < n && i < 16; ++i) st.healthy()[static_cast<size_t>(i)] = allocator.health()[static_cast<size_t>(i)];
+    putThrust(st.thrust(), out.u);
+    for (int i = 0; i < n && i < 16; ++i) st.saturated()[static_cast<size_t>(i)] = out.saturated[static_cast<size_t>(i)];
     put(st.unallocated(), out.unallocated);
     st.command_age_s(commands == 0 ? 0.0 : std::chrono::duration<double>(Clock::now() - last_command).count());
     st.timeouts(timeouts);

@@ -20,5 +20,6 @@ void addCompareCommand(CLI::App& root, std::vector<Command>& out);
 void addSilCommand(CLI::App& root, std::vector<Command>& out);
 void addLogCommands(CLI::App& root, std::vector<Command>& out);
 void addReplayCommand(CLI::App& root, std::vector<Command>& out);
+void addOperatorCommands(CLI::App& root, std::vector<Command>& out);  // setpoint, monitor
 
 }  // namespace holdfast::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   holdfast::cli::addSilCommand(app, commands);
   holdfast::cli::addLogCommands(app, commands);
   holdfast::cli::addReplayCommand(app, commands);
+  holdfast::cli::addOperatorCommands(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -47,6 +47,11 @@ void addCommonOptions(CLI::App* app, CommonOptions* o) {
   app->add_option("--run-id", o->run_id, "Run id (for logs)");
   app->add_option("--secure", o->secure_dir, "DDS Security directory written by deploy/security/make-pki");
   app->add_option("--identity", o->identity, "DDS participant name and security identity (default: the service)");
+  app->add_option("--peer", o->peers, "DDS initial peer, IPv4 (repeatable; default $HOLDFAST_DDS_PEERS)")
+      ->delimiter(',');
+  app->add_option("--interface", o->interfaces,
+                  "Only use this IPv4 interface address for DDS over UDP (repeatable; default $HOLDFAST_DDS_INTERFACES)")
+      ->delimiter(',');
   app->add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority for all threads (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
   app->add_option("--ready-timeout", o->ready_timeout_s, "Seconds to wait for peers before giving up")
@@ -105,6 +110,8 @@ std::unique_ptr<transport::Participant> makeParticipant(const std::string& servi
   p.name = o.identity.empty() ? service : o.identity;
   p.profiles_file = o.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : o.dds_profile;
   p.security_dir = o.secure_dir;
+  p.peers = o.peers;
+  p.interfaces = o.interfaces;
   applySchedulingOrWarn(service, o);
   try {
     return std::make_unique<transport::Participant>(p);

@@ -12,6 +12,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -31,6 +32,8 @@ struct CommonOptions {
   std::string secure_dir;
   double ready_timeout_s = 30.0;
   std::string identity;      // DDS Security identity and participant name (default: the service)
+  std::vector<std::string> peers;       // split deployment: initial peers (else HOLDFAST_DDS_PEERS)
+  std::vector<std::string> interfaces;  // ...and interface allow-list (else HOLDFAST_DDS_INTERFACES)
   int rt_priority = 0;       // > 0: SCHED_FIFO at this priority for every thread (needs CAP_SYS_NICE)
 };
 

@@ -38,9 +38,11 @@ int runController(const ControllerNodeOptions& o) {
   const config::Config& c = lc.merged;
   control::ControllerOptions co;
   config::ScenarioSpec sc;
+  ops::OperationsSpec ops_spec;
   try {
     co = config::controllerOptions(c);
     sc = config::scenario(c, "");
+    ops_spec = config::operations(c);
   } catch (const config::ConfigError& e) {
     spdlog::error("{}: {}", name, e.what());
     return 2;
@@ -76,6 +78,8 @@ int runController(const ControllerNodeOptions& o) {
   Vec6 eta_d = sc.setpoint_eta;
   unsigned setpoint_seq = 0;
   Clock::time_point setpoint_arrival = Clock::now();
+  bool holding = false;
+  long long setpoints_refused = 0;
   long long last_commanded = -2, processed = 0, skipped_states = 0, inputs_missing = 0;
   long long deadline_misses = 0, fallbacks = 0;
 
@@ -93,8 +97,15 @@ int runController(const ControllerNodeOptions& o) {
     msg::Setpoint sp;
     Clock::time_point arrived;
     while (setpoint_in->take(&sp, &arrived)) {
-      eta_d = vec6(sp.eta_d());
-      for (int i = 3; i < 6; ++i) eta_d(i) = model::wrapAngle(eta_d(i));
+      Vec6 want = vec6(sp.eta_d());
+      std::string why;
+      if (!ops::checkSetpoint(&want, ops_spec, &why)) {
+        ++setpoints_refused;
+        spdlog::warn("{}: refused setpoint #{} from '{}' on {}: {}", name, sp.sequence_number(), sp.source(),
+                     transport::topic::kSetpoint, why);
+        continue;
+      }
+      eta_d = want;
       setpoint_seq = sp.sequence_number();
       setpoint_arrival = arrived;
     }
@@ -183,9 +194,23 @@ int runController(const ControllerNodeOptions& o) {
     put(st.disturbance_estimate(), out.disturbance_estimate);
     put(st.integral(), out.integral);
     put(st.eta_d(), eta_d);
+    // A quiet or vanished operator: hold the last setpoint, keep controlling,
+    // and say so (deploy/README.md).
+    const double setpoint_age = setpoint_seq == 0 ? 0.0 : std::chrono::duration<double>(Clock::now() - setpoint_arrival).count();
+    const bool hold = ops::holdingLastSetpoint(setpoint_seq != 0, setpoint_age, setpoint_in->matchedWriters() > 0,
+                                               ops_spec.setpoint_lifetime_s);
+    if (hold != holding) {
+      holding = hold;
+      if (hold) {
+        spdlog::info("{}: holding the last setpoint (#{}, {:.1f} s old{})", name, setpoint_seq, setpoint_age,
+                     setpoint_in->matchedWriters() > 0 ? "" : ", its publisher is gone");
+      } else {
+        spdlog::info("{}: setpoint #{} is fresh", name, setpoint_seq);
+      }
+    }
     st.setpoint_sequence(setpoint_seq);
-    st.setpoint_age_s(setpoint_seq == 0 ? 0.0 : std::chrono::duration<double>(Clock::now() - setpoint_arrival).count());
-    st.holding_last_setpoint(false);
+    st.setpoint_age_s(setpoint_age);
+    st.holding_last_setpoint(hold);
     st.detail(std::string(out.detail).substr(0, 95));
     // For replay: the plan this step's solve started from (IDL bound 3200;
     // a longer plan is not recorded and replay cannot start mid-run).
@@ -196,7 +221,7 @@ int runController(const ControllerNodeOptions& o) {
   JsonWriter j;
   j.beginObject();
   j.field("processed", processed).field("skipped_states", skipped_states).field("inputs_missing", inputs_missing);
-  j.field("deadline_misses", deadline_misses).field("fallbacks", fallbacks);
+  j.field("deadline_misses", deadline_misses).field("fallbacks", fallbacks).field("setpoints_refused", setpoints_refused);
   j.key("state_in").raw(countersJson(state_in->counters()));
   j.key("actuator_in").raw(countersJson(actuator_in->counters()));
   j.key("health_in").raw(countersJson(health_in->counters()));

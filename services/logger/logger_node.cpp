@@ -106,14 +106,23 @@ int runLogger(const LoggerNodeOptions& o) {
   namespace t = transport::topic;
   namespace tel = telemetry;
   std::vector<Channel> channels;
-  channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleState, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleStateTelemetry, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::Disturbance, tel::Disturbance>(*participant, t::kDisturbance, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::Setpoint, tel::Setpoint>(*participant, t::kSetpoint, "setpoint", &notifier, &keep));
-  channels.push_back(subscribe<msg::ThrustCommand, tel::ThrustCommand>(*participant, t::kThrustCommand, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::ActuatorCommand, tel::ActuatorCommand>(*participant, t::kActuatorCommand, qos, &notifier, &keep));
-  channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, "logger", &notifier, &keep));
-  channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, "logger", &notifier, &keep));
+  if (o.topics == "link") {
+    // Topside: what crosses the link, with the link's QoS (deploy/dds/qos.xml).
+    channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleStateTelemetry, "link", &notifier, &keep));
+    channels.push_back(subscribe<msg::Setpoint, tel::Setpoint>(*participant, t::kSetpoint, "setpoint", &notifier, &keep));
+    channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, "link", &notifier, &keep));
+    channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, "link", &notifier, &keep));
+  } else {
+    channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleState, qos, &notifier, &keep));
+    // Best effort whatever the mode: the telemetry writer is (qos.xml).
+    channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleStateTelemetry, "link", &notifier, &keep));
+    channels.push_back(subscribe<msg::Disturbance, tel::Disturbance>(*participant, t::kDisturbance, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::Setpoint, tel::Setpoint>(*participant, t::kSetpoint, "setpoint", &notifier, &keep));
+    channels.push_back(subscribe<msg::ThrustCommand, tel::ThrustCommand>(*participant, t::kThrustCommand, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::ActuatorCommand, tel::ActuatorCommand>(*participant, t::kActuatorCommand, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, "logger", &notifier, &keep));
+    channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, "logger", &notifier, &keep));
+  }
   std::printf("LOG %s\n", o.out.c_str());
   std::fflush(stdout);
   announceReady(name);

@@ -13,6 +13,7 @@ struct LoggerNodeOptions {
   int flush_ms = 100;                // at most this much is lost to a crash
   std::string profile_name;          // for the run metadata
   std::string mode;                  // sil, sil-realtime, vehicle, topside
+  std::string topics = "all";        // all | link (topside)
 };
 
 int runLogger(const LoggerNodeOptions& o);

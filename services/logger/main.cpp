@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6))->capture_default_str();
   app.add_option("--flush-ms", o.flush_ms, "Flush at least this often, ms")->check(CLI::Range(1, 10000))->capture_default_str();
   app.add_option("--profile-name", o.profile_name, "Profile name for the run metadata");
+  app.add_option("--topics", o.topics, "all: every topic (vehicle side); link: what crosses the topside link")
+      ->check(CLI::IsMember({"all", "link"}))->capture_default_str();
   app.add_option("--mode", o.mode, "sil, sil-realtime, vehicle or topside (run metadata)");
   holdfast::service::parseOrExit(app, argc, argv);
   return holdfast::service::guarded("holdfast-logger", [&] { return holdfast::service::runLogger(o); });

@@ -25,6 +25,9 @@ int PlantNode::run() {
   transport::Notifier notifier;
   const std::string qos = controlProfile(o_.common);
   auto state_out = participant->writer<msg::VehicleState>(transport::topic::kVehicleState, qos);
+  // The decimated copy for the topside link (deploy/README.md).
+  auto telemetry_out = participant->writer<msg::VehicleState>(transport::topic::kVehicleStateTelemetry, "telemetry");
+  const double telemetry_hz = config::operations(c).telemetry_rate_hz;
   auto actuator_in = participant->reader<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos, &notifier,
                                                                transport::Ordering::kStrictStep);
   auto disturbance_in = participant->reader<msg::Disturbance>(transport::topic::kDisturbance, qos, &notifier,
@@ -61,6 +64,7 @@ int PlantNode::run() {
     m.measured(false);
     m.stamp_ns(steadyNanos());
     state_out->write(m);
+    if (ops::isTelemetryStep(k, dt, telemetry_hz)) telemetry_out->write(m);
     return m.stamp_ns();
   };
 

@@ -1,0 +1,381 @@
+// The topside operator's tools (deploy/README.md):
+//   holdfast setpoint x,y,z,phi,theta,psi   validated, then sent; waits until
+//                                           the vehicle's status echoes it
+//   holdfast monitor [--once] [--json]      live view of the vehicle's status
+// Both are DDS participants like the services, with the same --domain,
+// --dds-profile, --secure, --identity, --peer and --interface flags.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+#include <optional>
+#include <thread>
+
+#include "common/config/loader.h"
+#include "common/config/setup.h"
+#include "common/model/dynamics.h"
+#include "common/util/json.h"
+#include "services/cli/commands.h"
+#include "services/cli/run_common.h"
+#include "services/common/messages.h"
+#include "services/common/service.h"
+
+namespace holdfast::cli {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+namespace t = transport::topic;
+
+std::atomic<bool> g_stop{false};
+extern "C" void onStopSignal(int) { g_stop = true; }
+
+struct OperatorFlags {
+  std::string config_file;
+  int domain = 0;
+  std::string dds_profile;
+  std::string secure_dir;
+  std::string identity;
+  std::vector<std::string> peers, interfaces;
+};
+
+void addOperatorFlags(CLI::App* app, OperatorFlags* f) {
+  app->add_option("--config", f->config_file, "Configuration (operations {} limits; default deploy/config/sasuv6.pbtxt)");
+  app->add_option("--domain", f->domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
+  app->add_option("--dds-profile", f->dds_profile, "Fast DDS participant profile (default deploy/dds/sil.xml; topside: deploy/dds/topside.xml)");
+  app->add_option("--secure", f->secure_dir, "DDS Security directory from deploy/security/make-pki");
+  app->add_option("--identity", f->identity, "DDS participant name and security identity");
+  app->add_option("--peer", f->peers, "DDS initial peer, IPv4 (repeatable; default $HOLDFAST_DDS_PEERS)")->delimiter(',');
+  app->add_option("--interface", f->interfaces, "DDS interface allow-list, IPv4 (default $HOLDFAST_DDS_INTERFACES)")->delimiter(',');
+}
+
+// The configuration's operations {}, or a message and exit status 2.
+std::optional<ops::OperationsSpec> loadOperations(const std::string& tool, const std::string& file) {
+  try {
+    const config::LoadedConfig lc =
+        config::loadConfig(file.empty() ? sourcePath("deploy/config/sasuv6.pbtxt") : file);
+    return config::operations(lc.merged);
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), e.what());
+    return std::nullopt;
+  }
+}
+
+std::unique_ptr<transport::Participant> participantFor(const std::string& tool, const OperatorFlags& f,
+                                                       const std::string& default_identity) {
+  transport::ParticipantOptions p;
+  p.domain = f.domain;
+  p.name = f.identity.empty() ? default_identity : f.identity;
+  p.profiles_file = f.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : f.dds_profile;
+  p.security_dir = f.secure_dir;
+  p.peers = f.peers;
+  p.interfaces = f.interfaces;
+  p.log_warnings = false;
+  try {
+    return std::make_unique<transport::Participant>(p);
+  } catch (const transport::TransportError& e) {
+    std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), e.what());
+    return nullptr;
+  }
+}
+
+void installStop() {
+  struct sigaction sa {};
+  sa.sa_handler = onStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// ------------------------------------------------------------------ setpoint
+
+struct SetpointFlags {
+  OperatorFlags dds;
+  std::string pose;
+  double timeout_s = -1.0;  // < 0: operations.setpoint_ack_timeout_s
+  bool json = false;
+};
+
+int runSetpoint(const SetpointFlags& f) {
+  const auto ops_spec = loadOperations("setpoint", f.dds.config_file);
+  if (!ops_spec) return 2;
+  std::string why;
+  const std::optional<model::Vec6> eta = ops::parseSetpoint(f.pose, *ops_spec, &why);
+  if (!eta) {
+    std::fprintf(stderr, "holdfast setpoint: refused: %s\n", why.c_str());
+    return 2;
+  }
+  const double timeout = f.timeout_s >= 0.0 ? f.timeout_s : ops_spec->setpoint_ack_timeout_s;
+  installStop();
+  auto participant = participantFor("setpoint", f.dds, "holdfast-operator");
+  if (!participant) return 2;
+  transport::Notifier notifier;
+  std::unique_ptr<transport::Writer<msg::Setpoint>> writer;
+  std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
+  try {
+    writer = participant->writer<msg::Setpoint>(t::kSetpoint, "setpoint");
+    status_in = participant->reader<msg::ControllerStatus>(t::kControllerStatus, "link", &notifier, transport::Ordering::kAny);
+  } catch (const transport::TransportError& e) {
+    std::fprintf(stderr, "holdfast setpoint: %s\n", e.what());
+    return 2;
+  }
+  const auto t0 = Clock::now();
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+  // The vehicle's current setpoint sequence, so that ours is newer.
+  msg::ControllerStatus st;
+  bool have_status = false;
+  while (!have_status && !g_stop && Clock::now() < deadline) {
+    notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(50)));
+    while (status_in->take(&st)) have_status = true;
+  }
+  if (!have_status) {
+    std::fprintf(stderr, "holdfast setpoint: no status from the vehicle on %s within %.1f s (link down, wrong domain %d, "
+                 "or refused credentials); nothing sent\n", t::kControllerStatus, timeout, f.dds.domain);
+    return 1;
+  }
+  msg::Setpoint sp;
+  sp.step(st.step());
+  sp.sim_time_s(st.sim_time_s());
+  sp.sequence_number(st.setpoint_sequence() + 1);
+  service::put(sp.eta_d(), *eta);
+  sp.source("operator");
+  sp.stamp_ns(service::wallNanos());
+  const auto sent = Clock::now();
+  if (!writer->write(sp)) {
+    std::fprintf(stderr, "holdfast setpoint: writing %s failed\n", t::kSetpoint);
+    return 1;
+  }
+  bool echoed = false;
+  while (!echoed && !g_stop && Clock::now() < deadline) {
+    notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(50)));
+    while (status_in->take(&st)) echoed = echoed || st.setpoint_sequence() >= sp.sequence_number();
+  }
+  const double rtt = since(sent);
+  if (f.json) {
+    JsonWriter j;
+    j.beginObject();
+    j.field("sequence", static_cast<long long>(sp.sequence_number())).field("echoed", echoed);
+    j.key("eta_d").beginArray();
+    for (int i = 0; i < 6; ++i) j.value((*eta)(i));
+    j.endArray();
+    j.field("ack_s", echoed ? rtt : std::nan("")).field("vehicle_step", st.step());
+    j.endObject();
+    std::cout << j.str() << "\n";
+  }
+  if (!echoed) {
+    std::fprintf(stderr, "holdfast setpoint: the vehicle did not echo setpoint #%u within %.1f s (link lost, or the "
+                 "vehicle refused it: see its controller log)\n", sp.sequence_number(), timeout);
+    return 1;
+  }
+  std::fprintf(stderr, "holdfast setpoint: #%u (%.3f, %.3f, %.3f m; %.3f, %.3f, %.3f rad) in use on the vehicle, "
+               "echoed %.0f ms after sending\n", sp.sequence_number(), (*eta)(0), (*eta)(1), (*eta)(2), (*eta)(3),
+               (*eta)(4), (*eta)(5), rtt * 1e3);
+  return 0;
+}
+
+// ------------------------------------------------------------------- monitor
+
+struct MonitorFlags {
+  OperatorFlags dds;
+  bool once = false;
+  bool json = false;
+  double interval_s = 0.5;
+  double wait_s = 5.0;       // --once: how long to wait for the vehicle
+  double duration_s = 0.0;   // 0: until Ctrl-C
+};
+
+struct MonitorState {
+  std::optional<msg::ControllerStatus> status;
+  std::optional<msg::AllocatorStatus> alloc;
+  std::optional<msg::VehicleState> state;
+  std::optional<Clock::time_point> last_rx;  // anything from the vehicle
+  long long status_rx = 0, alloc_rx = 0, state_rx = 0;
+  long long outages = 0;
+  bool link_up = false;
+  double longest_gap_s = 0.0;
+};
+
+const char* lawName(int code) { return code <= 2 ? control::toString(static_cast<control::ActiveLaw>(code)) : "?"; }
+const char* statusName(int code) { return code <= 5 ? control::toString(static_cast<control::StepStatus>(code)) : "?"; }
+
+std::string snapshotJson(const MonitorState& m, double link_timeout_s) {
+  JsonWriter j;
+  j.beginObject();
+  const double age = m.last_rx ? since(*m.last_rx) : std::nan("");
+  j.field("link", !m.last_rx ? "no data" : (age > link_timeout_s ? "lost" : "ok"));
+  j.field("link_age_s", age).field("link_outages", m.outages).field("longest_gap_s", m.longest_gap_s);
+  j.field("status_received", m.status_rx).field("telemetry_received", m.state_rx).field("allocator_received", m.alloc_rx);
+  if (m.status) {
+    const auto& s = *m.status;
+    j.field("step", s.step()).field("sim_time_s", s.sim_time_s());
+    j.field("law", lawName(s.law())).field("status", statusName(s.status()));
+    j.field("solve_ms", s.solve_time_ms()).field("fallbacks", s.fallbacks()).field("deadline_misses", s.deadline_misses());
+    j.field("setpoint_sequence", static_cast<long long>(s.setpoint_sequence())).field("setpoint_age_s", s.setpoint_age_s());
+    j.field("holding_last_setpoint", s.holding_last_setpoint());
+    j.key("eta_d").beginArray();
+    for (double v : s.eta_d()) j.value(v);
+    j.endArray();
+  }
+  if (m.state) {
+    const model::State x = service::stateOf(*m.state);
+    j.key("eta").beginArray();
+    for (int i = 0; i < 6; ++i) j.value(x(i));
+    j.endArray();
+    if (m.status) {
+      const model::Vec6 e = model::poseError(x.head<6>(), service::vec6(m.status->eta_d()));
+      j.field("position_error_m", e.head<3>().norm()).field("attitude_error_rad", e.tail<3>().norm());
+    }
+  }
+  if (m.alloc) {
+    const auto& a = *m.alloc;
+    const int n = std::min<int>(a.thruster_count(), 16);
+    int saturated = 0, failed = 0;
+    j.key("thrust_n").beginArray();
+    for (int i = 0; i < n; ++i) j.value(a.thrust()[static_cast<size_t>(i)]);
+    j.endArray();
+    for (int i = 0; i < n; ++i) {
+      saturated += a.saturated()[static_cast<size_t>(i)] ? 1 : 0;
+      failed += a.healthy()[static_cast<size_t>(i)] ? 0 : 1;
+    }
+    j.field("thrusters", n).field("saturated", saturated).field("failed", failed).field("allocation_rank", a.rank());
+  }
+  j.endObject();
+  return j.str();
+}
+
+std::string snapshotText(const MonitorState& m, double link_timeout_s) {
+  char buf[512];
+  std::string out = "Holdfast monitor\n";
+  const double age = m.last_rx ? since(*m.last_rx) : std::nan("");
+  const char* link = !m.last_rx ? "NO DATA" : (age > link_timeout_s ? "LOST" : "ok");
+  std::snprintf(buf, sizeof buf, "  link       %-8s age %6.2f s   outages %lld (longest %.1f s)\n", link, age, m.outages,
+                m.longest_gap_s);
+  out += buf;
+  if (m.status) {
+    const auto& s = *m.status;
+    std::snprintf(buf, sizeof buf, "  vehicle    t = %.2f s (step %lld)   law %s   status %s\n", s.sim_time_s(),
+                  static_cast<long long>(s.step()), lawName(s.law()), statusName(s.status()));
+    out += buf;
+    std::snprintf(buf, sizeof buf, "  solver     %.2f ms   fallbacks %lld   deadline misses %lld\n", s.solve_time_ms(),
+                  static_cast<long long>(s.fallbacks()), static_cast<long long>(s.deadline_misses()));
+    out += buf;
+    std::snprintf(buf, sizeof buf, "  setpoint   #%u  (%.2f, %.2f, %.2f m; yaw %.2f rad)  age %.1f s%s\n",
+                  s.setpoint_sequence(), s.eta_d()[0], s.eta_d()[1], s.eta_d()[2], s.eta_d()[5], s.setpoint_age_s(),
+                  s.holding_last_setpoint() ? "  HOLDING LAST SETPOINT" : "");
+    out += buf;
+  }
+  if (m.state && m.status) {
+    const model::State x = service::stateOf(*m.state);
+    const model::Vec6 e = model::poseError(x.head<6>(), service::vec6(m.status->eta_d()));
+    std::snprintf(buf, sizeof buf, "  pose       (%.2f, %.2f, %.2f m; yaw %.2f rad)   error %.3f m, %.3f rad\n", x(0), x(1),
+                  x(2), x(5), e.head<3>().norm(), e.tail<3>().norm());
+    out += buf;
+  }
+  if (m.alloc) {
+    const auto& a = *m.alloc;
+    out += "  thrusters ";
+    for (int i = 0; i < std::min<int>(a.thruster_count(), 16); ++i) {
+      const auto k = static_cast<size_t>(i);
+      std::snprintf(buf, sizeof buf, " %+5.2f%s", a.thrust()[k], !a.healthy()[k] ? "(FAILED)" : a.saturated()[k] ? "(SAT)" : "");
+      out += buf;
+    }
+    out += " N\n";
+  }
+  return out;
+}
+
+int runMonitor(const MonitorFlags& f) {
+  const auto ops_spec = loadOperations("monitor", f.dds.config_file);
+  if (!ops_spec) return 2;
+  installStop();
+  auto participant = participantFor("monitor", f.dds, "holdfast-monitor");
+  if (!participant) return 2;
+  transport::Notifier notifier;
+  std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
+  std::unique_ptr<transport::Reader<msg::AllocatorStatus>> alloc_in;
+  std::unique_ptr<transport::Reader<msg::VehicleState>> state_in;
+  try {
+    status_in = participant->reader<msg::ControllerStatus>(t::kControllerStatus, "link", &notifier, transport::Ordering::kAny);
+    alloc_in = participant->reader<msg::AllocatorStatus>(t::kAllocatorStatus, "link", &notifier, transport::Ordering::kAny);
+    state_in = participant->reader<msg::VehicleState>(t::kVehicleStateTelemetry, "link", &notifier, transport::Ordering::kAny);
+  } catch (const transport::TransportError& e) {
+    std::fprintf(stderr, "holdfast monitor: %s\n", e.what());
+    return 2;
+  }
+  MonitorState m;
+  const auto received = [&](Clock::time_point at) {
+    if (m.last_rx) {
+      const double gap = std::chrono::duration<double>(at - *m.last_rx).count();
+      m.longest_gap_s = std::max(m.longest_gap_s, gap);
+      if (gap > ops_spec->link_timeout_s) ++m.outages;
+    }
+    m.last_rx = at;
+  };
+  const auto drain = [&] {
+    msg::ControllerStatus s;
+    msg::AllocatorStatus a;
+    msg::VehicleState v;
+    Clock::time_point at;
+    while (status_in->take(&s, &at)) { m.status = s; ++m.status_rx; received(at); }
+    while (alloc_in->take(&a, &at)) { m.alloc = a; ++m.alloc_rx; received(at); }
+    while (state_in->take(&v, &at)) { m.state = v; ++m.state_rx; received(at); }
+  };
+  const bool tty = isatty(STDOUT_FILENO) != 0 && !f.json;
+  const auto t0 = Clock::now();
+  if (f.once) {
+    const auto until = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.wait_s));
+    while (!g_stop && Clock::now() < until && !(m.status && m.state && m.alloc)) {
+      notifier.waitUntil(std::min(until, Clock::now() + std::chrono::milliseconds(50)));
+      drain();
+    }
+    std::cout << (f.json ? snapshotJson(m, ops_spec->link_timeout_s) + "\n" : snapshotText(m, ops_spec->link_timeout_s));
+    return m.last_rx ? 0 : 1;
+  }
+  auto next = Clock::now();
+  while (!g_stop && (f.duration_s <= 0.0 || since(t0) < f.duration_s)) {
+    next += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.interval_s));
+    while (!g_stop && Clock::now() < next) {
+      notifier.waitUntil(next);
+      drain();
+    }
+    if (f.json) {
+      std::cout << snapshotJson(m, ops_spec->link_timeout_s) << std::endl;
+    } else {
+      std::cout << (tty ? "\033[H\033[2J" : "") << snapshotText(m, ops_spec->link_timeout_s) << std::flush;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void addOperatorCommands(CLI::App& root, std::vector<Command>& out) {
+  auto sp = std::make_shared<SetpointFlags>();
+  CLI::App* s = root.add_subcommand(
+      "setpoint", "Topside: send the vehicle a new pose to hold (validated against the configuration's operations {}), "
+                  "then wait until its status echoes it. Exit 0 echoed, 1 not echoed in time, 2 refused input.");
+  s->add_option("pose", sp->pose, "x,y,z,phi,theta,psi (m, inertial NED; rad; yaw is wrapped)")->required();
+  addOperatorFlags(s, &sp->dds);
+  s->add_option("--timeout", sp->timeout_s, "Seconds to wait for the echo (default operations.setpoint_ack_timeout_s)")
+      ->check(CLI::Range(0.0, 600.0));
+  s->add_flag("--json", sp->json, "Print the outcome as one JSON object");
+  out.push_back({s, [sp] { return runSetpoint(*sp); }});
+
+  auto mf = std::make_shared<MonitorFlags>();
+  CLI::App* m = root.add_subcommand(
+      "monitor", "Topside: live view of the vehicle (pose error, active law, solve time, fallbacks, thrusters, link age)");
+  addOperatorFlags(m, &mf->dds);
+  m->add_flag("--once", mf->once, "Print one snapshot and exit (1 when nothing arrived within --wait)");
+  m->add_flag("--json", mf->json, "JSON: one object (--once) or one line per refresh");
+  m->add_option("--interval", mf->interval_s, "Refresh period, s")->check(CLI::Range(0.05, 60.0))->capture_default_str();
+  m->add_option("--wait", mf->wait_s, "--once: seconds to wait for the vehicle")->check(CLI::Range(0.0, 600.0))->capture_default_str();
+  m->add_option("--duration", mf->duration_s, "Stop after this many seconds (0: until Ctrl-C)")->check(CLI::Range(0.0, 1e6));
+  out.push_back({m, [mf] { return runMonitor(*mf); }});
+}
+
+}  // namespace holdfast::cli
