@@ -213,6 +213,15 @@ std::vector<std::string> listFromEnvironment(const char* name) {
 void applyAddresses(dds::DomainParticipantQos* qos, ParticipantOptions o) {
   if (o.peers.empty()) o.peers = listFromEnvironment("HOLDFAST_DDS_PEERS");
   if (o.interfaces.empty()) o.interfaces = listFromEnvironment("HOLDFAST_DDS_INTERFACES");
+  // This computer's other processes are found at its own allowed
+  // addresses (or loopback when all interfaces are allowed). Loopback is
+  // not mixed with an allow-list: a socket bound to the link address
+  // cannot send to 127.0.0.1 (EINVAL on every send).
+  if (o.interfaces.empty()) {
+    o.peers.push_back("127.0.0.1");
+  } else {
+    o.peers.insert(o.peers.end(), o.interfaces.begin(), o.interfaces.end());
+  }
   for (const std::string& a : o.peers) {
     if (!isIPv4(a)) throw TransportError("DDS initial peer '" + a + "' is not an IPv4 address");
     eprosima::fastrtps::rtps::Locator_t l;
@@ -305,6 +314,12 @@ int Writer<T>::matchedReaders() const {
   dds::PublicationMatchedStatus st;
   impl_->writer->get_publication_matched_status(st);
   return st.current_count;
+}
+
+template <typename T>
+bool Writer<T>::waitForAcknowledgments(double timeout_s) {
+  eprosima::fastrtps::Duration_t d(timeout_s);
+  return impl_->writer->wait_for_acknowledgments(d) == ReturnCode_t::RETCODE_OK;
 }
 
 template <typename T>

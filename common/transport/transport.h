@@ -91,6 +91,9 @@ class Writer {
   ~Writer();
   bool write(const T& sample);
   int matchedReaders() const;
+  // Reliable writers: true once every matched reader acknowledged every
+  // sample written (false on timeout).
+  bool waitForAcknowledgments(double timeout_s);
   long long written() const { return written_; }
   struct Impl;
   explicit Writer(std::unique_ptr<Impl> impl);

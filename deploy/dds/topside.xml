@@ -11,13 +11,16 @@
     rig degrades.
   * UDPv4 to the vehicle, unicast only: the metatraffic unicast locator is
     given explicitly, so Fast DDS adds no multicast locator, and discovery
-    goes to initial peers: 127.0.0.1 here (this computer's other processes)
-    plus the vehicle's address from HOLDFAST_DDS_PEERS or dash-dash-peer. The tether
-    or radio may not carry multicast at all, and nothing depends on it.
-  * Interface allow-list: HOLDFAST_DDS_INTERFACES (or dash-dash-interface) lists
-    127.0.0.1 and this computer's address on the link, so DDS never
-    announces or uses the topside's other networks (the ship's LAN). Loopback stays in the list: when the link goes down, its
-    address disappears and the topside's processes still find each other.
+    goes to initial peers: the vehicle's address (HOLDFAST_DDS_PEERS or the
+    peer flag) and this computer's own allowed addresses (its other processes;
+    common/transport adds them). The tether or radio may not carry
+    multicast at all, and nothing depends on it.
+  * Interface allow-list: HOLDFAST_DDS_INTERFACES (or the interface flag) names
+    this computer's address on the link, so DDS never announces or uses
+    its other networks. Loopback is not in the list: a socket bound to the
+    link address cannot send to 127.0.0.1, and this computer's processes
+    reach each other at the link address, which stays reachable locally
+    when the link is down (the kernel keeps its local route).
   * maxInitialPeersRange 16: each initial peer address is probed for
     participant ids 0..15 (the default 4 is fewer than the processes a
     computer may run).
@@ -49,9 +52,6 @@
           <metatrafficUnicastLocatorList>
             <locator><udpv4/></locator>
           </metatrafficUnicastLocatorList>
-          <initialPeersList>
-            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
-          </initialPeersList>
         </builtin>
       </rtps>
     </participant>

@@ -8,14 +8,16 @@
     loop never touches the network.
   * UDPv4 for the topside, unicast only: the metatraffic unicast locator is
     given explicitly, so Fast DDS adds no multicast locator, and discovery
-    goes to initial peers: 127.0.0.1 here (this computer's other processes)
-    plus the topside's address from HOLDFAST_DDS_PEERS or dash-dash-peer. The tether
-    or radio may not carry multicast at all, and nothing depends on it.
-  * Interface allow-list: HOLDFAST_DDS_INTERFACES (or dash-dash-interface) lists
-    127.0.0.1 and this computer's address on the link, so DDS never
-    announces or uses the vehicle's other networks (a payload LAN, Wi-Fi on
-    the bench). Loopback stays in the list: when the link goes down, its
-    address disappears and the vehicle's processes still find each other.
+    goes to initial peers: the topside's address (HOLDFAST_DDS_PEERS or the
+    peer flag) and this computer's own allowed addresses (its other processes;
+    common/transport adds them). The tether or radio may not carry
+    multicast at all, and nothing depends on it.
+  * Interface allow-list: HOLDFAST_DDS_INTERFACES (or the interface flag) names
+    this computer's address on the link, so DDS never announces or uses
+    its other networks. Loopback is not in the list: a socket bound to the
+    link address cannot send to 127.0.0.1, and this computer's processes
+    reach each other at the link address, which stays reachable locally
+    when the link is down (the kernel keeps its local route).
   * maxInitialPeersRange 16: each initial peer address is probed for
     participant ids 0..15 (the default 4 is fewer than the processes a
     vehicle runs).
@@ -54,9 +56,6 @@
           <metatrafficUnicastLocatorList>
             <locator><udpv4/></locator>
           </metatrafficUnicastLocatorList>
-          <initialPeersList>
-            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
-          </initialPeersList>
         </builtin>
       </rtps>
     </participant>

@@ -98,6 +98,7 @@ struct SetpointFlags {
   OperatorFlags dds;
   std::string pose;
   double timeout_s = -1.0;  // < 0: operations.setpoint_ack_timeout_s
+  double linger_s = 1.0;    // after the echo, for late-matching topside readers
   bool json = false;
 };
 
@@ -156,6 +157,14 @@ int runSetpoint(const SetpointFlags& f) {
     while (status_in->take(&st)) echoed = echoed || st.setpoint_sequence() >= sp.sequence_number();
   }
   const double rtt = since(sent);
+  if (echoed) {
+    // Readers that match a moment later (a topside logger discovering this
+    // new participant) still get it from the transient-local history while
+    // the writer lives: linger, then let every matched reader acknowledge.
+    const auto linger_until = Clock::now() + std::chrono::milliseconds(static_cast<int>(f.linger_s * 1e3));
+    while (!g_stop && Clock::now() < linger_until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    writer->waitForAcknowledgments(1.0);
+  }
   if (f.json) {
     JsonWriter j;
     j.beginObject();
@@ -363,6 +372,8 @@ void addOperatorCommands(CLI::App& root, std::vector<Command>& out) {
   addOperatorFlags(s, &sp->dds);
   s->add_option("--timeout", sp->timeout_s, "Seconds to wait for the echo (default operations.setpoint_ack_timeout_s)")
       ->check(CLI::Range(0.0, 600.0));
+  s->add_option("--linger", sp->linger_s, "Seconds to stay after the echo, so that topside readers matching late "
+                "(a logger) get the setpoint too")->check(CLI::Range(0.0, 60.0))->capture_default_str();
   s->add_flag("--json", sp->json, "Print the outcome as one JSON object");
   out.push_back({s, [sp] { return runSetpoint(*sp); }});
 
