@@ -30,6 +30,10 @@ holdfast_test(holdfast_control_test LABEL unit
   SOURCES control/controller_test.cpp control/allocator_test.cpp
   LIBS holdfast_config holdfast_control holdfast_sim)
 
+holdfast_test(holdfast_ops_test LABEL unit
+  SOURCES ops/setpoint_test.cpp
+  LIBS holdfast_control)
+
 holdfast_test(holdfast_closed_loop_test LABEL unit
   SOURCES control/closed_loop_test.cpp sim/metrics_test.cpp
   LIBS holdfast_sim)
@@ -76,3 +80,22 @@ holdfast_test(holdfast_sil_test LABEL integration
   LIBS holdfast_config)
 add_dependencies(holdfast_sil_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
                  holdfast_allocator holdfast_logger holdfast_test_inject)
+
+# holdfast setpoint / monitor against a real-time SIL on this machine.
+holdfast_test(holdfast_operator_test LABEL integration
+  SOURCES sil/operator_test.cpp
+  LIBS holdfast_config holdfast_transport)
+add_dependencies(holdfast_operator_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
+                 holdfast_allocator holdfast_logger)
+
+# The two-host rig: vehicle and topside in two network namespaces over a
+# degraded veth link (deploy/netns/split-test; label netns). Exit 77, when
+# namespaces cannot be made (not root), is reported as skipped.
+foreach(mode plain secure)
+  set(args --bin ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} --out ${CMAKE_BINARY_DIR}/split-test-${mode})
+  if(mode STREQUAL "secure")
+    list(APPEND args --secure)
+  endif()
+  add_test(NAME SplitTest.${mode} COMMAND ${PROJECT_SOURCE_DIR}/deploy/netns/split-test ${args})
+  set_tests_properties(SplitTest.${mode} PROPERTIES LABELS netns SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 900)
+endforeach()
