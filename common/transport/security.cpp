@@ -22,7 +22,9 @@ void setProperty(eprosima::fastdds::dds::DomainParticipantQos* qos, const std::s
 
 std::string fileUri(const std::string& path) {
   if (!std::filesystem::exists(path)) throw TransportError("DDS Security: missing file " + path);
-  return "file:" + std::filesystem::absolute(path).string();
+  // Fast DDS 2.9 takes "file://" followed by the path ("file:" alone is an
+  // "Unsupported URI format"), so an absolute path gives file:///...
+  return "file://" + std::filesystem::absolute(path).lexically_normal().string();
 }
 
 }  // namespace

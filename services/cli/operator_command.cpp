@@ -99,6 +99,7 @@ struct SetpointFlags {
   std::string pose;
   double timeout_s = -1.0;  // < 0: operations.setpoint_ack_timeout_s
   double linger_s = 1.0;    // after the echo, for late-matching topside readers
+  long long sequence = 0;   // > 0: this sequence number, sent without waiting for a status
   bool json = false;
 };
 
@@ -127,9 +128,10 @@ int runSetpoint(const SetpointFlags& f) {
   }
   const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
-  // The vehicle's current setpoint sequence, so that ours is newer.
+  // The vehicle's current setpoint sequence, so that ours is newer (unless
+  // given: then it is sent at once, whoever is listening).
   msg::ControllerStatus st;
-  bool have_status = false;
+  bool have_status = f.sequence > 0;
   while (!have_status && !g_stop && Clock::now() < deadline) {
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(50)));
     while (status_in->take(&st)) have_status = true;
@@ -142,7 +144,7 @@ int runSetpoint(const SetpointFlags& f) {
   msg::Setpoint sp;
   sp.step(st.step());
   sp.sim_time_s(st.sim_time_s());
-  sp.sequence_number(st.setpoint_sequence() + 1);
+  sp.sequence_number(f.sequence > 0 ? static_cast<uint32_t>(f.sequence) : st.setpoint_sequence() + 1);
   service::put(sp.eta_d(), *eta);
   sp.source("operator");
   sp.stamp_ns(service::wallNanos());
@@ -374,6 +376,8 @@ void addOperatorCommands(CLI::App& root, std::vector<Command>& out) {
       ->check(CLI::Range(0.0, 600.0));
   s->add_option("--linger", sp->linger_s, "Seconds to stay after the echo, so that topside readers matching late "
                 "(a logger) get the setpoint too")->check(CLI::Range(0.0, 60.0))->capture_default_str();
+  s->add_option("--sequence", sp->sequence, "Use this sequence number and send at once, without first reading the "
+                "vehicle's (tests, scripts)")->check(CLI::Range(1LL, 4294967295LL));
   s->add_flag("--json", sp->json, "Print the outcome as one JSON object");
   out.push_back({s, [sp] { return runSetpoint(*sp); }});
 

@@ -295,7 +295,7 @@ int runSil(const SilFlags& f) {
     x.key("signal");
     ch.signal ? x.value(ch.signal) : x.null();
     const bool died = !ch.expected_exit && (ch.signal != 0 || ch.exit_code != 0);
-    x.field("died", died || ch.restarts > 0).field("restarts", ch.restarts).field("log", ch.log_file);
+    x.field("died", died || ch.restarts > 0).field("restarts", ch.restarts).field("cpu_s", ch.cpu_s).field("log", ch.log_file);
     x.key("stats");
     ch.stats.empty() ? x.null() : x.raw(ch.stats);
     x.endObject();

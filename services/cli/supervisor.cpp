@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <sys/file.h>
 #include <sys/prctl.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -85,8 +86,11 @@ void Supervisor::reap() {
   for (auto& c : children_) {
     if (!c.running) continue;
     int status = 0;
-    const pid_t r = waitpid(c.pid, &status, WNOHANG);
+    rusage ru{};
+    const pid_t r = wait4(c.pid, &status, WNOHANG, &ru);
     if (r != c.pid) continue;
+    c.cpu_s += static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+               static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) * 1e-6;
     readLines(&c);
     c.running = false;
     if (WIFEXITED(status)) c.exit_code = WEXITSTATUS(status);

@@ -27,6 +27,7 @@ struct Child {
   int exit_code = -1;               // when it exited normally
   int signal = 0;                   // when a signal ended it
   int restarts = 0;
+  double cpu_s = 0.0;               // user + system CPU time of its runs (wait4)
   std::string stats;                // the JSON of its STATS line
 };
 

@@ -1,0 +1,75 @@
+#!/usr/bin/python3
+"""`tools/holdfast bench security`: what DDS Security costs on the split run.
+
+Runs deploy/netns/split-test's clean case (40 s, real time, vehicle and
+topside in two network namespaces over a veth pair) plain and then with DDS
+Security, ROUNDS times each, alternating, in the same invocation, and reports
+the vehicle's state -> actuator-command latency (p50/p99, measured by the
+plant) and the CPU time (user + system, wait4) of each vehicle process and of
+all of them. Needs root (network namespaces); writes the `security` section
+of bench/results.md.
+
+usage: bench_split.py ROOT BIN_DIR [ROUNDS]
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+
+def one(root, bin_dir, out, secure):
+    cmd = [os.path.join(root, "deploy", "netns", "split-test"), "--cases", "clean", "--bin", bin_dir, "--out", out]
+    if secure:
+        cmd.append("--secure")
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode == 77:
+        raise SystemExit("bench_split.py: skipped, network namespaces need root")
+    with open(os.path.join(out, "report.json")) as f:
+        rep = json.load(f)
+    c = rep["cases"]["clean"]
+    if not c["passed"]:
+        sys.stderr.write(r.stdout[-3000:])
+        raise SystemExit("bench_split.py: the %s split run failed" % ("secure" if secure else "plain"))
+    return c["figures"]
+
+
+def main():
+    root, bin_dir = sys.argv[1], sys.argv[2]
+    rounds = int(sys.argv[3]) if len(sys.argv) > 3 else 2
+    runs = {"plain": [], "secure": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(rounds):
+            for mode in ("plain", "secure"):
+                runs[mode].append(one(root, bin_dir, os.path.join(tmp, "%s-%d" % (mode, i)), mode == "secure"))
+    figures = {}
+    for mode in ("plain", "secure"):
+        for i, f in enumerate(runs[mode]):
+            p = "%s run %d: " % (mode, i + 1)
+            figures[p + "latency p50 [ms]"] = f["latency_ms_p50"]
+            figures[p + "latency p99 [ms]"] = f["latency_ms_p99"]
+            cpu = f["vehicle_cpu_s"]
+            wall = f.get("vehicle_wall_s") or 40.0
+            figures[p + "vehicle CPU, all processes [% of one core]"] = 100.0 * sum(cpu.values()) / wall
+            for name in ("holdfast-controller", "holdfast-plant", "holdfast-allocator", "holdfast-logger"):
+                if name in cpu:
+                    figures[p + "%s CPU [%% of one core]" % name] = 100.0 * cpu[name] / wall
+            figures[p + "settle [s]"] = f["settle_s"]
+    out = os.path.join(tempfile.gettempdir(), "holdfast-bench-security.json")
+    with open(out, "w") as fh:
+        json.dump(figures, fh)
+    note = ("deploy/netns/split-test clean case: 40 s of real-time LBMPC on the vehicle side (plant, disturbance, "
+            "controller, allocator, vehicle logger, the sil supervisor's recorder; vehicle.xml, shared memory among "
+            "them) and the topside logger and monitor across a veth pair (topside.xml, UDPv4), one operator "
+            "setpoint. Secure: every participant on both sides with DDS Security (PKI-DH, Access-Permissions, "
+            "AES-GCM-GMAC; governance encrypts discovery, liveliness and data; make-pki). Plain and secure runs "
+            "alternate in one invocation. Latency: the plant's state publish to the allocator's actuator command "
+            "arriving back, per step. CPU: user + system time of each vehicle process over its whole life (wait4; "
+            "discovery, the handshakes and shutdown included), divided by the 40 s of stepping, in % of one core.")
+    subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"),
+                    os.path.join(root, "bench", "results.md"), "security",
+                    "DDS Security: cost on the split run (tools/holdfast bench security)", out, note], check=True)
+
+
+if __name__ == "__main__":
+    main()
