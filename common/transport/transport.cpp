@@ -213,7 +213,20 @@ std::vector<std::string> listFromEnvironment(const char* name) {
 void applyAddresses(dds::DomainParticipantQos* qos, ParticipantOptions o) {
   if (o.peers.empty()) o.peers = listFromEnvironment("HOLDFAST_DDS_PEERS");
   if (o.interfaces.empty()) o.interfaces = listFromEnvironment("HOLDFAST_DDS_INTERFACES");
-  // This computer's other processes are found at its own allowed
+  const auto& builtin = qos->wire_protocol().builtin;
+  const bool unicast_only = !builtin.metatrafficUnicastLocatorList.empty() && builtin.metatrafficMulticastLocatorList.empty();
+  if (o.peers.empty() && o.interfaces.empty()) {
+    // SIL profile: its own discovery (multicast on loopback). A unicast-only
+    // profile (vehicle.xml, topside.xml) with no peers would find no one.
+    if (unicast_only && builtin.initialPeersList.empty()) {
+      throw TransportError("DDS profiles file '" + o.profiles_file +
+                           "' discovers by unicast only: give the other computer's address with --peer or "
+                           "HOLDFAST_DDS_PEERS (and this computer's with --interface or HOLDFAST_DDS_INTERFACES)");
+    }
+    return;
+  }
+  // Giving initial peers replaces Fast DDS' default multicast peer, so
+  // this computer's other processes must be peers too: found at its own allowed
   // addresses (or loopback when all interfaces are allowed). Loopback is
   // not mixed with an allow-list: a socket bound to the link address
   // cannot send to 127.0.0.1 (EINVAL on every send).

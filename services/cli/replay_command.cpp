@@ -40,6 +40,8 @@ struct ReplayFlags {
   int jobs = 0;
   int domain = -1;
   std::string dds_profile;
+  std::string secure_dir;
+  std::string identity = "holdfast-replay";
 };
 
 const char* statusName(int s) { return control::toString(static_cast<control::StepStatus>(s)); }
@@ -365,8 +367,9 @@ int publish(const ReplayFlags& f, const LogData& d) {
   const int domain = f.domain >= 0 ? f.domain : 0;
   transport::ParticipantOptions po;
   po.domain = domain;
-  po.name = "holdfast-replay";
+  po.name = f.identity;
   po.profiles_file = f.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : f.dds_profile;
+  po.security_dir = f.secure_dir;
   std::unique_ptr<transport::Participant> p;
   try {
     p = std::make_unique<transport::Participant>(po);
@@ -380,10 +383,21 @@ int publish(const ReplayFlags& f, const LogData& d) {
   auto dist = p->writer<msg::Disturbance>(t::kDisturbance, "realtime");
   auto act = p->writer<msg::ActuatorCommand>(t::kActuatorCommand, "realtime");
   auto health = p->writer<msg::AllocatorStatus>(t::kAllocatorStatus, "lockstep");
-  auto sp = p->writer<msg::Setpoint>(t::kSetpoint, "setpoint");
+  // Only the operator identity may publish setpoints (deploy/security/make-pki):
+  // under DDS Security the replay's own identity re-publishes the rest.
+  std::unique_ptr<transport::Writer<msg::Setpoint>> sp;
+  try {
+    sp = p->writer<msg::Setpoint>(t::kSetpoint, "setpoint");
+  } catch (const transport::TransportError& e) {
+    if (f.secure_dir.empty()) throw;
+    std::fprintf(stderr, "holdfast replay: not re-publishing the %zu recorded setpoints: identity %s may not publish "
+                 "%s (%s)\n", d.setpoints.size(), f.identity.c_str(), t::kSetpoint, e.what());
+  }
   std::fprintf(stderr, "holdfast replay: publishing %zu steps of %s on DDS domain %d at %.2fx\n",
                d.steps->states().size(), f.log.c_str(), domain, f.rate);
-  for (const auto& [ts, s] : d.setpoints) sp->write(s);
+  if (sp) {
+    for (const auto& [ts, s] : d.setpoints) sp->write(s);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   const double sim0 = d.steps->states().empty() ? 0.0 : d.steps->states().begin()->second.sim_time_s();
   long long published = 0;
@@ -449,6 +463,8 @@ void addReplayCommand(CLI::App& root, std::vector<Command>& out) {
   r->add_option("--rate", f->rate, "--publish: times real time")->capture_default_str();
   r->add_option("--domain", f->domain, "--publish: DDS domain id (default 0)")->check(CLI::Range(0, 232));
   r->add_option("--dds-profile", f->dds_profile, "--publish: Fast DDS QoS XML");
+  r->add_option("--secure", f->secure_dir, "--publish: DDS Security directory from deploy/security/make-pki");
+  r->add_option("--identity", f->identity, "--publish: DDS participant name and security identity")->capture_default_str();
   out.push_back({r, [f] { return runReplay(*f); }});
 }
 
