@@ -35,21 +35,12 @@ extern "C" void onStopSignal(int) { g_stop = true; }
 
 struct OperatorFlags {
   std::string config_file;
-  int domain = 0;
-  std::string dds_profile;
-  std::string secure_dir;
-  std::string identity;
-  std::vector<std::string> peers, interfaces;
+  service::DdsOptions dds;
 };
 
 void addOperatorFlags(CLI::App* app, OperatorFlags* f) {
   app->add_option("--config", f->config_file, "Configuration (operations {} limits; default deploy/config/sasuv6.pbtxt)");
-  app->add_option("--domain", f->domain, "DDS domain id")->check(CLI::Range(0, 232))->capture_default_str();
-  app->add_option("--dds-profile", f->dds_profile, "Fast DDS participant profile (default deploy/dds/sil.xml; topside: deploy/dds/topside.xml)");
-  app->add_option("--secure", f->secure_dir, "DDS Security directory from deploy/security/make-pki");
-  app->add_option("--identity", f->identity, "DDS participant name and security identity");
-  app->add_option("--peer", f->peers, "DDS initial peer, IPv4 (repeatable; default $HOLDFAST_DDS_PEERS)")->delimiter(',');
-  app->add_option("--interface", f->interfaces, "DDS interface allow-list, IPv4 (default $HOLDFAST_DDS_INTERFACES)")->delimiter(',');
+  service::addDdsOptions(app, &f->dds);
 }
 
 // The configuration's operations {}, or a message and exit status 2.
@@ -66,13 +57,7 @@ std::optional<ops::OperationsSpec> loadOperations(const std::string& tool, const
 
 std::unique_ptr<transport::Participant> participantFor(const std::string& tool, const OperatorFlags& f,
                                                        const std::string& default_identity) {
-  transport::ParticipantOptions p;
-  p.domain = f.domain;
-  p.name = f.identity.empty() ? default_identity : f.identity;
-  p.profiles_file = f.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : f.dds_profile;
-  p.security_dir = f.secure_dir;
-  p.peers = f.peers;
-  p.interfaces = f.interfaces;
+  transport::ParticipantOptions p = service::participantOptions(default_identity, f.dds);
   p.log_warnings = false;
   try {
     return std::make_unique<transport::Participant>(p);
@@ -95,7 +80,7 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 // ------------------------------------------------------------------ setpoint
 
 struct SetpointFlags {
-  OperatorFlags dds;
+  OperatorFlags op;
   std::string pose;
   double timeout_s = -1.0;  // < 0: operations.setpoint_ack_timeout_s
   double linger_s = 1.0;    // after the echo, for late-matching topside readers
@@ -104,7 +89,7 @@ struct SetpointFlags {
 };
 
 int runSetpoint(const SetpointFlags& f) {
-  const auto ops_spec = loadOperations("setpoint", f.dds.config_file);
+  const auto ops_spec = loadOperations("setpoint", f.op.config_file);
   if (!ops_spec) return 2;
   std::string why;
   const std::optional<model::Vec6> eta = ops::parseSetpoint(f.pose, *ops_spec, &why);
@@ -114,7 +99,7 @@ int runSetpoint(const SetpointFlags& f) {
   }
   const double timeout = f.timeout_s >= 0.0 ? f.timeout_s : ops_spec->setpoint_ack_timeout_s;
   installStop();
-  auto participant = participantFor("setpoint", f.dds, "holdfast-operator");
+  auto participant = participantFor("setpoint", f.op, "holdfast-operator");
   if (!participant) return 2;
   transport::Notifier notifier;
   std::unique_ptr<transport::Writer<msg::Setpoint>> writer;
@@ -138,7 +123,7 @@ int runSetpoint(const SetpointFlags& f) {
   }
   if (!have_status) {
     std::fprintf(stderr, "holdfast setpoint: no status from the vehicle on %s within %.1f s (link down, wrong domain %d, "
-                 "or refused credentials); nothing sent\n", t::kControllerStatus, timeout, f.dds.domain);
+                 "or refused credentials); nothing sent\n", t::kControllerStatus, timeout, f.op.dds.domain);
     return 1;
   }
   msg::Setpoint sp;
@@ -192,7 +177,7 @@ int runSetpoint(const SetpointFlags& f) {
 // ------------------------------------------------------------------- monitor
 
 struct MonitorFlags {
-  OperatorFlags dds;
+  OperatorFlags op;
   bool once = false;
   bool json = false;
   double interval_s = 0.5;
@@ -301,10 +286,10 @@ std::string snapshotText(const MonitorState& m, double link_timeout_s) {
 }
 
 int runMonitor(const MonitorFlags& f) {
-  const auto ops_spec = loadOperations("monitor", f.dds.config_file);
+  const auto ops_spec = loadOperations("monitor", f.op.config_file);
   if (!ops_spec) return 2;
   installStop();
-  auto participant = participantFor("monitor", f.dds, "holdfast-monitor");
+  auto participant = participantFor("monitor", f.op, "holdfast-monitor");
   if (!participant) return 2;
   transport::Notifier notifier;
   std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
@@ -371,7 +356,7 @@ void addOperatorCommands(CLI::App& root, std::vector<Command>& out) {
       "setpoint", "Topside: send the vehicle a new pose to hold (validated against the configuration's operations {}), "
                   "then wait until its status echoes it. Exit 0 echoed, 1 not echoed in time, 2 refused input.");
   s->add_option("pose", sp->pose, "x,y,z,phi,theta,psi (m, inertial NED; rad; yaw is wrapped)")->required();
-  addOperatorFlags(s, &sp->dds);
+  addOperatorFlags(s, &sp->op);
   s->add_option("--timeout", sp->timeout_s, "Seconds to wait for the echo (default operations.setpoint_ack_timeout_s)")
       ->check(CLI::Range(0.0, 600.0));
   s->add_option("--linger", sp->linger_s, "Seconds to stay after the echo, so that topside readers matching late "
@@ -384,7 +369,7 @@ void addOperatorCommands(CLI::App& root, std::vector<Command>& out) {
   auto mf = std::make_shared<MonitorFlags>();
   CLI::App* m = root.add_subcommand(
       "monitor", "Topside: live view of the vehicle (pose error, active law, solve time, fallbacks, thrusters, link age)");
-  addOperatorFlags(m, &mf->dds);
+  addOperatorFlags(m, &mf->op);
   m->add_flag("--once", mf->once, "Print one snapshot and exit (1 when nothing arrived within --wait)");
   m->add_flag("--json", mf->json, "JSON: one object (--once) or one line per refresh");
   m->add_option("--interval", mf->interval_s, "Refresh period, s")->check(CLI::Range(0.05, 60.0))->capture_default_str();

@@ -39,19 +39,35 @@ int guarded(const std::string& service, const std::function<int()>& body) {
 
 std::string sourcePath(const std::string& rel) { return std::string(HOLDFAST_SOURCE_DIR) + "/" + rel; }
 
-void addCommonOptions(CLI::App* app, CommonOptions* o) {
-  app->add_option("--config", o->config_file, "Configuration file (every process reads the same one)")->required();
+void addDdsOptions(CLI::App* app, DdsOptions* o) {
   app->add_option("--domain", o->domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();
-  app->add_option("--dds-profile", o->dds_profile, "Fast DDS XML QoS profiles (default deploy/dds/sil.xml)");
-  app->add_flag("--realtime", o->realtime, "Real-time mode: best-effort control topics, wall-clock stepping");
-  app->add_option("--run-id", o->run_id, "Run id (for logs)");
+  app->add_option("--dds-profile", o->dds_profile,
+                  "Fast DDS participant profile (default deploy/dds/sil.xml; split: deploy/dds/vehicle.xml, topside.xml)");
   app->add_option("--secure", o->secure_dir, "DDS Security directory written by deploy/security/make-pki");
-  app->add_option("--identity", o->identity, "DDS participant name and security identity (default: the service)");
+  app->add_option("--identity", o->identity, "DDS participant name and security identity");
   app->add_option("--peer", o->peers, "DDS initial peer, IPv4 (repeatable; default $HOLDFAST_DDS_PEERS)")
       ->delimiter(',');
   app->add_option("--interface", o->interfaces,
                   "Only use this IPv4 interface address for DDS over UDP (repeatable; default $HOLDFAST_DDS_INTERFACES)")
       ->delimiter(',');
+}
+
+transport::ParticipantOptions participantOptions(const std::string& name, const DdsOptions& o) {
+  transport::ParticipantOptions p;
+  p.domain = o.domain;
+  p.name = o.identity.empty() ? name : o.identity;
+  p.profiles_file = o.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : o.dds_profile;
+  p.security_dir = o.secure_dir;
+  p.peers = o.peers;
+  p.interfaces = o.interfaces;
+  return p;
+}
+
+void addCommonOptions(CLI::App* app, CommonOptions* o) {
+  app->add_option("--config", o->config_file, "Configuration file (every process reads the same one)")->required();
+  addDdsOptions(app, o);
+  app->add_flag("--realtime", o->realtime, "Real-time mode: best-effort control topics, wall-clock stepping");
+  app->add_option("--run-id", o->run_id, "Run id (for logs)");
   app->add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority for all threads (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
   app->add_option("--ready-timeout", o->ready_timeout_s, "Seconds to wait for peers before giving up")
@@ -105,13 +121,7 @@ void applySchedulingOrWarn(const std::string& service, const CommonOptions& o) {
 }
 
 std::unique_ptr<transport::Participant> makeParticipant(const std::string& service, const CommonOptions& o) {
-  transport::ParticipantOptions p;
-  p.domain = o.domain;
-  p.name = o.identity.empty() ? service : o.identity;
-  p.profiles_file = o.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : o.dds_profile;
-  p.security_dir = o.secure_dir;
-  p.peers = o.peers;
-  p.interfaces = o.interfaces;
+  const transport::ParticipantOptions p = participantOptions(service, o);
   applySchedulingOrWarn(service, o);
   try {
     return std::make_unique<transport::Participant>(p);

@@ -23,17 +23,26 @@ namespace holdfast::service {
 
 using Clock = std::chrono::steady_clock;
 
-struct CommonOptions {
-  std::string config_file;
+// The DDS flags of every service and operator tool: --domain, --dds-profile,
+// --secure, --identity, --peer, --interface.
+struct DdsOptions {
   int domain = 0;
-  std::string dds_profile;   // default: deploy/dds/sil.xml
-  bool realtime = false;
-  std::string run_id;
+  std::string dds_profile;              // default: deploy/dds/sil.xml
   std::string secure_dir;
-  double ready_timeout_s = 30.0;
-  std::string identity;      // DDS Security identity and participant name (default: the service)
+  std::string identity;                 // DDS Security identity and participant name (default: the program's)
   std::vector<std::string> peers;       // split deployment: initial peers (else HOLDFAST_DDS_PEERS)
   std::vector<std::string> interfaces;  // ...and interface allow-list (else HOLDFAST_DDS_INTERFACES)
+};
+
+void addDdsOptions(CLI::App* app, DdsOptions* o);
+// The participant these flags describe; `name` unless --identity is given.
+transport::ParticipantOptions participantOptions(const std::string& name, const DdsOptions& o);
+
+struct CommonOptions : DdsOptions {
+  std::string config_file;
+  bool realtime = false;
+  std::string run_id;
+  double ready_timeout_s = 30.0;
   int rt_priority = 0;       // > 0: SCHED_FIFO at this priority for every thread (needs CAP_SYS_NICE)
 };
 
