@@ -190,9 +190,7 @@ bool isIPv4(const std::string& a) {
   return inet_pton(AF_INET, a.c_str(), &tmp) == 1;
 }
 
-// Initial peers and the interface allow-list of the profile's UDPv4
-// transport, from the deployment (addresses are not QoS: they come from the
-// command line or the environment file, deploy/README.md).
+// A comma- or space-separated list from the environment.
 std::vector<std::string> listFromEnvironment(const char* name) {
   std::vector<std::string> out;
   const char* v = std::getenv(name);
@@ -210,9 +208,15 @@ std::vector<std::string> listFromEnvironment(const char* name) {
   return out;
 }
 
+// Initial peers and the interface allow-list of the profile's UDPv4
+// transport, from the deployment (addresses are not QoS: they come from the
+// command line or the environment file, deploy/README.md).
 void applyAddresses(dds::DomainParticipantQos* qos, ParticipantOptions o) {
   if (o.peers.empty()) o.peers = listFromEnvironment("HOLDFAST_DDS_PEERS");
   if (o.interfaces.empty()) o.interfaces = listFromEnvironment("HOLDFAST_DDS_INTERFACES");
+  for (const std::string& a : o.interfaces) {
+    if (!isIPv4(a)) throw TransportError("DDS interface '" + a + "' is not an IPv4 address");
+  }
   const auto& builtin = qos->wire_protocol().builtin;
   const bool unicast_only = !builtin.metatrafficUnicastLocatorList.empty() && builtin.metatrafficMulticastLocatorList.empty();
   if (o.peers.empty() && o.interfaces.empty()) {
@@ -246,10 +250,7 @@ void applyAddresses(dds::DomainParticipantQos* qos, ParticipantOptions o) {
   bool found = false;
   for (auto& t : qos->transport().user_transports) {
     if (auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t)) {
-      for (const std::string& a : o.interfaces) {
-        if (!isIPv4(a)) throw TransportError("DDS interface '" + a + "' is not an IPv4 address");
-        udp->interfaceWhiteList.push_back(a);
-      }
+      for (const std::string& a : o.interfaces) udp->interfaceWhiteList.push_back(a);
       found = true;
     }
   }
