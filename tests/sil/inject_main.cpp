@@ -23,9 +23,13 @@ int main(int argc, char** argv) {
   po.profiles_file = argv[2];
   holdfast::transport::Participant p(po);
   auto w = p.writer<holdfast::msg::VehicleState>(holdfast::transport::topic::kVehicleState, "lockstep");
-  for (int i = 0; i < 200 && w.get() != nullptr && w->matchedReaders() < 2; ++i) {
+  // Every reader of the state (controller, allocator, disturbance, logger and
+  // the supervisor's recorder) matched, and a moment for the other side of
+  // each match: a best-effort reader drops what arrives before it matched.
+  for (int i = 0; i < 250 && w.get() != nullptr && w->matchedReaders() < 5; ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   const int count = std::atoi(argv[3]);
   for (int i = 0; i < count; ++i) {
     holdfast::msg::VehicleState nan;
