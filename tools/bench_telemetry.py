@@ -112,7 +112,7 @@ def main():
     out = os.path.join(tempfile.gettempdir(), "holdfast-bench-telemetry.json")
     with open(out, "w") as f:
         json.dump(figures, f)
-    note = ("Logger: one holdfast-logger process (real-time QoS, as at sea) and holdfast_bench_flood in another "
+    note = ("Logger: one holdfast-logger process (real-time mode, as at sea: best-effort readers with a 1000-sample history, profile logger_realtime) and holdfast_bench_flood in another "
             "process publishing vehicle_state, disturbance, thrust_command and controller_status (with a 30-value warm "
             "start) in equal shares, over Fast DDS 2.9.1 shared memory, after 1 s for discovery to settle; losses are "
             "counted from the log (published minus logged) and, separately, by the logger itself. Replay: a 60 s "

@@ -66,6 +66,24 @@
       </qos>
     </data_reader>
 
+    <!-- The logger in real time: best effort like the control topics it
+         records (so it can never slow their writers), but a deep reader
+         history, so that a moment's scheduling delay of the logger's
+         listener does not overwrite samples it has not taken yet (with the
+         realtime profile's depth 1 it lost 3 and 181 of 1,200,000 at
+         20,000 messages/s). -->
+    <data_reader profile_name="logger_realtime">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+      </topic>
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
+      </qos>
+    </data_reader>
+
     <!-- Setpoints: reliable, the last one kept for late joiners. -->
     <data_writer profile_name="setpoint">
       <topic>

@@ -132,7 +132,7 @@ std::unique_ptr<transport::Participant> makeParticipant(const std::string& servi
 }
 
 std::string controlProfile(const CommonOptions& o) { return o.realtime ? "realtime" : "lockstep"; }
-std::string loggerProfile(const CommonOptions& o) { return o.realtime ? "realtime" : "logger"; }
+std::string loggerProfile(const CommonOptions& o) { return o.realtime ? "logger_realtime" : "logger"; }
 
 void announceReady(const std::string& service) {
   std::cout << "READY " << service << std::endl;
