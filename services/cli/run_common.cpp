@@ -50,6 +50,23 @@ void addRunFlags(CLI::App* app, RunFlags* f) {
 
 std::string sourcePath(const std::string& rel) { return std::string(HOLDFAST_SOURCE_DIR) + "/" + rel; }
 
+sim::RunInfo runInfo(const std::string& prefix, const RunFlags& f, const config::LoadedConfig& lc,
+                     const sim::RunSetup& setup) {
+  const config::Config& c = lc.merged;
+  sim::RunInfo info;
+  info.run_id = newRunId(prefix);
+  info.config_file = lc.file();
+  info.profile = f.config_file.empty() ? f.profile : lc.file();
+  info.scenario = setup.scenario.name;
+  info.controller = c.control().controller();
+  info.feedforward = c.control().secondary_law().disturbance_feedforward();
+  info.horizon = c.control().mpc().horizon();
+  info.u_max = setup.u_max;
+  info.thruster_names = setup.thruster_names;
+  info.paper_lbmpc_settle_s = setup.scenario.paper_lbmpc_settle_s;
+  return info;
+}
+
 std::string runsDirectory() {
   if (const char* e = std::getenv("HOLDFAST_RUNS_DIR"); e != nullptr && *e) return e;
   return sourcePath("runs");

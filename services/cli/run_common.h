@@ -7,7 +7,9 @@
 #include <CLI/CLI.hpp>
 
 #include "common/config/overrides.h"
+#include "common/config/loader.h"
 #include "common/sim/closed_loop.h"
+#include "common/sim/report.h"
 
 namespace holdfast::cli {
 
@@ -25,6 +27,11 @@ struct RunFlags {
 // --mass-scale --damping-scale --duration --feedforward --deadline-ms --seed
 // --horizon --json --no-plot --csv
 void addRunFlags(CLI::App* app, RunFlags* f);
+
+// What a run reports about itself (sim and sil): a new run id with this
+// prefix, the config and profile as given, scenario, controller, thrusters.
+sim::RunInfo runInfo(const std::string& prefix, const RunFlags& f, const config::LoadedConfig& lc,
+                     const sim::RunSetup& setup);
 
 // $HOLDFAST_RUNS_DIR, else <source>/runs.
 std::string runsDirectory();

@@ -91,18 +91,8 @@ int runSil(const SilFlags& f) {
                                : "no free DDS domain in 1..200");
     return 2;
   }
-  sim::RunInfo info;
-  info.run_id = newRunId("sil");
+  sim::RunInfo info = runInfo("sil", f.run, lc, setup);
   info.mode = f.realtime ? "sil-realtime" : "sil";
-  info.config_file = lc.file();
-  info.profile = f.run.config_file.empty() ? f.run.profile : lc.file();
-  info.scenario = setup.scenario.name;
-  info.controller = c.control().controller();
-  info.feedforward = c.control().secondary_law().disturbance_feedforward();
-  info.horizon = c.control().mpc().horizon();
-  info.u_max = setup.u_max;
-  info.thruster_names = setup.thruster_names;
-  info.paper_lbmpc_settle_s = setup.scenario.paper_lbmpc_settle_s;
   const std::string dir = makeRunDir(info.run_id);
   info.output_dir = dir;
   // Every process reads the same, fully merged configuration.

@@ -28,17 +28,7 @@ int runSim(const RunFlags& f) {
     return 2;
   }
   const config::Config& c = lc.merged;
-  sim::RunInfo info;
-  info.run_id = newRunId("sim");
-  info.config_file = lc.file();
-  info.profile = f.config_file.empty() ? f.profile : lc.file();
-  info.scenario = setup.scenario.name;
-  info.controller = c.control().controller();
-  info.feedforward = c.control().secondary_law().disturbance_feedforward();
-  info.horizon = c.control().mpc().horizon();
-  info.u_max = setup.u_max;
-  info.thruster_names = setup.thruster_names;
-  info.paper_lbmpc_settle_s = setup.scenario.paper_lbmpc_settle_s;
+  sim::RunInfo info = runInfo("sim", f, lc, setup);
   const config::ConfigCheck check = config::checkConfig(lc, "");
   for (const auto& p : check.problems) std::fprintf(stderr, "holdfast sim: warning: %s\n", p.c_str());
 
