@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -38,7 +39,17 @@ TEST_P(Equality, LockstepSilEqualsSimAtEveryStep) {
   // --deadline-ms 0: wait for every solve. With the 10 ms watchdog a solve
   // that is late on a loaded machine (ten processes on two cores) falls
   // back in one run and not in the other, and the runs rightly differ.
-  const std::string args = std::string("--controller ") + GetParam() + " --duration 8 --deadline-ms 0";
+  // And the allocator's command timeout, 60 ms of wall clock (zero thrust
+  // when the controller is that late), raised to 5 s: on a loaded machine a
+  // lockstep step can take longer than 60 ms, and one zero-thrust step makes
+  // the runs differ (seen once as 0.53 m with pd).
+  std::ifstream base(testing::sourcePath("deploy/config/sasuv6.pbtxt"));
+  std::string text((std::istreambuf_iterator<char>(base)), std::istreambuf_iterator<char>());
+  const std::string key = "command_timeout_s: 0.06";
+  ASSERT_NE(text.find(key), std::string::npos);
+  text.replace(text.find(key), key.size(), "command_timeout_s: 5");
+  const std::string config = runs.write("equality.pbtxt", text);
+  const std::string args = std::string("--config ") + config + " --controller " + GetParam() + " --duration 8 --deadline-ms 0";
   const std::string sim_csv = runs.file("sim.csv");
   const auto s = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sim --no-plot --csv " + sim_csv +
                             " " + args);
@@ -54,6 +65,8 @@ TEST_P(Equality, LockstepSilEqualsSimAtEveryStep) {
   }
   EXPECT_LE(worst, 1e-9) << GetParam() << "\n" << r.json;
   EXPECT_EQ(number(r.json, "dropped_messages"), 0);
+  const std::string alloc = processJson(r.json, "holdfast-allocator");
+  EXPECT_EQ(number(alloc, "timeouts"), 0) << alloc;
 }
 
 INSTANTIATE_TEST_SUITE_P(Controllers, Equality, ::testing::Values("pd", "pid", "mpc", "lmpc", "lbmpc"));
