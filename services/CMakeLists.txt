@@ -11,6 +11,7 @@ add_executable(holdfast_cli
   cli/replay_command.cpp
   cli/run_common.cpp
   cli/sil_command.cpp
+  cli/shm_command.cpp
   cli/sim_command.cpp
   cli/supervisor.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)

@@ -8,7 +8,10 @@ function(holdfast_test name)
   target_compile_definitions(${name} PRIVATE
     HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     HOLDFAST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
-  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} DISCOVERY_TIMEOUT 60)
+  # Skipped only by a named skip (tests/support/skip.h): gtest's own
+  # "[  SKIPPED ]" also marks the tests of a fixture whose set-up failed.
+  gtest_discover_tests(${name} PROPERTIES LABELS ${T_LABEL} SKIP_REGULAR_EXPRESSION "HOLDFAST_SKIP[(]"
+                       DISCOVERY_TIMEOUT 60)
 endfunction()
 
 holdfast_test(holdfast_model_test LABEL unit
@@ -29,6 +32,10 @@ add_dependencies(holdfast_config_cli_test holdfast_cli)
 holdfast_test(holdfast_control_test LABEL unit
   SOURCES control/controller_test.cpp control/allocator_test.cpp
   LIBS holdfast_config holdfast_control holdfast_sim)
+
+holdfast_test(holdfast_transport_test LABEL unit
+  SOURCES transport/domain_test.cpp
+  LIBS holdfast_transport)
 
 holdfast_test(holdfast_ops_test LABEL unit
   SOURCES ops/setpoint_test.cpp
@@ -55,7 +62,7 @@ holdfast_test(holdfast_fuzz_test LABEL fuzz
 # holdfast log / replay on logs the real SIL writes.
 holdfast_test(holdfast_log_cli_test LABEL integration
   SOURCES telemetry/log_cli_test.cpp
-  LIBS holdfast_config)
+  LIBS holdfast_config holdfast_transport)
 add_dependencies(holdfast_log_cli_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
                  holdfast_allocator holdfast_logger)
 
@@ -76,8 +83,8 @@ target_link_libraries(holdfast_test_inject PRIVATE holdfast_transport holdfast_w
 
 # Real processes over Fast DDS; run serially (ctest without -j).
 holdfast_test(holdfast_sil_test LABEL integration
-  SOURCES sil/sil_test.cpp
-  LIBS holdfast_config)
+  SOURCES sil/sil_test.cpp sil/determinism_test.cpp
+  LIBS holdfast_config holdfast_transport)
 add_dependencies(holdfast_sil_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
                  holdfast_allocator holdfast_logger holdfast_test_inject)
 

@@ -21,17 +21,11 @@ import sys
 import tempfile
 import time
 
-
-def free_domain():
-    # The SIL supervisor's lock files; the bench takes a high domain of its own.
-    for d in range(200, 232):
-        if not os.path.exists("/tmp/holdfast-domain-%d.lock" % d):
-            return d
-    return 231
+import domainlock
 
 
 def logger_bench(root, bin_dir, tmp, rate, seconds):
-    domain = free_domain()
+    domain, lock = domainlock.reserve()  # held until the bench's processes are gone
     log = os.path.join(tmp, "flood.lcm")
     logger = subprocess.Popen([os.path.join(bin_dir, "holdfast-logger"), "--config",
                                os.path.join(root, "deploy", "config", "sasuv6.pbtxt"), "--domain", str(domain),
@@ -51,6 +45,7 @@ def logger_bench(root, bin_dir, tmp, rate, seconds):
         if line.startswith("STATS"):
             stats = json.loads(line.split(" ", 2)[2])
     logger.wait(timeout=30)
+    os.close(lock)
     if flood.returncode != 0:
         sys.stderr.write(flood.stderr[-2000:])
         raise SystemExit("bench_telemetry.py: holdfast_bench_flood exited %d" % flood.returncode)

@@ -136,8 +136,15 @@ control::ControllerOptions controllerOptions(const Config& c) {
   o.mpc.backend = m.solver() == "problem" ? control::SolverBackend::kProblem : control::SolverBackend::kTiny;
   o.mpc.initial_trust_region_radius = m.initial_trust_region_radius();
   o.deadline_s = m.deadline_s();
+  o.solve_time_model.iteration_s = m.modelled_iteration_s();
+  o.solve_time_model.size_exponent = m.modelled_size_exponent();
   o.mpc_integral_disturbance = m.integral_disturbance();
   return o;
+}
+
+control::DeadlineClock lockstepDeadlineClock(const Config& c) {
+  return c.control().mpc().lockstep_deadline() == "wall" ? control::DeadlineClock::kWall
+                                                         : control::DeadlineClock::kModelled;
 }
 
 std::vector<std::string> scenarioNames(const Config& c) {

@@ -54,6 +54,9 @@ control::PidGains pidGains(const Config& c);
 // Everything the controller needs, from the config (its kind from
 // control.controller).
 control::ControllerOptions controllerOptions(const Config& c);
+// The deadline clock of a lockstep run (control.mpc.lockstep_deadline):
+// modelled unless the config asks for the wall clock.
+control::DeadlineClock lockstepDeadlineClock(const Config& c);
 
 // The named scenario, or the config's default when name is empty. Throws
 // ConfigError listing the scenarios that exist.

@@ -68,6 +68,13 @@ ActuatorOutput Allocator::timeout() {
   return out;
 }
 
+ActuatorOutput Allocator::hold() const {
+  ActuatorOutput out;
+  out.u = last_;
+  out.saturated.assign(static_cast<size_t>(options_.s.cols()), false);
+  return out;
+}
+
 void CommandWatchdog::onState(long long step, Time arrived) {
   newest_ = std::max(newest_, step);
   if (step > answered_ && !pending_) {
@@ -76,17 +83,27 @@ void CommandWatchdog::onState(long long step, Time arrived) {
   }
 }
 
+void CommandWatchdog::onCommand(long long step, Time at) {
+  last_command_ = at;
+  last_command_step_ = std::max(last_command_step_, step);
+  have_command_ = true;
+}
+
 void CommandWatchdog::answered(long long step) {
   answered_ = std::max(answered_, step);
   pending_ = newest_ > answered_;
 }
 
-bool CommandWatchdog::expired(Time now, long long* step) const {
-  if (!pending_) return false;
-  const Time since = !have_command_ ? oldest_pending_ : lockstep_ ? std::max(last_command_, oldest_pending_) : last_command_;
-  if (now - since <= timeout_) return false;
+CommandWatchdog::Action CommandWatchdog::due(Time now, bool controller_alive, long long* step) const {
+  if (!pending_) return Action::kWait;
   *step = newest_;
-  return true;
+  if (lockstep_) {
+    if (controller_alive) return Action::kWait;
+    const bool within = have_command_ && newest_ - last_command_step_ < timeout_steps_;
+    return within ? Action::kHold : Action::kZero;
+  }
+  const Time since = have_command_ ? last_command_ : oldest_pending_;
+  return now - since > timeout_ ? Action::kZero : Action::kWait;
 }
 
 }  // namespace holdfast::control

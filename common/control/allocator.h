@@ -34,6 +34,8 @@ class Allocator {
   ActuatorOutput apply(CommandMode mode, const ThrustVec& thrust, const Vec6& wrench);
   // No fresh command within the timeout: zero thrust at once (not slewed).
   ActuatorOutput timeout();
+  // Lockstep, controller gone, timeout not reached: the last output again.
+  ActuatorOutput hold() const;
 
   void setHealth(const std::vector<bool>& healthy);
   void failThruster(int index);
@@ -51,29 +53,40 @@ class Allocator {
   ThrustVec last_;
 };
 
-// When the allocator must command zero thrust: no fresh command within the
-// timeout. Real time: measured from the last command (a state arrives every
-// period anyway). Lockstep: from the later of the last command and the
-// arrival of the oldest state still unanswered, so a slow plant step is not
-// taken for a dead controller. Before any command (the start of a run), from
-// the state. Pure: times are arguments.
+// When the allocator must answer a step without a fresh command. Pure: times
+// and liveness are arguments.
+//  * Real time: zero thrust one timeout after the last command, on the
+//    monotonic clock (a state arrives every period anyway); before any
+//    command, one timeout after the first unanswered state.
+//  * Lockstep: no clock at all, so load cannot change the trajectory. The
+//    oldest unanswered step waits for its command while the controller is
+//    alive (its writer matched and asserting liveliness); once it is gone,
+//    each step without a command counts one period: the last command is
+//    held for timeout_steps - 1 periods, as the thrusters hold it in real
+//    time, then zero thrust. A hung but live controller stalls the run,
+//    which the sil supervisor reports (--stall-timeout).
 class CommandWatchdog {
  public:
   using Time = std::chrono::steady_clock::time_point;
-  CommandWatchdog(std::chrono::steady_clock::duration timeout, bool lockstep)
-      : timeout_(timeout), lockstep_(lockstep) {}
+  enum class Action { kWait, kHold, kZero };
+  CommandWatchdog(std::chrono::steady_clock::duration timeout, int timeout_steps, bool lockstep)
+      : timeout_(timeout), timeout_steps_(timeout_steps < 1 ? 1 : timeout_steps), lockstep_(lockstep) {}
   void onState(long long step, Time arrived);
-  void onCommand(Time at) { last_command_ = at; have_command_ = true; }
-  // A step was answered (by a command or a timeout).
+  void onCommand(long long step, Time at);
+  // A step was answered (by a command, a hold or a timeout).
   void answered(long long step);
-  // True when zero thrust is due now; `step` is the newest unanswered state.
-  bool expired(Time now, long long* step) const;
+  // What is due now for the newest unanswered state (`step`); kHold only in
+  // lockstep. `controller_alive` is read in lockstep only, `now` in real time only.
+  Action due(Time now, bool controller_alive, long long* step) const;
   long long lastAnswered() const { return answered_; }
+  int timeoutSteps() const { return timeout_steps_; }
 
  private:
   std::chrono::steady_clock::duration timeout_;
+  int timeout_steps_;
   bool lockstep_;
   Time last_command_{};
+  long long last_command_step_ = -1;
   bool have_command_ = false;
   long long answered_ = -1;
   long long newest_ = -1;

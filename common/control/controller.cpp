@@ -22,12 +22,19 @@ MpcOptions mpcFor(ControllerKind kind, MpcOptions mpc) {
 
 }  // namespace
 
+double SolveTimeModel::at(int iterations, int horizon, int thrusters) const {
+  const double size = static_cast<double>(horizon) * static_cast<double>(thrusters) / 30.0;
+  return static_cast<double>(iterations) * iteration_s * std::pow(size, size_exponent);
+}
+
 Controller::Controller(ControllerOptions options)
     : options_(std::move(options)),
       law_(options_.model, lawFor(options_.kind, options_.law)),
       observer_(options_.model, options_.s, options_.observer_bandwidth_rad_s, options_.sample_period_s) {
   options_.law = law_.options();
   options_.mpc = mpcFor(options_.kind, options_.mpc);
+  // Lockstep: the solver stops on iterations only, never on Ceres' clock.
+  if (options_.deadline_clock == DeadlineClock::kModelled) options_.mpc.max_solver_time_s = 0.0;
   setHealth(std::vector<bool>(static_cast<size_t>(options_.s.cols()), true));
   const size_t plan_size = static_cast<size_t>(options_.mpc.horizon * options_.s.cols());
   warm_.assign(plan_size, 0.0);
@@ -37,8 +44,8 @@ Controller::Controller(ControllerOptions options)
   if (usesOptimizer(options_.kind)) {
     warm_used_.assign(plan_size, 0.0);
     mpc_ = std::make_unique<Mpc>(options_.model, static_cast<int>(options_.s.cols()), options_.mpc);
-    // With a deadline the solve runs on a worker the watchdog can give up on.
-    if (options_.deadline_s > 0.0) worker_ = std::thread([this] { workerLoop(); });
+    // With a wall-clock deadline the solve runs on a worker the watchdog can give up on.
+    if (options_.deadline_s > 0.0 && options_.deadline_clock == DeadlineClock::kWall) worker_ = std::thread([this] { workerLoop(); });
   }
 }
 
@@ -194,7 +201,8 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
     if (in.force_fallback) {
       out = fallback(out, StepStatus::kDeadlineMissed, "replayed deadline miss: secondary law");
     } else {
-      const bool wait_forever = !(options_.deadline_s > 0.0);
+      const bool has_deadline = options_.deadline_s > 0.0;
+      const bool modelled = options_.deadline_clock == DeadlineClock::kModelled;
       const auto deadline = received + std::chrono::duration_cast<Clock::duration>(
                                            std::chrono::duration<double>(options_.deadline_s));
       MpcInput input;
@@ -207,8 +215,8 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
       input.upper = upper_;
       input.s = s_health_;
       input.axis_share = axis_share_;
-      if (wait_forever) {
-        // No deadline (replay, tests): solve here, the result is awaited anyway.
+      if (!has_deadline || modelled) {
+        // No deadline, or a modelled one (lockstep): solve here to the iteration limit.
         std::function<void(long long)> hook;
         {
           std::lock_guard<std::mutex> lock(mutex_);
@@ -221,6 +229,11 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
         out.solve.solve_time_s = std::chrono::duration<double>(Clock::now() - started).count();
         std::copy(mpc_->plan().begin(), mpc_->plan().end(), result_plan_.begin());
         finished = true;
+        if (has_deadline) {
+          out.modelled_solve_s = options_.solve_time_model.at(out.solve.iterations, options_.mpc.horizon, static_cast<int>(n));
+          // Late on the modelled clock: discarded, as a late result in real time is.
+          finished = out.modelled_solve_s <= options_.deadline_s;
+        }
       } else {
         std::unique_lock<std::mutex> lock(mutex_);
         job_.id = in.step;
@@ -244,7 +257,9 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
         }
       }
       if (!finished) {
-        out = fallback(out, StepStatus::kDeadlineMissed, "solver missed the deadline: secondary law");
+        out = fallback(out, StepStatus::kDeadlineMissed,
+                       modelled ? "modelled solve time over the deadline: secondary law"
+                                : "solver missed the deadline: secondary law");
       } else if (!out.solve.usable) {
         out = fallback(out, StepStatus::kSolverFailed, "solver returned no usable solution: secondary law");
       } else {

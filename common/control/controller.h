@@ -1,11 +1,17 @@
 // The controller every Holdfast process runs (service, sim, compare,
 // replay): PD, PID, MPC, LMPC or LBMPC, with the deadline watchdog.
 //
-// For the optimising laws the solve runs on a worker thread; step() waits for
-// it until the deadline (measured from the state's receipt, which the caller
-// passes in as a steady_clock time point) and otherwise applies the secondary
-// law for that period, discards the late result and reports
-// DEADLINE_MISSED. After every solve the first move is checked: projected onto
+// The deadline has two clocks (docs/sil.md, "What is deterministic"):
+//  * kWall (real time): the solve runs on a worker thread; step() waits for
+//    it until the deadline (measured from the state's receipt, which the
+//    caller passes in as a steady_clock time point) and otherwise applies the
+//    secondary law for that period, discards the late result and reports
+//    DEADLINE_MISSED.
+//  * kModelled (lockstep: sim, sil, compare, replay): the solve runs on the
+//    calling thread to its iteration limit, and the deadline is checked
+//    against a modelled solve time (SolveTimeModel) instead of the clock, so
+//    the same inputs give the same commands on a quiet or a loaded machine;
+//    a modelled miss is handled exactly like a late result. After every solve the first move is checked: projected onto
 // the thrust box if it overshoots by at most 1e-6 u_max, then the bounds and
 // (18) are checked exactly; a failure applies the secondary law and says why.
 //
@@ -34,6 +40,19 @@ using Clock = std::chrono::steady_clock;
 
 enum class CommandMode { kThrust, kWrench };
 
+enum class DeadlineClock { kWall, kModelled };
+
+// The solve time the lockstep deadline is checked against: a fixed cost per
+// solver iteration that grows with the size of the decision vector (dense
+// QR of an (N n)-column Jacobian: about cubic),
+//   t = iterations * iteration_s * (N n / 30)^size_exponent,
+// calibrated on this machine (bench/results.md, "solve-time model").
+struct SolveTimeModel {
+  double iteration_s = 4.5e-5;   // one iteration at N n = 30 (N = 5, six thrusters)
+  double size_exponent = 3.0;
+  double at(int iterations, int horizon, int thrusters) const;
+};
+
 struct ControllerOptions {
   ControllerKind kind = ControllerKind::kLbmpc;
   model::VehicleParams model;        // the controller's model (no model error)
@@ -45,6 +64,8 @@ struct ControllerOptions {
   double observer_bandwidth_rad_s = 2.0;
   MpcOptions mpc;                    // `contraction` is set from kind
   double deadline_s = 0.010;         // <= 0: wait for the solver however long it takes
+  DeadlineClock deadline_clock = DeadlineClock::kWall;
+  SolveTimeModel solve_time_model;   // kModelled only
   // Offset-free MPC: the prediction model also holds the secondary law's
   // integral force J^T Ki I as a constant disturbance, so that at rest the
   // optimiser and the secondary law agree on the thrust that holds station.
@@ -74,6 +95,7 @@ struct ControlOutput {
   const char* detail = "";              // why, when status != OK
   bool solved = false;                  // a solve finished in time and was checked
   MpcSummary solve;
+  double modelled_solve_s = 0.0;        // kModelled: what the deadline was checked against
   double contraction_margin = std::numeric_limits<double>::quiet_NaN();  // Wdot(omega) - Wdot(u0)
   double lyapunov = 0.0;                // W (21)
   ThrustVec u_secondary;                // u_omega

@@ -25,6 +25,8 @@ ThrusterFailure parseThrusterFailure(const std::string& text, int thrusters) {
 RunSetup makeRunSetup(const config::Config& c) {
   RunSetup r;
   r.controller = config::controllerOptions(c);
+  // The closed loop is lockstep: its deadline is the modelled one (docs/sil.md).
+  r.controller.deadline_clock = config::lockstepDeadlineClock(c);
   const config::Actuators act = config::actuators(c);
   r.allocator.s = act.allocation;
   r.allocator.u_max = act.max_thrust_n;

@@ -95,7 +95,8 @@ bool allFinite(const ActuatorCommand& s) {
 template <>
 bool allFinite(const ControllerStatus& s) {
   return std::isfinite(s.sim_time_s()) && std::isfinite(s.cost()) && std::isfinite(s.contraction_margin()) &&
-         std::isfinite(s.lyapunov()) && std::isfinite(s.solve_time_ms()) && finite(s.disturbance_estimate()) &&
+         std::isfinite(s.lyapunov()) && std::isfinite(s.solve_time_ms()) && std::isfinite(s.modelled_solve_ms()) &&
+         finite(s.disturbance_estimate()) &&
          finite(s.integral()) && finite(s.eta_d()) && std::isfinite(s.setpoint_age_s());
 }
 template <>
@@ -363,6 +364,7 @@ struct Reader<T>::Impl : public dds::DataReaderListener {
   bool have_last = false;
   long long last_step = 0;
   std::atomic<int> matched{0};
+  std::atomic<int> alive{0}, not_alive{0};
 
   void on_data_available(dds::DataReader* r) override {
     T sample;
@@ -409,6 +411,8 @@ struct Reader<T>::Impl : public dds::DataReaderListener {
   void on_liveliness_changed(dds::DataReader*, const eprosima::fastrtps::LivelinessChangedStatus& st) override {
     std::lock_guard<std::mutex> lock(mutex);
     if (st.not_alive_count_change > 0) counters.liveliness_lost += st.not_alive_count_change;
+    alive = st.alive_count;
+    not_alive = st.not_alive_count;
     if (notifier != nullptr) notifier->notify();
   }
 };
@@ -449,6 +453,12 @@ void Reader<T>::clear() {
 template <typename T>
 int Reader<T>::matchedWriters() const {
   return impl_->matched.load();
+}
+
+template <typename T>
+bool Reader<T>::hasLiveWriter() const {
+  if (impl_->matched.load() <= 0) return false;
+  return impl_->alive.load() > 0 || impl_->not_alive.load() == 0;
 }
 
 template <typename T>

@@ -114,6 +114,11 @@ class Reader {
   // Drops everything queued (e.g. on a resynchronisation).
   void clear();
   int matchedWriters() const;
+  // A matched writer that has not lost its liveliness (one that has not
+  // asserted it yet counts as live). Lockstep waits use it instead of a
+  // clock: a dead or frozen peer is noticed one liveliness lease after it
+  // stops (deploy/dds/qos.xml), however loaded the machine.
+  bool hasLiveWriter() const;
   ReaderCounters counters() const;
   // Forget the last accepted step (a publisher restarted from an earlier step).
   void resetOrdering();

@@ -49,10 +49,12 @@ int runAllocator(const AllocatorNodeOptions& o) {
   }
   announceReady(name);
 
+  const bool lockstep = !o.common.realtime;
   control::CommandWatchdog watchdog(std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout)),
-                                    !o.common.realtime);
+                                    static_cast<int>(std::llround(timeout / dt)), lockstep);
   Clock::time_point last_command = Clock::now();
-  long long timeouts = 0, commands = 0;
+  long long timeouts = 0, holds = 0, commands = 0;
+  bool outage_logged = false;  // one warning per outage, not one per step
   int rank = 6;
   std::string lost;
   const auto publish = [&](long long step, const control::ActuatorOutput& out, long long stamp) {
@@ -109,7 +111,7 @@ int runAllocator(const AllocatorNodeOptions& o) {
       if (cmd.step() <= watchdog.lastAnswered()) {
         // That step was already answered by a timeout, but the controller is
         // back: the next step waits for its command again.
-        watchdog.onCommand(Clock::now());
+        watchdog.onCommand(cmd.step(), Clock::now());
         continue;
       }
       if (cmd.thruster_count() != n) {
@@ -120,23 +122,43 @@ int runAllocator(const AllocatorNodeOptions& o) {
       const control::CommandMode mode = cmd.mode() == 1 ? control::CommandMode::kWrench : control::CommandMode::kThrust;
       const control::ActuatorOutput out = allocator.apply(mode, thrustOf(cmd.thrust(), n), vec6(cmd.wrench()));
       last_command = Clock::now();
-      watchdog.onCommand(last_command);
+      watchdog.onCommand(cmd.step(), last_command);
+      if (outage_logged) spdlog::info("{}: commands again from step {}", name, cmd.step());
+      outage_logged = false;
       ++commands;
       publish(cmd.step(), out, cmd.state_stamp_ns());
     }
-    // No fresh command within the timeout: zero thrust, for the newest state
-    // (in lockstep the plant waits for it; in real time it holds the last).
+    // No fresh command: in real time zero thrust one timeout after the last
+    // (the plant holds the last meanwhile); in lockstep, with the controller
+    // gone, the last command held for the timeout's periods, then zero.
     long long step = -1;
-    if (watchdog.expired(Clock::now(), &step)) {
-      applyFailures(step);
-      ++timeouts;
-      publish(step, allocator.timeout(), 0);
-      spdlog::warn("{}: no fresh command within {:.0f} ms: zero thrust (step {})", name, timeout * 1e3, step);
+    switch (watchdog.due(Clock::now(), command_in->hasLiveWriter(), &step)) {
+      case control::CommandWatchdog::Action::kWait:
+        break;
+      case control::CommandWatchdog::Action::kHold:
+        applyFailures(step);
+        ++holds;
+        publish(step, allocator.hold(), 0);
+        break;
+      case control::CommandWatchdog::Action::kZero:
+        applyFailures(step);
+        ++timeouts;
+        publish(step, allocator.timeout(), 0);
+        if (outage_logged) break;
+        outage_logged = true;
+        if (lockstep) {
+          spdlog::warn("{}: the controller is gone: step {} is the {}th without a command: zero thrust until it is back",
+                       name, step, watchdog.timeoutSteps());
+        } else {
+          spdlog::warn("{}: no fresh command within {:.0f} ms: zero thrust from step {} until one arrives", name,
+                       timeout * 1e3, step);
+        }
+        break;
     }
   }
   JsonWriter j;
   j.beginObject();
-  j.field("commands", commands).field("timeouts", timeouts).field("rank", rank).field("lost_dof", lost);
+  j.field("commands", commands).field("timeouts", timeouts).field("holds", holds).field("rank", rank).field("lost_dof", lost);
   j.key("command_in").raw(countersJson(command_in->counters()));
   j.key("state_in").raw(countersJson(state_in->counters()));
   j.endObject();

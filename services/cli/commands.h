@@ -21,5 +21,6 @@ void addSilCommand(CLI::App& root, std::vector<Command>& out);
 void addLogCommands(CLI::App& root, std::vector<Command>& out);
 void addReplayCommand(CLI::App& root, std::vector<Command>& out);
 void addOperatorCommands(CLI::App& root, std::vector<Command>& out);  // setpoint, monitor
+void addShmCommands(CLI::App& root, std::vector<Command>& out);       // shm status, shm clean
 
 }  // namespace holdfast::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   holdfast::cli::addLogCommands(app, commands);
   holdfast::cli::addReplayCommand(app, commands);
   holdfast::cli::addOperatorCommands(app, commands);
+  holdfast::cli::addShmCommands(app, commands);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

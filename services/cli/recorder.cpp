@@ -37,6 +37,12 @@ long long Recorder::drain() {
   return steps_.newestStep();
 }
 
+std::string Recorder::lastSteps() const {
+  const auto last = [](const auto& m) { return m.empty() ? std::string("none") : std::to_string(m.rbegin()->first); };
+  return "vehicle_state " + last(steps_.states()) + ", disturbance " + last(steps_.disturbances()) +
+         ", thrust_command " + last(steps_.commands()) + ", actuator_command " + last(steps_.actuators());
+}
+
 long long Recorder::dropped() const {
   return state_->counters().dropped() + disturbance_->counters().dropped() + command_->counters().dropped() +
          actuator_->counters().dropped() + status_->counters().dropped() + health_->counters().dropped();

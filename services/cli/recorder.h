@@ -24,6 +24,9 @@ class Recorder {
   long long newestStep() const { return steps_.newestStep(); }
   model::State newestState() const { return steps_.newestState(); }
   long long dropped() const;
+  // The newest step seen on each lockstep topic, for a stalled run's message:
+  // "vehicle_state 812, disturbance 812, thrust_command 811, actuator_command 811".
+  std::string lastSteps() const;
 
  private:
   int n_;

@@ -90,7 +90,8 @@ double snapshotDifference(const control::Controller::Snapshot& a, const control:
 // Replays keys[begin, end) on a fresh controller, restored from `start` if given.
 ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, const config::ScenarioSpec& sc,
                         const std::vector<long long>& keys, size_t begin, size_t end,
-                        const std::optional<control::Controller::Snapshot>& start, const ReplayFlags& f) {
+                        const std::optional<control::Controller::Snapshot>& start, const ReplayFlags& f,
+                        bool force_recorded_misses) {
   ChunkResult r;
   const int n = static_cast<int>(co.s.cols());
   auto controller = std::make_unique<control::Controller>(co);
@@ -134,7 +135,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
       in.u_applied = service::thrustOf(a->second.thrust(), n);
     }
     const int rec_status = cmd.status();
-    in.force_fallback = rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
+    in.force_fallback = force_recorded_misses && rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
     const bool have_warm = optimizer && s != statuses.end() && s->second.warm_start().size() == plan_size;
     if (have_warm) {
       const auto mine = controller->snapshot();
@@ -213,10 +214,33 @@ int intoController(const ReplayFlags& f, const LogData& d) {
                          "controller state that later chunks would start from belongs to the recorded tuning)\n", f.jobs);
     return 2;
   }
-  // Replay waits for every solve: the solver stops on iterations, so its
-  // result does not depend on the machine; steps where the deadline fired are
-  // replayed as the fallback they were.
-  co.deadline_s = 0.0;
+  // The solver stops on iterations, so its result does not depend on the
+  // machine. How the log's own deadline misses were decided is in its
+  // recorded configuration: a lockstep run with lockstep_deadline
+  // "modelled" (docs/sil.md) decided them on the modelled clock, and replay
+  // decides them the same way, so a changed configuration that solves
+  // slower shows its misses. Otherwise (real time, lockstep_deadline
+  // "wall", logs from before issue #10) they were the wall clock's: replay
+  // waits for every solve and applies the fallback where the log says one was.
+  bool recorded_modelled = false;
+  if (d.have_run && d.run.mode() == "sil") {
+    try {
+      const auto modelled = [](const config::Config& c) {
+        return c.control().mpc().has_lockstep_deadline() &&
+               config::lockstepDeadlineClock(c) == control::DeadlineClock::kModelled;
+      };
+      recorded_modelled = recorded ? modelled(lc.merged)
+                                   : modelled(config::loadConfigText(d.run.config_text(), f.log + " (recorded configuration)").merged);
+    } catch (const config::ConfigError&) {
+      recorded_modelled = false;  // an unreadable recorded config: treat its misses as recorded facts
+    }
+  }
+  const bool force = !(recorded_modelled && config::lockstepDeadlineClock(lc.merged) == control::DeadlineClock::kModelled);
+  if (force) {
+    co.deadline_s = 0.0;
+  } else {
+    co.deadline_clock = control::DeadlineClock::kModelled;
+  }
   const config::ScenarioSpec sc = config::scenario(lc.merged, "");
   const bool optimizer = control::usesOptimizer(co.kind);
   const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
@@ -248,9 +272,9 @@ int intoController(const ReplayFlags& f, const LogData& d) {
   {
     std::vector<std::thread> threads;
     for (size_t c = 1; c < chunks; ++c) {
-      threads.emplace_back([&, c] { parts[c] = replayChunk(co, d, sc, keys, cuts[c], cuts[c + 1], starts[c], f); });
+      threads.emplace_back([&, c] { parts[c] = replayChunk(co, d, sc, keys, cuts[c], cuts[c + 1], starts[c], f, force); });
     }
-    parts[0] = replayChunk(co, d, sc, keys, cuts[0], cuts[1], starts[0], f);
+    parts[0] = replayChunk(co, d, sc, keys, cuts[0], cuts[1], starts[0], f, force);
     for (auto& t : threads) t.join();
   }
   // Merge, and check the seams.

@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <thread>
 
@@ -18,6 +19,7 @@
 #include "common/config/setup.h"
 #include "common/sim/closed_loop.h"
 #include "common/sim/report.h"
+#include "common/transport/domain.h"
 #include "common/util/json.h"
 #include "services/cli/commands.h"
 #include "services/cli/recorder.h"
@@ -84,13 +86,32 @@ int runSil(const SilFlags& f) {
     std::fprintf(stderr, "holdfast sil: %s\n", e.what());
     return 2;
   }
-  const int domain = reserveDomain(f.domain);
+  transport::DomainLock domain_lock = transport::DomainLock::reserve(f.domain);
+  const int domain = domain_lock.held() ? domain_lock.domain() : -1;
   if (domain < 0) {
     std::fprintf(stderr, "holdfast sil: %s\n",
                  f.domain >= 0 ? ("--domain " + std::to_string(f.domain) + " is in use by another Holdfast run").c_str()
                                : "no free DDS domain in 1..200");
     return 2;
   }
+  // Fast DDS files killed processes left in /dev/shm (docs/sil.md, "No
+  // residue"): reclaimed before the run, and again when this function
+  // returns, after every child and the recorder's participant have gone.
+  const auto reclaim = [domain](const char* when) {
+    transport::ShmCleanOptions clean;
+    clean.own_domain = domain;
+    const transport::ShmCleanResult r = transport::removeStaleSharedMemory(clean);
+    if (!r.removed.empty()) {
+      std::fprintf(stderr, "holdfast sil: %s: removed %zu stale Fast DDS shared-memory files (%.1f MB) left by killed processes\n",
+                   when, r.removed.size(), static_cast<double>(r.bytes) / 1e6);
+    }
+    if (!r.error.empty()) std::fprintf(stderr, "holdfast sil: warning: cannot remove %s\n", r.error.c_str());
+  };
+  reclaim("before the run");
+  struct AtExit {
+    std::function<void()> f;
+    ~AtExit() { f(); }
+  } reclaim_after{[&reclaim] { reclaim("after the run"); }};
   sim::RunInfo info = runInfo("sil", f.run, lc, setup);
   info.mode = f.realtime ? "sil-realtime" : "sil";
   const std::string dir = makeRunDir(info.run_id);
@@ -235,7 +256,9 @@ int runSil(const SilFlags& f) {
       }
     }
     if (now - last_step_change > std::chrono::duration<double>(f.stall_timeout_s)) {
-      std::fprintf(stderr, "\nholdfast sil: no progress for %.0f s at step %lld; stopping\n", f.stall_timeout_s, k);
+      // Say what the run was waiting for (issue #10: a stalled run once showed up only as a failed fixture).
+      std::fprintf(stderr, "\nholdfast sil: no progress for %.0f s at step %lld (newest steps seen: %s; %lld samples dropped); stopping\n",
+                   f.stall_timeout_s, k, recorder->lastSteps().c_str(), recorder->dropped());
       exit_rc = 1;
       break;
     }

@@ -11,7 +11,6 @@
 
 #include <cerrno>
 #include <cstring>
-#include <random>
 #include <stdexcept>
 #include <thread>
 
@@ -153,21 +152,6 @@ std::vector<const Child*> Supervisor::died() const {
     if (!c.running && !c.expected_exit && (c.signal != 0 || c.exit_code != 0)) out.push_back(&c);
   }
   return out;
-}
-
-int reserveDomain(int wanted) {
-  std::random_device rd;
-  std::mt19937 rng(rd());
-  std::uniform_int_distribution<int> pick(1, 200);
-  for (int attempt = 0; attempt < 400; ++attempt) {
-    const int d = wanted >= 0 ? wanted : pick(rng);
-    const std::string path = "/tmp/holdfast-domain-" + std::to_string(d) + ".lock";
-    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
-    if (fd >= 0 && flock(fd, LOCK_EX | LOCK_NB) == 0) return d;  // held until we exit
-    if (fd >= 0) ::close(fd);
-    if (wanted >= 0) return -1;
-  }
-  return -1;
 }
 
 }  // namespace holdfast::cli

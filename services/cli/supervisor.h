@@ -55,8 +55,4 @@ class Supervisor {
   std::deque<Child> children_;  // stable references
 };
 
-// A DDS domain id in 1..200 that no other Holdfast run on this machine holds
-// (a lock file per domain, held until the process exits).
-int reserveDomain(int wanted);
-
 }  // namespace holdfast::cli

@@ -11,6 +11,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "common/transport/domain.h"
 #include "common/util/json.h"
 
 namespace holdfast::service {
@@ -123,6 +124,15 @@ void applySchedulingOrWarn(const std::string& service, const CommonOptions& o) {
 std::unique_ptr<transport::Participant> makeParticipant(const std::string& service, const CommonOptions& o) {
   const transport::ParticipantOptions p = participantOptions(service, o);
   applySchedulingOrWarn(service, o);
+  // A restarted service (systemd, sil --restart) reclaims the segments killed
+  // ones left; port files are left to the supervisor or `holdfast shm clean`.
+  transport::ShmCleanOptions clean;
+  clean.ports = false;
+  const transport::ShmCleanResult stale = transport::removeStaleSharedMemory(clean);
+  if (!stale.removed.empty()) {
+    spdlog::info("{}: removed {} stale Fast DDS shared-memory files ({:.1f} MB)", service, stale.removed.size(),
+                 static_cast<double>(stale.bytes) / 1e6);
+  }
   try {
     return std::make_unique<transport::Participant>(p);
   } catch (const transport::TransportError& e) {

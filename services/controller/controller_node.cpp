@@ -41,6 +41,8 @@ int runController(const ControllerNodeOptions& o) {
   ops::OperationsSpec ops_spec;
   try {
     co = config::controllerOptions(c);
+    // Lockstep: the deadline on the modelled clock, so load cannot change a command.
+    co.deadline_clock = o.common.realtime ? control::DeadlineClock::kWall : config::lockstepDeadlineClock(c);
     sc = config::scenario(c, "");
     ops_spec = config::operations(c);
   } catch (const config::ConfigError& e) {
@@ -130,16 +132,19 @@ int runController(const ControllerNodeOptions& o) {
     const bool continuing = last_commanded == k - 1;
     if (!o.common.realtime) {
       // Lockstep: the previous sample's applied thrust and health, and this
-      // sample's disturbance for "truth", before computing.
-      const auto complete = [&] {
-        return (!continuing || (applied.find(k - 1) && health.find(k - 1))) && (!truth || disturbance.find(k));
+      // sample's disturbance for "truth", before computing: waited for as
+      // long as their publishers are alive, never on a clock (docs/sil.md).
+      const auto need_applied = [&] { return continuing && !(applied.find(k - 1) && health.find(k - 1)); };
+      const auto need_disturbance = [&] { return truth && !disturbance.find(k); };
+      const auto waiting = [&] {
+        return (need_applied() && actuator_in->hasLiveWriter() && health_in->hasLiveWriter()) ||
+               (need_disturbance() && disturbance_in->hasLiveWriter());
       };
-      const auto until = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o.input_timeout_s));
-      while (!complete() && !stopRequested() && Clock::now() < until) {
-        notifier.waitUntil(std::min(until, Clock::now() + std::chrono::milliseconds(20)));
+      while (waiting() && !stopRequested()) {
+        notifier.waitUntil(Clock::now() + std::chrono::milliseconds(20));
         drainInputs();
       }
-      if (!complete()) ++inputs_missing;
+      if (need_applied() || need_disturbance()) ++inputs_missing;
     }
     if (const auto* h = continuing ? health.find(k - 1) : nullptr; h != nullptr) {
       controller.setHealth(*h);
@@ -186,6 +191,7 @@ int runController(const ControllerNodeOptions& o) {
     st.contraction_margin(std::isfinite(out.contraction_margin) ? out.contraction_margin : 0.0);
     st.lyapunov(out.lyapunov);
     st.solve_time_ms(out.solve.solve_time_s * 1e3);
+    st.modelled_solve_ms(out.modelled_solve_s * 1e3);
     st.deadline_misses(deadline_misses);
     st.fallbacks(fallbacks);
     st.dropped_samples(state_in->counters().dropped() + actuator_in->counters().dropped() +

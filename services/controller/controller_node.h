@@ -6,7 +6,6 @@ namespace holdfast::service {
 
 struct ControllerNodeOptions {
   CommonOptions common;
-  double input_timeout_s = 0.5;
 };
 
 int runController(const ControllerNodeOptions& o);

@@ -10,9 +10,6 @@ int main(int argc, char** argv) {
   CLI::App app{"holdfast-controller: LBMPC (or PD, PID, MPC, LMPC) with a PID fallback"};
   holdfast::service::ControllerNodeOptions o;
   holdfast::service::addCommonOptions(&app, &o.common);
-  app.add_option("--input-timeout", o.input_timeout_s,
-                 "Lockstep: seconds to wait for the previous sample's applied thrust and health")
-      ->capture_default_str();
   holdfast::service::parseOrExit(app, argc, argv);
   return holdfast::service::guarded("holdfast-controller", [&] { return holdfast::service::runController(o); });
 }

@@ -183,6 +183,66 @@ TEST(Watchdog, OnlyTheSlowPeriodsFallBack) {
   }
 }
 
+TEST(SolveTimeModel, GrowsWithTheDecisionVectorAsConfigured) {
+  SolveTimeModel m;
+  m.iteration_s = 1e-4;
+  m.size_exponent = 3.0;
+  EXPECT_DOUBLE_EQ(m.at(10, 5, 6), 10 * 1e-4);          // N n = 30: the reference
+  EXPECT_DOUBLE_EQ(m.at(10, 10, 6), 10 * 1e-4 * 8.0);   // twice the size: 2^3
+  EXPECT_DOUBLE_EQ(m.at(0, 20, 8), 0.0);
+}
+
+// Lockstep (paper-independent, issue #10): the deadline is checked against
+// the modelled solve time, so a slow machine cannot change a command.
+TEST(ModelledDeadline, LoadOnTheMachineChangesNothing) {
+  ControllerOptions o = options("lbmpc", 0.010);
+  o.deadline_clock = DeadlineClock::kModelled;
+  Controller quiet(o), loaded(o);
+  // The "loaded" solver takes 30 ms of wall clock per solve: three deadlines.
+  loaded.setSolveHook([](long long) { std::this_thread::sleep_for(std::chrono::milliseconds(30)); });
+  State x = moving();
+  for (int k = 0; k < 5; ++k) {
+    const ControlOutput a = quiet.step(input(k, x), Clock::now());
+    const ControlOutput b = loaded.step(input(k, x), Clock::now() - std::chrono::seconds(1));
+    ASSERT_EQ(a.status, b.status) << k;
+    ASSERT_EQ(a.thrust, b.thrust) << k;
+    EXPECT_NE(a.status, StepStatus::kDeadlineMissed) << k << ": " << a.detail;
+    EXPECT_GT(a.modelled_solve_s, 0.0);
+    EXPECT_LE(a.modelled_solve_s, o.deadline_s);
+  }
+}
+
+TEST(ModelledDeadline, AModelledSolveOverTheDeadlineFallsBackEveryTimeAndIsNeverApplied) {
+  ControllerOptions o = options("lbmpc", 0.010);
+  o.deadline_clock = DeadlineClock::kModelled;
+  o.solve_time_model.iteration_s = 1e-3;  // 20 iterations: 20 ms > 10 ms
+  Controller c(o);
+  State x = moving();
+  for (int k = 0; k < 10; ++k) {
+    const ControlOutput out = c.step(input(k, x), Clock::now());
+    ASSERT_EQ(out.status, StepStatus::kDeadlineMissed) << k;
+    ASSERT_EQ(out.law, ActiveLaw::kSecondary);
+    ASSERT_EQ(out.thrust, out.u_secondary) << "a late solver result was applied at step " << k;
+    ASSERT_GT(out.modelled_solve_s, o.deadline_s);
+    ASSERT_NE(std::string(out.detail).find("modelled"), std::string::npos) << out.detail;
+  }
+}
+
+TEST(ModelledDeadline, TheSameHistoryGivesTheSameWarmStartAsWaitingForever) {
+  // A modelled deadline that is never missed changes nothing against
+  // waiting for every solve (replay's mode): the same commands and warm starts.
+  ControllerOptions modelled = options("lbmpc", 0.010), forever = options("lbmpc", 0.0);
+  modelled.deadline_clock = DeadlineClock::kModelled;
+  Controller a(modelled), b(forever);
+  State x = moving();
+  for (int k = 0; k < 5; ++k) {
+    const ControlOutput oa = a.step(input(k, x), Clock::now());
+    const ControlOutput ob = b.step(input(k, x), Clock::now());
+    ASSERT_EQ(oa.thrust, ob.thrust) << k;
+    ASSERT_EQ(a.lastWarmStart(), b.lastWarmStart()) << k;
+  }
+}
+
 TEST(Watchdog, NonFiniteStateGivesZeroThrust) {
   Controller c(options("lbmpc"));
   State x = moving();

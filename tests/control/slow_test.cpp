@@ -10,16 +10,19 @@ namespace holdfast {
 namespace {
 
 TEST(Watchdog, AtHorizonTwentyTheFallbackCarriesTheVehicleThroughTheTransient) {
-  // N = 20 misses the 10 ms deadline in the transient on this machine; make
-  // that certain (an injected delay in the solver path for the first 4 s)
-  // and show the secondary law carrying the vehicle until the solver is back.
+  // The real-time watchdog (wall clock): N = 20 misses the 10 ms deadline in
+  // the transient on this machine; make that certain (an injected delay in
+  // the solver path for the first 4 s) and show the secondary law carrying
+  // the vehicle until the solver is back.
   config::RunOverrides o = testing::overrides("lbmpc", "3,-2,2,0,0,1.0", 25.0, /*deadline_ms=*/10.0);
   o.horizon = 20;
+  sim::RunSetup setup = testing::setupFor(o);
+  setup.controller.deadline_clock = control::DeadlineClock::kWall;
   sim::RunHooks hooks;
   hooks.solve_hook = [](long long step) {
     if (step < 200) std::this_thread::sleep_for(std::chrono::milliseconds(15));
   };
-  const sim::RunResult r = sim::runClosedLoop(testing::setupFor(o), hooks);
+  const sim::RunResult r = sim::runClosedLoop(setup, hooks);
   long long missed_early = 0;
   for (const auto& s : r.steps) {
     if (s.step < 200) {
@@ -29,6 +32,22 @@ TEST(Watchdog, AtHorizonTwentyTheFallbackCarriesTheVehicleThroughTheTransient) {
     ASSERT_LE(s.u_applied.cwiseAbs().maxCoeff(), 8.0);
   }
   EXPECT_EQ(missed_early, 200);
+  ASSERT_TRUE(r.metrics.settle_time_s.has_value()) << "final error " << r.metrics.final_pos_err_m;
+}
+
+TEST(ModelledDeadline, AtHorizonTwentyLockstepFallsBackEveryStepAndStillSettles) {
+  // Lockstep: 20 iterations of a 120-variable problem are modelled at about
+  // 60 ms (sasuv6.pbtxt), far over the 10 ms deadline, as on this machine in
+  // real time (bench/results.md): every step is the secondary law's, the
+  // same in every run, and the vehicle settles on it.
+  config::RunOverrides o = testing::overrides("lbmpc", "3,-2,2,0,0,1.0", 25.0, /*deadline_ms=*/10.0);
+  o.horizon = 20;
+  const sim::RunResult r = sim::runClosedLoop(testing::setupFor(o));
+  for (const auto& s : r.steps) {
+    ASSERT_EQ(s.status, control::StepStatus::kDeadlineMissed) << s.step;
+    ASSERT_EQ(s.law, control::ActiveLaw::kSecondary) << s.step;
+  }
+  EXPECT_EQ(r.metrics.deadline_misses, static_cast<long long>(r.steps.size()));
   ASSERT_TRUE(r.metrics.settle_time_s.has_value()) << "final error " << r.metrics.final_pos_err_m;
 }
 

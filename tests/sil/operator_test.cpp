@@ -23,10 +23,7 @@ using testing::readCsv;
 using testing::runCommand;
 using testing::sil;
 
-int freshDomain() {
-  std::mt19937 g(static_cast<unsigned>(::getpid()) ^ static_cast<unsigned>(std::random_device{}()));
-  return 150 + static_cast<int>(g() % 50);
-}
+int freshDomain() { return testing::freeDomain(); }
 
 TEST(Operator, SetpointIsEchoedHeldAndBadOnesRefused) {
   testing::TempDir runs;
@@ -56,7 +53,7 @@ TEST(Operator, SetpointIsEchoedHeldAndBadOnesRefused) {
     std::this_thread::sleep_for(std::chrono::seconds(1));
     monitor = runCommand(cli() + " monitor --once --json" + dom, false);
   });
-  ASSERT_EQ(r.exit_code, 0) << r.json;
+  ASSERT_EQ(r.exit_code, 0) << r.report();
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_NE(ok.output.find("\"echoed\":true"), std::string::npos) << ok.output;
   EXPECT_EQ(number(ok.output, "sequence"), 1);

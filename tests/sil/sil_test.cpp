@@ -5,9 +5,11 @@
 
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -36,26 +38,17 @@ class Equality : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Equality, LockstepSilEqualsSimAtEveryStep) {
   testing::TempDir runs;
-  // --deadline-ms 0: wait for every solve. With the 10 ms watchdog a solve
-  // that is late on a loaded machine (ten processes on two cores) falls
-  // back in one run and not in the other, and the runs rightly differ.
-  // And the allocator's command timeout, 60 ms of wall clock (zero thrust
-  // when the controller is that late), raised to 5 s: on a loaded machine a
-  // lockstep step can take longer than 60 ms, and one zero-thrust step makes
-  // the runs differ (seen once as 0.53 m with pd).
-  std::ifstream base(testing::sourcePath("deploy/config/sasuv6.pbtxt"));
-  std::string text((std::istreambuf_iterator<char>(base)), std::istreambuf_iterator<char>());
-  const std::string key = "command_timeout_s: 0.06";
-  ASSERT_NE(text.find(key), std::string::npos);
-  text.replace(text.find(key), key.size(), "command_timeout_s: 5");
-  const std::string config = runs.write("equality.pbtxt", text);
-  const std::string args = std::string("--config ") + config + " --controller " + GetParam() + " --duration 8 --deadline-ms 0";
+  // The shipped configuration as it is: the 10 ms deadline and the 60 ms
+  // command timeout. In lockstep neither looks at the clock (the deadline is
+  // the modelled solve time, the allocator waits for a live controller), so
+  // a loaded machine cannot make the runs differ (issue #10).
+  const std::string args = std::string("--controller ") + GetParam() + " --duration 8";
   const std::string sim_csv = runs.file("sim.csv");
   const auto s = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sim --no-plot --csv " + sim_csv +
                             " " + args);
   ASSERT_EQ(s.exit_code, 0) << s.output;
   const SilRun r = sil(runs, args);
-  ASSERT_EQ(r.exit_code, 0) << r.json;
+  ASSERT_EQ(r.exit_code, 0) << r.report();
   const Csv a = readCsv(sim_csv), b = readCsv(r.csv);
   ASSERT_EQ(a.rows.size(), 400u);
   ASSERT_EQ(b.rows.size(), a.rows.size());
@@ -77,7 +70,7 @@ TEST(Faults, ControllerKilledMeansZeroThrustWithinThreePeriods) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2500));
     ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
   });
-  EXPECT_EQ(r.exit_code, 1) << r.json;  // a process died
+  EXPECT_EQ(r.exit_code, 1) << r.report();  // a process died
   const std::string ctl = processJson(r.json, "holdfast-controller");
   EXPECT_NE(ctl.find("\"signal\":9"), std::string::npos) << ctl;
   EXPECT_NE(ctl.find("\"died\":true"), std::string::npos) << ctl;
@@ -119,7 +112,7 @@ TEST(Faults, FrozenControllerGivesZeroThrustAndResumesWithinTheSlewLimit) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     ::kill(pid, SIGCONT);
   });
-  EXPECT_EQ(r.exit_code, 0) << r.json;  // frozen, not dead
+  EXPECT_EQ(r.exit_code, 0) << r.report();  // frozen, not dead
   const Csv c = readCsv(r.csv);
   // Somewhere in the run: a stretch of zero thrust, and commands after it.
   size_t zero_run = 0, longest = 0, last_zero = 0;
@@ -165,11 +158,13 @@ TEST(Faults, RestartedControllerResynchronisesAndTheVehicleSettles) {
 TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
   testing::TempDir runs;
   std::string injected;
-  const SilRun r = sil(runs, "--realtime --duration 5 --domain 231", [&](const std::string&) {
+  const int domain = testing::freeDomain();
+  const SilRun r = sil(runs, "--realtime --duration 5 --domain " + std::to_string(domain), [&](const std::string&) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-    injected = runCommand(binary("holdfast_test_inject") + " 231 " + testing::sourcePath("deploy/dds/sil.xml") + " 10").output;
+    injected = runCommand(binary("holdfast_test_inject") + " " + std::to_string(domain) + " " +
+                          testing::sourcePath("deploy/dds/sil.xml") + " 10").output;
   });
-  ASSERT_EQ(r.exit_code, 0) << r.json;
+  ASSERT_EQ(r.exit_code, 0) << r.report();
   EXPECT_NE(injected.find("injected 10"), std::string::npos) << injected;
   const std::string ctl = processJson(r.json, "holdfast-controller");
   const size_t st = ctl.find("\"state_in\"");
@@ -186,7 +181,7 @@ TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
 TEST(Faults, Vectored8SurvivesAThrusterFailure) {
   testing::TempDir runs;
   const SilRun r = sil(runs, "--profile vectored8 --initial 2,-2,1.5,0,0,1.0 --fail-thruster 2@3 --duration 20");
-  ASSERT_EQ(r.exit_code, 0) << r.json;
+  ASSERT_EQ(r.exit_code, 0) << r.report();
   EXPECT_FALSE(std::isnan(number(r.json, "settle_time_s"))) << r.json;
   EXPECT_LT(number(r.json, "final_pos_err_m"), 0.05);
   const std::string alloc = processJson(r.json, "holdfast-allocator");
@@ -196,7 +191,7 @@ TEST(Faults, Vectored8SurvivesAThrusterFailure) {
 TEST(Faults, Sasuv6LosesPitchNamesItAndKeepsTheRest) {
   testing::TempDir runs;
   const SilRun r = sil(runs, "--fail-thruster 4@10 --duration 30");  // z_fore
-  ASSERT_EQ(r.exit_code, 0) << r.json;
+  ASSERT_EQ(r.exit_code, 0) << r.report();
   const std::string alloc = processJson(r.json, "holdfast-allocator");
   EXPECT_NE(alloc.find("\"rank\":5"), std::string::npos) << alloc;
   EXPECT_NE(alloc.find("pitch 0.98"), std::string::npos) << alloc;
@@ -213,8 +208,8 @@ TEST(Sil, TwoRunsAtOnceEachFinishWithTheirOwnResults) {
   std::thread tb([&] { b = sil(runs_b, "--duration 10 --controller mpc"); });
   ta.join();
   tb.join();
-  ASSERT_EQ(a.exit_code, 0) << a.json;
-  ASSERT_EQ(b.exit_code, 0) << b.json;
+  ASSERT_EQ(a.exit_code, 0) << a.report();
+  ASSERT_EQ(b.exit_code, 0) << b.report();
   EXPECT_NE(number(a.json, "domain"), number(b.json, "domain"));
   EXPECT_NE(a.json.find("\"controller\":\"lbmpc\""), std::string::npos);
   EXPECT_NE(b.json.find("\"controller\":\"mpc\""), std::string::npos);
@@ -267,6 +262,76 @@ TEST(Sil, KillingTheSupervisorTakesTheServicesWithIt) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   for (long long pid : pids) EXPECT_FALSE(alive(pid)) << pid;
+}
+
+// The Fast DDS files in /dev/shm right now.
+std::set<std::string> shmFiles() {
+  std::set<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator("/dev/shm")) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("fastrtps_", 0) == 0 || n.rfind("sem.fastrtps_", 0) == 0) out.insert(n);
+  }
+  return out;
+}
+
+std::set<std::string> minus(const std::set<std::string>& a, const std::set<std::string>& b) {
+  std::set<std::string> out;
+  std::set_difference(a.begin(), a.end(), b.begin(), b.end(), std::inserter(out, out.end()));
+  return out;
+}
+
+// No residue (issue #10): a run killed with SIGKILL leaves its segments; the
+// next run reclaims them, and never touches the files of a run still alive.
+TEST(Residue, AKilledRunsSharedMemoryIsReclaimedAndALiveRunsIsKept) {
+  testing::TempDir runs_a, runs_b, runs_c;
+  const std::set<std::string> before = shmFiles();
+  SilRun live;
+  std::set<std::string> live_files;
+  std::thread a([&] {
+    live = sil(runs_a, "--realtime --duration 14", [&](const std::string&) {
+      std::this_thread::sleep_for(std::chrono::seconds(2));
+      live_files = minus(shmFiles(), before);
+    });
+  });
+  std::this_thread::sleep_for(std::chrono::seconds(4));
+  ASSERT_FALSE(live_files.empty()) << "the live run made no shared memory";
+  // The run to kill: supervisor and services, every one with SIGKILL
+  // (services first, or the supervisor's death would stop them cleanly).
+  const std::set<std::string> with_live = shmFiles();
+  const auto started = runCommand("HOLDFAST_RUNS_DIR=" + runs_b.path().string() + " " + cli() +
+                                  " sil --realtime --duration 60 --no-plot >/dev/null 2>&1 & echo started");
+  ASSERT_EQ(started.exit_code, 0);
+  std::string dir_b;
+  for (int i = 0; i < 200 && dir_b.empty(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    for (const auto& e : std::filesystem::directory_iterator(runs_b.path())) {
+      if (std::filesystem::exists(e.path() / "pids.json")) dir_b = e.path().string();
+    }
+  }
+  ASSERT_FALSE(dir_b.empty()) << "the second run did not start";
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const std::set<std::string> killed_files = minus(shmFiles(), with_live);
+  for (const auto& pid : servicePids(dir_b)) ::kill(static_cast<pid_t>(pid), SIGKILL);
+  ::kill(static_cast<pid_t>(pidOf(dir_b, "holdfast-sil")), SIGKILL);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ASSERT_FALSE(killed_files.empty());
+  const std::set<std::string> stale = shmFiles();
+  long long left = 0;
+  for (const auto& f : killed_files) left += stale.count(f);
+  ASSERT_GT(left, 0) << "SIGKILL left nothing behind: nothing to test";
+  // The next run reclaims them...
+  const SilRun next = sil(runs_c, "--duration 2");
+  ASSERT_EQ(next.exit_code, 0) << next.report();
+  EXPECT_NE(next.stderr_text.find("stale Fast DDS shared-memory files"), std::string::npos) << next.stderr_text;
+  const std::set<std::string> after = shmFiles();
+  for (const auto& f : killed_files) EXPECT_EQ(after.count(f), 0u) << f << " of the killed run is still there";
+  // ...and keeps every file of the run that is still going.
+  for (const auto& f : live_files) EXPECT_EQ(after.count(f), 1u) << f << " of the live run was removed";
+  a.join();
+  ASSERT_EQ(live.exit_code, 0) << live.report();
+  EXPECT_NE(live.json.find("\"complete\":true"), std::string::npos);
+  std::printf("killed run: %zu files, %lld of them stale after SIGKILL, all reclaimed; live run: %zu files kept\n",
+              killed_files.size(), left, live_files.size());
 }
 
 TEST(Sil, BadFlagsExitTwoAndStartNothing) {

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/transport/domain.h"
 #include "tests/support/process.h"
 #include "tests/support/temp_dir.h"
 
@@ -71,6 +72,22 @@ struct SilRun {
   std::string json;
   std::string csv;
   std::string dir;
+  std::string stderr_text;  // the supervisor's own messages (progress, why it stopped)
+  // Everything a failed run left to explain itself: its JSON, the
+  // supervisor's stderr and the tail of every process log.
+  std::string report() const {
+    std::string out = "exit " + std::to_string(exit_code) + "\n--- summary JSON\n" + json + "\n--- holdfast sil stderr\n" +
+                      stderr_text;
+    if (!dir.empty() && std::filesystem::is_directory(dir)) {
+      for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        if (e.path().extension() != ".log") continue;
+        const std::string text = readText(e.path().string());
+        out += "\n--- " + e.path().filename().string() + " (last 2000 bytes)\n" +
+               text.substr(text.size() > 2000 ? text.size() - 2000 : 0);
+      }
+    }
+    return out;
+  }
 };
 
 // `holdfast sil ARGS --json --no-plot` in the background; `during` runs while
@@ -78,7 +95,8 @@ struct SilRun {
 inline SilRun sil(const TempDir& runs, const std::string& args,
                   const std::function<void(const std::string& dir)>& during = nullptr) {
   SilRun r;
-  const std::string csv = runs.file("run-" + std::to_string(std::rand()) + ".csv");
+  const std::string tag = std::to_string(std::rand());
+  const std::string csv = runs.file("run-" + tag + ".csv"), err = runs.file("run-" + tag + ".stderr");
   std::thread t;
   if (during) {
     t = std::thread([&] {
@@ -94,16 +112,25 @@ inline SilRun sil(const TempDir& runs, const std::string& args,
     });
   }
   const auto res = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --json --no-plot --csv " +
-                                  csv + " " + args,
+                                  csv + " " + args + " 2>" + err,
                               /*merge_stderr=*/false);
   if (t.joinable()) t.join();
   r.exit_code = res.exit_code;
   r.json = res.output;
   r.csv = csv;
+  r.stderr_text = readText(err);
   const size_t p = r.json.find("\"output_dir\":\"");
   if (p != std::string::npos) r.dir = r.json.substr(p + 14, r.json.find('"', p + 14) - p - 14);
+  if (r.dir.empty()) {  // no summary (the run failed early): its directory from the supervisor's message
+    const size_t l = r.stderr_text.find("; logs in ");
+    if (l != std::string::npos) r.dir = r.stderr_text.substr(l + 10, r.stderr_text.find('\n', l) - l - 10);
+  }
   return r;
 }
+
+// A DDS domain no Holdfast run on this machine holds now (its lock taken and
+// released), for a test that passes --domain to sil, which then holds it.
+inline int freeDomain() { return transport::DomainLock::reserve(-1).domain(); }
 
 inline long long pidOf(const std::string& dir, const std::string& name) {
   std::ifstream in(dir + "/pids.json");

@@ -1,0 +1,128 @@
+// Domain locks and the stale shared-memory sweep, on real files and real
+// processes (this one and its children), without Fast DDS.
+#include "common/transport/domain.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <chrono>
+#include <fstream>
+#include <thread>
+
+#include "tests/support/temp_dir.h"
+
+namespace holdfast::transport {
+namespace {
+
+bool has(const std::vector<std::string>& v, const std::string& s) { return std::find(v.begin(), v.end(), s) != v.end(); }
+
+TEST(DomainLock, ADomainIsHeldByOneRunAtATime) {
+  DomainLock a = DomainLock::reserve(-1);
+  ASSERT_TRUE(a.held());
+  EXPECT_GE(a.domain(), kMinDomain);
+  EXPECT_LE(a.domain(), kMaxDomain);
+  EXPECT_TRUE(domainLocked(a.domain()));
+  const DomainLock b = DomainLock::reserve(a.domain());
+  EXPECT_FALSE(b.held()) << "two holders of domain " << a.domain();
+  const int d = a.domain();
+  a = DomainLock();  // released
+  EXPECT_FALSE(domainLocked(d));
+  EXPECT_TRUE(DomainLock::reserve(d).held());
+}
+
+TEST(ShmPort, DomainFromThePortNumber) {
+  EXPECT_EQ(domainOfShmPort("fastrtps_port19910"), 50);  // 7400 + 250 * 50 + 10
+  EXPECT_EQ(domainOfShmPort("fastrtps_port19910_el"), 50);
+  EXPECT_EQ(domainOfShmPort("sem.fastrtps_port7411_mutex"), 0);
+  EXPECT_EQ(domainOfShmPort("fastrtps_0123456789abcdef"), -1);  // a segment
+  EXPECT_EQ(domainOfShmPort("fastrtps_port"), -1);
+}
+
+class StaleShm : public ::testing::Test {
+ protected:
+  std::string touch(const std::string& name, size_t bytes = 100) {
+    std::ofstream(dir_.file(name)) << std::string(bytes, 'x');
+    return dir_.file(name);
+  }
+  testing::TempDir dir_;
+};
+
+TEST_F(StaleShm, OnlyFilesNoProcessUsesAreRemoved) {
+  touch("fastrtps_deadbeefdeadbeef", 1000);  // a killed participant's segment
+  touch("fastrtps_deadbeefdeadbeef_el");
+  const std::string open_one = touch("fastrtps_0000000000000001");  // held open here
+  const int fd = ::open(open_one.c_str(), O_RDONLY);
+  ASSERT_GE(fd, 0);
+  const std::string mapped = touch("fastrtps_0000000000000002", 4096);  // mapped by a live child, not open
+  const pid_t child = ::fork();
+  if (child == 0) {
+    const int m = ::open(mapped.c_str(), O_RDONLY);
+    void* p = ::mmap(nullptr, 4096, PROT_READ, MAP_SHARED, m, 0);
+    ::close(m);
+    if (p == MAP_FAILED) _exit(1);
+    ::pause();
+    _exit(0);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  touch("unrelated_file");  // not Fast DDS's
+  ShmCleanOptions o;
+  o.dir = dir_.path().string();
+  const ShmCleanResult r = removeStaleSharedMemory(o);
+  ::kill(child, SIGKILL);
+  ::waitpid(child, nullptr, 0);
+  ::close(fd);
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  EXPECT_TRUE(has(r.removed, "fastrtps_deadbeefdeadbeef"));
+  EXPECT_TRUE(has(r.removed, "fastrtps_deadbeefdeadbeef_el"));
+  EXPECT_EQ(r.removed.size(), 2u);
+  EXPECT_EQ(r.bytes, 1100);
+  EXPECT_EQ(r.kept_in_use, 2);
+  EXPECT_TRUE(std::filesystem::exists(open_one));
+  EXPECT_TRUE(std::filesystem::exists(mapped));
+  EXPECT_TRUE(std::filesystem::exists(dir_.file("unrelated_file")));
+  EXPECT_FALSE(std::filesystem::exists(dir_.file("fastrtps_deadbeefdeadbeef")));
+}
+
+TEST_F(StaleShm, PortFilesOfADomainAnotherRunHoldsAreKept) {
+  DomainLock other = DomainLock::reserve(-1);  // "another live run"
+  ASSERT_TRUE(other.held());
+  const int d = other.domain();
+  const std::string port = "fastrtps_port" + std::to_string(7400 + 250 * d + 10);
+  touch(port);
+  touch("sem." + port + "_mutex");
+  ShmCleanOptions o;
+  o.dir = dir_.path().string();
+  // In this process the lock is held on another descriptor: domainLocked() sees it as taken.
+  EXPECT_TRUE(removeStaleSharedMemory(o).removed.empty());
+  o.own_domain = d;  // the caller's own domain: its stale ports go
+  EXPECT_EQ(removeStaleSharedMemory(o).removed.size(), 2u);
+  touch(port);
+  other = DomainLock();  // nobody holds it: stale
+  o.own_domain = -1;
+  EXPECT_EQ(removeStaleSharedMemory(o).removed.size(), 1u);
+  touch(port);
+  o.ports = false;  // services sweep segments only
+  EXPECT_TRUE(removeStaleSharedMemory(o).removed.empty());
+}
+
+TEST_F(StaleShm, DryRunRemovesNothing) {
+  touch("fastrtps_deadbeefdeadbeef");
+  ShmCleanOptions o;
+  o.dir = dir_.path().string();
+  o.dry_run = true;
+  EXPECT_EQ(removeStaleSharedMemory(o).removed.size(), 1u);
+  EXPECT_TRUE(std::filesystem::exists(dir_.file("fastrtps_deadbeefdeadbeef")));
+  const ShmUsage u = fastDdsSharedMemory(o.dir);
+  EXPECT_EQ(u.files, 1);
+  EXPECT_EQ(u.bytes, 100);
+}
+
+}  // namespace
+}  // namespace holdfast::transport
