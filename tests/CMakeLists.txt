@@ -37,6 +37,11 @@ holdfast_test(holdfast_transport_test LABEL unit
   SOURCES transport/domain_test.cpp
   LIBS holdfast_transport)
 
+# Real Fast DDS participants in one process: the QoS profiles' promises.
+holdfast_test(holdfast_transport_qos_test LABEL integration
+  SOURCES transport/lockstep_qos_test.cpp
+  LIBS holdfast_transport)
+
 holdfast_test(holdfast_ops_test LABEL unit
   SOURCES ops/setpoint_test.cpp
   LIBS holdfast_control)

@@ -79,6 +79,7 @@ class CommandWatchdog {
   // lockstep. `controller_alive` is read in lockstep only, `now` in real time only.
   Action due(Time now, bool controller_alive, long long* step) const;
   long long lastAnswered() const { return answered_; }
+  long long newestState() const { return newest_; }
   int timeoutSteps() const { return timeout_steps_; }
 
  private:

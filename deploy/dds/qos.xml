@@ -26,6 +26,12 @@
         <nackResponseDelay><nanosec>0</nanosec></nackResponseDelay>
       </times>
     </data_writer>
+    <!-- Transient-local, not volatile: discovery is two-sided, and a writer
+         can publish step 0 before its own side of the match with this reader
+         is complete (seen: the controller's command 0 reached the recorder
+         but never the allocator, and the lockstep run stalled at step 0).
+         A transient-local reader still gets that sample from the writer's
+         history when the match completes. -->
     <data_reader profile_name="lockstep">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
@@ -33,7 +39,7 @@
       <qos>
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>RELIABLE</kind></reliability>
-        <durability><kind>VOLATILE</kind></durability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
       </qos>
       <times>

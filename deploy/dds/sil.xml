@@ -14,8 +14,13 @@
     reliable writer overwrites its oldest sample instead of waiting for a
     slow reader, so the logger can never hold the control loop back. They
     are transient-local, so a logger or monitor that matches a little late
-    still gets the first samples; the control readers are volatile and never
-    see history.
+    still gets the first samples, and so are the lockstep control readers:
+    each side of a match completes on its own, and a writer may publish step
+    0 to the readers it has matched before the plant's or the allocator's
+    reader is among them; a volatile reader would never get that sample and
+    the run stalled at step 0 (issue #10). A restarted controller therefore
+    sees up to 64 old states and answers the newest; the allocator ignores
+    history older than the state the plant waits for.
   * Real-time control topics are best effort, KEEP_LAST 1: a late state or
     command is worthless; the newest one is what counts.
   * Shared memory is used between processes on this host (Fast DDS'

@@ -114,6 +114,11 @@ int runAllocator(const AllocatorNodeOptions& o) {
         watchdog.onCommand(cmd.step(), Clock::now());
         continue;
       }
+      if (lockstep && cmd.step() < watchdog.newestState()) {
+        // History a restarted allocator received (transient-local readers):
+        // the plant waits for the newest state's command, never an older one.
+        continue;
+      }
       if (cmd.thruster_count() != n) {
         spdlog::error("{}: command for {} thrusters, this vehicle has {}: ignored", name, cmd.thruster_count(), n);
         continue;
