@@ -77,7 +77,8 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
   control::SecondaryLawOptions law = o.law;
   law.integral = controller != "lmpc";
   const ThrustVec lo = ThrustVec::Constant(o.s.cols(), -o.u_max), hi = ThrustVec::Constant(o.s.cols(), o.u_max);
-  std::vector<double> ms;
+  std::vector<double> ms, per_iteration_ms;
+  long long over_model = 0;
   for (auto _ : state) {
     control::Mpc mpc(o.model, static_cast<int>(o.s.cols()), o.mpc);
     control::SecondaryLaw sl(o.model, law);
@@ -100,11 +101,18 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
       const auto t0 = Clock::now();
       const control::MpcSummary sum = mpc.solve(in, nullptr);
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      if (sum.iterations > 0) per_iteration_ms.push_back(ms.back() / sum.iterations);
+      // The lockstep deadline's model of this solve (docs/sil.md): how often the machine is slower.
+      if (ms.back() > 1e3 * o.solve_time_model.at(sum.iterations, horizon, static_cast<int>(o.s.cols()))) ++over_model;
       benchmark::DoNotOptimize(sum.cost);
       sl.integrate(s.x, s.eta_d, o.sample_period_s, false);
     }
   }
   report(state, ms);
+  state.counters["iter_p50_ms"] = sim::percentile(per_iteration_ms, 50);
+  state.counters["iter_p90_ms"] = sim::percentile(per_iteration_ms, 90);
+  state.counters["model_iter_ms"] = 1e3 * o.solve_time_model.at(1, horizon, static_cast<int>(o.s.cols()));
+  state.counters["slower_than_model_pct"] = ms.empty() ? 0.0 : 100.0 * static_cast<double>(over_model) / static_cast<double>(ms.size());
 }
 
 void BM_LbmpcSolveWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, ""); }

@@ -36,7 +36,7 @@ TEST(Watchdog, AtHorizonTwentyTheFallbackCarriesTheVehicleThroughTheTransient) {
 }
 
 TEST(ModelledDeadline, AtHorizonTwentyLockstepFallsBackEveryStepAndStillSettles) {
-  // Lockstep: 20 iterations of a 120-variable problem are modelled at about
+  // Lockstep: 21 iterations of a 120-variable problem are modelled at about
   // 60 ms (sasuv6.pbtxt), far over the 10 ms deadline, as on this machine in
   // real time (bench/results.md): every step is the secondary law's, the
   // same in every run, and the vehicle settles on it.

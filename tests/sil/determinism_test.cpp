@@ -121,7 +121,7 @@ TEST(Determinism, ADefaultRunUnderACpuHogOnEveryCoreEqualsOneOnAQuietMachine) {
 // in sim, and the two agree step for step (no --deadline-ms 0 needed).
 TEST(Determinism, AModelledDeadlineMissFallsBackTheSameInSilAndSim) {
   testing::TempDir runs;
-  const std::string args = "--duration 4 --deadline-ms 0.5";  // 20 iterations x 45 us = 0.9 ms > 0.5 ms
+  const std::string args = "--duration 4 --deadline-ms 0.5";  // a full solve, 21 iterations x 45 us = 0.95 ms, > 0.5 ms
   const std::string sim_csv = runs.file("sim.csv");
   const auto s = testing::runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + testing::cli() +
                                      " sim --no-plot --json --csv " + sim_csv + " " + args, false);

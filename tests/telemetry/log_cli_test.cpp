@@ -267,7 +267,7 @@ TEST(LogReplay, RecordedDeadlineMissesAreReplayedAsTheFallbackTheyWere) {
 
 TEST(LogReplay, ModelledDeadlineMissesReplayWithoutFlags) {
   testing::TempDir runs;
-  // 20 iterations x 45 us = 0.9 ms, over a 0.5 ms deadline: the long solves
+  // a full solve, 21 iterations x 45 us = 0.95 ms, over a 0.5 ms deadline: the long solves
   // miss it, the same steps in every run.
   const testing::SilRun r = testing::sil(runs, "--duration 3 --deadline-ms 0.5");
   ASSERT_EQ(r.exit_code, 0) << r.report();
