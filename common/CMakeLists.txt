@@ -11,9 +11,17 @@ add_library(holdfast_model STATIC
   model/disturbance.cpp
   model/dynamics.cpp
   model/jacobian.cpp
-  model/plant.cpp)
+  model/plant.cpp
+  model/thruster.cpp)
 target_include_directories(holdfast_model PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_model PUBLIC Eigen3::Eigen PRIVATE holdfast_warnings)
+
+# The navigation math (issue #11): simulated sensors and the filter. No DDS, files or clocks.
+add_library(holdfast_nav STATIC
+  nav/eskf.cpp
+  nav/sensors.cpp)
+target_include_directories(holdfast_nav PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(holdfast_nav PUBLIC holdfast_model PRIVATE holdfast_warnings)
 
 find_package(Ceres REQUIRED)
 find_package(Threads REQUIRED)

@@ -42,6 +42,10 @@ holdfast_test(holdfast_transport_qos_test LABEL integration
   SOURCES transport/lockstep_qos_test.cpp
   LIBS holdfast_transport)
 
+holdfast_test(holdfast_nav_test LABEL unit
+  SOURCES nav/nav_test.cpp
+  LIBS holdfast_nav)
+
 holdfast_test(holdfast_ops_test LABEL unit
   SOURCES ops/setpoint_test.cpp
   LIBS holdfast_control)

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/model/rng.h"
 #include "common/model/types.h"
 
 namespace holdfast::model {
@@ -28,14 +29,11 @@ class DisturbanceGenerator {
   long long step() const { return step_; }
 
  private:
-  double gaussian();
   DisturbanceParams p_;
   double dt_;
   long long step_ = 0;
   Vec6 bias_ = Vec6::Zero();
-  std::uint64_t rng_;
-  bool have_spare_ = false;
-  double spare_ = 0.0;
+  GaussianRng rng_;
 };
 
 }  // namespace holdfast::model

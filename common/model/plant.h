@@ -4,7 +4,10 @@
 // the controller's model does not. Pure: step() depends only on its arguments.
 #pragma once
 
+#include <functional>
+
 #include "common/model/dynamics.h"
+#include "common/model/thruster.h"
 
 namespace holdfast::model {
 
@@ -17,6 +20,11 @@ struct PlantOptions {
   double internal_step_s = 0.001;  // RK4 step
 };
 
+// The truth at the end of each internal step (t from the start of the
+// sample), with its derivative under the thrust and disturbance of that
+// step: what simulated sensors sample (common/nav/sensors.h).
+using SubstepObserver = std::function<void(double t_s, const State& x, const State& xdot)>;
+
 class Plant {
  public:
   // params: the true vehicle (already scaled for model error); s: allocation matrix.
@@ -26,7 +34,11 @@ class Plant {
   // disturbance tau_e given in the inertial frame. On any non-finite input or
   // result, *next is left untouched and the status says why.
   PlantStatus step(const State& x, const ThrustVec& u, const Vec6& tau_e_inertial,
-                   State* next) const;
+                   State* next, const SubstepObserver& observe = {}) const;
+  // The same with thruster dynamics: ESC commands (µs) held over the sample,
+  // and the bank's lagged thrust advanced at every internal step.
+  PlantStatus stepEsc(const State& x, ThrusterBank* bank, const ThrustVec& esc_us, const Vec6& tau_e_inertial,
+                      State* next, const SubstepObserver& observe = {}) const;
 
   const VehicleParams& params() const { return params_; }
   const AllocMatrix& allocation() const { return s_; }
