@@ -48,7 +48,7 @@ add_library(holdfast_config STATIC
 
 target_include_directories(holdfast_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_config
-  PUBLIC holdfast_config_proto holdfast_model holdfast_control
+  PUBLIC holdfast_config_proto holdfast_model holdfast_control holdfast_nav
   PRIVATE holdfast_util holdfast_warnings)
 target_compile_definitions(holdfast_config PRIVATE
   HOLDFAST_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/config")
@@ -56,11 +56,12 @@ target_compile_definitions(holdfast_config PRIVATE
 # The closed loop in one process (sim, compare, bench) and its figures.
 add_library(holdfast_sim STATIC
   sim/closed_loop.cpp
+  sim/inject.cpp
   sim/metrics.cpp
   sim/report.cpp)
 target_include_directories(holdfast_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_sim
-  PUBLIC holdfast_config holdfast_control holdfast_model
+  PUBLIC holdfast_nav holdfast_config holdfast_control holdfast_model
   PRIVATE holdfast_util holdfast_warnings)
 
 # The only code that includes Fast DDS headers.

@@ -102,6 +102,10 @@ void applyOverrides(LoadedConfig* lc, const RunOverrides& o) {
     if (*o.seed < 0) throw ConfigError("command line --seed = " + std::to_string(*o.seed) + ": must be >= 0");
     sc->mutable_disturbance()->set_seed(static_cast<unsigned long long>(*o.seed));
     note(sp + ".disturbance.seed", "--seed");
+    if (c.has_sensors()) {
+      c.mutable_sensors()->set_seed(static_cast<unsigned long long>(*o.seed));
+      note("sensors.seed", "--seed");
+    }
   }
   if (o.deadline_ms) {
     finite("--deadline-ms", *o.deadline_ms);
@@ -111,6 +115,26 @@ void applyOverrides(LoadedConfig* lc, const RunOverrides& o) {
   if (o.horizon) {
     c.mutable_control()->mutable_mpc()->set_horizon(*o.horizon);
     note("control.mpc.horizon", "--horizon");
+  }
+  if (o.sensors) {
+    if (*o.sensors != "ideal" && *o.sensors != "realistic") {
+      throw ConfigError("command line --sensors = '" + *o.sensors + "': must be ideal or realistic");
+    }
+    if (*o.sensors == "realistic" && !c.sensors().has_realistic()) {
+      throw ConfigError("command line --sensors = 'realistic': this configuration has no sensors.realistic {}");
+    }
+    c.mutable_sensors()->set_suite(*o.sensors);
+    note("sensors.suite", "--sensors");
+  }
+  if (o.thrusters) {
+    if (*o.thrusters != "ideal" && *o.thrusters != "t200") {
+      throw ConfigError("command line --thrusters = '" + *o.thrusters + "': must be ideal or t200");
+    }
+    if (*o.thrusters == "t200" && !c.actuation().has_t200()) {
+      throw ConfigError("command line --thrusters = 't200': this configuration has no actuation.t200 {}");
+    }
+    c.mutable_actuation()->set_thrusters(*o.thrusters);
+    note("actuation.thrusters", "--thrusters");
   }
   validate(*lc);
 }

@@ -23,6 +23,8 @@ struct RunOverrides {
   std::optional<double> deadline_ms;       // --deadline-ms (0: wait for the solver)
   std::optional<long long> seed;           // --seed (disturbance generator)
   std::optional<int> horizon;              // --horizon N
+  std::optional<std::string> sensors;      // --sensors ideal|realistic
+  std::optional<std::string> thrusters;    // --thrusters ideal|t200
 };
 
 // Selects the scenario (making it the default), applies the overrides and

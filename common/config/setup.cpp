@@ -16,6 +16,14 @@ model::Vec3 vec3(const google::protobuf::RepeatedField<double>& r) {
   return v;
 }
 
+nav::Mount mountOf(const Mount& m) {
+  nav::Mount out;
+  out.position_m = vec3(m.position_m());
+  const model::Vec3 rpy = vec3(m.rotation_rpy_rad());
+  out.rotation = model::rotation(rpy(0), rpy(1), rpy(2));
+  return out;
+}
+
 }  // namespace
 
 model::VehicleParams nominalVehicle(const Config& c) {
@@ -74,7 +82,130 @@ Actuators actuators(const Config& c) {
   out.slew_rate_n_per_s = a.slew_rate_n_per_s();
   out.rank_tolerance = a.rank_tolerance();
   out.command_timeout_s = a.command_timeout_s();
+  const int n = out.count();
+  out.lower_n = model::ThrustVec::Constant(n, -out.max_thrust_n);
+  out.upper_n = model::ThrustVec::Constant(n, out.max_thrust_n);
+  if (a.thrusters() == "t200") {
+    if (!a.has_t200()) throw ConfigError("actuation.thrusters = \"t200\": actuation.t200 {} is not set");
+    const ThrusterModel& t = a.t200();
+    for (int i = 0; i < n; ++i) {
+      model::ThrusterSpec spec;
+      spec.curve.esc_us.assign(t.curve_esc_us().begin(), t.curve_esc_us().end());
+      spec.curve.thrust_n.assign(t.curve_thrust_n().begin(), t.curve_thrust_n().end());
+      spec.esc_min_us = t.esc_min_us();
+      spec.esc_neutral_us = t.esc_neutral_us();
+      spec.esc_max_us = t.esc_max_us();
+      spec.time_constant_s = t.time_constant_s();
+      if (a.has_geometry() && i < a.geometry().thruster_size() && a.geometry().thruster(i).has_esc_direction()) {
+        spec.direction = a.geometry().thruster(i).esc_direction();
+      }
+      if (const std::string why = spec.problem(); !why.empty()) {
+        throw ConfigError("actuation.t200 (thruster " + out.names[static_cast<size_t>(i)] + "): " + why);
+      }
+      out.lower_n(i) = spec.maxReverseN();
+      out.upper_n(i) = spec.maxForwardN();
+      out.esc.push_back(std::move(spec));
+    }
+  }
   return out;
+}
+
+control::AllocatorOptions allocatorOptions(const Config& c) {
+  const Actuators act = actuators(c);
+  control::AllocatorOptions o;
+  o.s = act.allocation;
+  o.u_max = act.max_thrust_n;
+  o.slew_rate_n_per_s = act.slew_rate_n_per_s;
+  o.sample_period_s = c.control().sample_period_s();
+  o.lower_n = act.lower_n;
+  o.upper_n = act.upper_n;
+  o.esc = act.esc;
+  return o;
+}
+
+bool realisticSensors(const Config& c) { return c.has_sensors() && c.sensors().suite() == "realistic"; }
+
+std::string sensorSuiteName(const Config& c) { return realisticSensors(c) ? "realistic" : "ideal"; }
+
+nav::SensorSuite sensorSuite(const Config& c) {
+  if (!c.sensors().has_realistic()) throw ConfigError("sensors.suite = \"realistic\": sensors.realistic {} is not set");
+  const SensorSuite& r = c.sensors().realistic();
+  nav::SensorSuite s;
+  s.name = "realistic";
+  // Its own stream: the same --seed also seeds the disturbance generator.
+  s.seed = (c.sensors().has_seed() ? c.sensors().seed() : 1) * 2654435761ull + 0x5E45ull;
+  s.imu.rate_hz = r.imu().rate_hz();
+  s.imu.gyro_noise_density = r.imu().gyro_noise_density();
+  s.imu.gyro_bias_walk_density = r.imu().gyro_bias_walk_density();
+  s.imu.gyro_bias_rad_s = r.imu().gyro_bias_rad_s();
+  s.imu.accel_noise_density = r.imu().accel_noise_density();
+  s.imu.accel_bias_m_s2 = r.imu().accel_bias_m_s2();
+  s.imu.mount = mountOf(r.imu().mount());
+  s.attitude.rate_hz = r.attitude().rate_hz();
+  s.attitude.roll_pitch_sigma_rad = r.attitude().roll_pitch_sigma_rad();
+  s.attitude.heading_sigma_rad = r.attitude().heading_sigma_rad();
+  s.attitude.heading_bias_rad = r.attitude().heading_bias_rad();
+  s.attitude.mount = mountOf(r.attitude().mount());
+  s.depth.rate_hz = r.depth().rate_hz();
+  s.depth.sigma_m = r.depth().sigma_m();
+  s.depth.resolution_m = r.depth().resolution_m();
+  s.depth.water_density_kg_m3 = r.depth().water_density_kg_m3();
+  s.depth.surface_pressure_pa = r.depth().surface_pressure_pa();
+  s.depth.mount = mountOf(r.depth().mount());
+  s.dvl.rate_hz = r.dvl().rate_hz();
+  s.dvl.sigma_m_s = r.dvl().sigma_m_s();
+  s.dvl.scale_error = r.dvl().scale_error();
+  s.dvl.min_altitude_m = r.dvl().min_altitude_m();
+  s.dvl.max_altitude_m = r.dvl().max_altitude_m();
+  s.dvl.delay_s = r.dvl().delay_s();
+  s.dvl.bottom_depth_m = r.dvl().bottom_depth_m();
+  s.dvl.mount = mountOf(r.dvl().mount());
+  s.fix.rate_hz = r.fix().rate_hz();
+  s.fix.sigma_m = r.fix().sigma_m();
+  s.fix.gm_sigma_m = r.fix().gm_sigma_m();
+  s.fix.gm_time_constant_s = r.fix().gm_time_constant_s();
+  s.fix.latency_s = r.fix().latency_s();
+  s.fix.outlier_probability = r.fix().outlier_probability();
+  s.fix.outlier_m = r.fix().outlier_m();
+  s.fix.mount = mountOf(r.fix().mount());
+  if (const std::string why = nav::suiteProblem(s, c.plant().internal_step_s()); !why.empty()) {
+    throw ConfigError("sensors.realistic." + why);
+  }
+  return s;
+}
+
+nav::FilterOptions filterOptions(const Config& c) {
+  const nav::SensorSuite s = sensorSuite(c);
+  nav::FilterOptions o;
+  o.imu_rate_hz = s.imu.rate_hz;
+  o.gyro_noise_density = s.imu.gyro_noise_density;
+  o.gyro_bias_walk_density = s.imu.gyro_bias_walk_density;
+  o.accel_noise_density = s.imu.accel_noise_density;
+  o.roll_pitch_sigma_rad = s.attitude.roll_pitch_sigma_rad;
+  o.heading_sigma_rad = s.attitude.heading_sigma_rad;
+  o.depth_sigma_m = s.depth.sigma_m;
+  o.depth_resolution_m = s.depth.resolution_m;
+  o.fix_sigma_m = s.fix.sigma_m;
+  o.fix_gm_sigma_m = s.fix.gm_sigma_m;
+  o.fix_gm_time_constant_s = s.fix.gm_time_constant_s;
+  o.imu = s.imu.mount;
+  o.attitude = s.attitude.mount;
+  o.depth = s.depth.mount;
+  o.dvl = s.dvl.mount;
+  o.fix = s.fix.mount;
+  if (!c.has_navigation()) throw ConfigError("sensors.suite = \"realistic\": navigation {} is not set");
+  const Navigation& n = c.navigation();
+  o.accel_bias_walk_density = n.accel_bias_walk_density();
+  o.heading_bias_sigma_rad = n.heading_bias_sigma_rad();
+  o.initial_velocity_sigma_m_s = n.initial_velocity_sigma_m_s();
+  o.initial_gyro_bias_sigma_rad_s = n.initial_gyro_bias_sigma_rad_s();
+  o.initial_accel_bias_sigma_m_s2 = n.initial_accel_bias_sigma_m_s2();
+  o.dvl_sigma_floor_m_s = n.dvl_sigma_floor_m_s();
+  o.gate_probability = n.gate_probability();
+  for (int i = 0; i < nav::kSensorKinds; ++i) o.stale_after_s[static_cast<size_t>(i)] = n.stale_after_s(i);
+  o.history_s = n.history_s();
+  o.max_horizontal_sigma_m = n.max_horizontal_sigma_m();
+  return o;
 }
 
 control::PidGains pidGains(const Config& c) {
@@ -95,6 +226,8 @@ control::ControllerOptions controllerOptions(const Config& c) {
   o.model = controllerModel(c);
   o.s = act.allocation;
   o.u_max = act.max_thrust_n;
+  o.lower_n = act.lower_n;
+  o.upper_n = act.upper_n;
   o.sample_period_s = c.control().sample_period_s();
   const SecondaryLaw& law = c.control().secondary_law();
   o.law.gains = pidGains(c);
@@ -113,7 +246,7 @@ control::ControllerOptions controllerOptions(const Config& c) {
     o.mpc.state_weight(i) = m.state_weight(i);
     o.mpc.terminal_weight(i) = m.terminal_weight(i);
   }
-  o.mpc.input_weight = m.input_weight();
+  o.mpc.input_weight = realisticSensors(c) && m.has_realistic_input_weight() ? m.realistic_input_weight() : m.input_weight();
   o.mpc.terminal_cost_to_go = m.terminal_cost() == "secondary_law";
   o.mpc.terminal_factor = control::terminalCostToGo(o.model.inertia, o.model.linear_drag, o.law.gains.kp,
                                                     o.law.gains.kd, o.mpc.state_weight);
@@ -136,6 +269,7 @@ control::ControllerOptions controllerOptions(const Config& c) {
   o.mpc.backend = m.solver() == "problem" ? control::SolverBackend::kProblem : control::SolverBackend::kTiny;
   o.mpc.initial_trust_region_radius = m.initial_trust_region_radius();
   o.deadline_s = m.deadline_s();
+  if (m.model_thruster_lag() && !act.esc.empty()) o.mpc.thruster_time_constant_s = act.esc.front().time_constant_s;
   o.solve_time_model.iteration_s = m.modelled_iteration_s();
   o.solve_time_model.size_exponent = m.modelled_size_exponent();
   o.mpc_integral_disturbance = m.integral_disturbance();

@@ -6,11 +6,15 @@
 #include <vector>
 
 #include "common/config/loader.h"
+#include "common/control/allocator.h"
 #include "common/control/controller.h"
 #include "common/control/gains.h"
 #include "common/model/allocation.h"
 #include "common/model/disturbance.h"
 #include "common/model/dynamics.h"
+#include "common/model/thruster.h"
+#include "common/nav/eskf.h"
+#include "common/nav/sensors.h"
 #include "common/ops/setpoint.h"
 
 namespace holdfast::config {
@@ -23,6 +27,12 @@ struct Actuators {
   double slew_rate_n_per_s = 0.0;
   double rank_tolerance = 1e-9;
   double command_timeout_s = 0.06;
+  // Thrust model "t200": an ESC command through each thruster's curve
+  // (empty for "ideal"), and the per-thruster limits it implies.
+  std::vector<model::ThrusterSpec> esc;
+  model::ThrustVec lower_n, upper_n;  // thrust limits per thruster (ideal: -+max_thrust_n)
+  bool t200() const { return !esc.empty(); }
+  std::string thrusterModel() const { return t200() ? "t200" : "ideal"; }
   int count() const { return static_cast<int>(allocation.cols()); }
 };
 
@@ -50,6 +60,17 @@ model::VehicleParams controllerModel(const Config& c);
 model::VehicleParams plantVehicle(const Config& c, const ScenarioSpec& s);
 
 Actuators actuators(const Config& c);
+// The allocator's limits, slew and thrust model.
+control::AllocatorOptions allocatorOptions(const Config& c);
+// The sensors (sensors.suite): false for "ideal", and for configs without a
+// sensors block (logs from before issue #11).
+bool realisticSensors(const Config& c);
+std::string sensorSuiteName(const Config& c);
+// The realistic suite with the given seed; throws ConfigError when a rate or
+// latency does not fit the plant's internal step.
+nav::SensorSuite sensorSuite(const Config& c);
+// The filter: the suite's noise figures and mounts, and navigation {}.
+nav::FilterOptions filterOptions(const Config& c);
 control::PidGains pidGains(const Config& c);
 // Everything the controller needs, from the config (its kind from
 // control.controller).

@@ -15,8 +15,8 @@ void Allocator::setHealth(const std::vector<bool>& healthy) {
   healthy_.assign(static_cast<size_t>(n), true);
   for (size_t i = 0; i < healthy.size() && i < healthy_.size(); ++i) healthy_[i] = healthy[i];
   s_health_ = model::withHealth(options_.s, healthy_);
-  lower_ = ThrustVec::Constant(n, -options_.u_max);
-  upper_ = ThrustVec::Constant(n, options_.u_max);
+  lower_ = options_.lower_n.size() == n ? options_.lower_n : ThrustVec::Constant(n, -options_.u_max);
+  upper_ = options_.upper_n.size() == n ? options_.upper_n : ThrustVec::Constant(n, options_.u_max);
   for (Eigen::Index i = 0; i < n; ++i) {
     if (!healthy_[static_cast<size_t>(i)]) lower_(i) = upper_(i) = 0.0;
   }
@@ -45,7 +45,7 @@ ActuatorOutput Allocator::limit(const ThrustVec& requested, const Vec6& requeste
   const double max_step = options_.slew_rate_n_per_s * options_.sample_period_s;
   for (Eigen::Index i = 0; i < n; ++i) {
     double u = std::clamp(requested(i), lower_(i), upper_(i));
-    bool sat = u != requested(i) || (lower_(i) < upper_(i) && std::abs(u) >= options_.u_max);
+    bool sat = u != requested(i) || (lower_(i) < upper_(i) && (u >= upper_(i) || u <= lower_(i)));
     const double lo = last_(i) - max_step, hi = last_(i) + max_step;
     if (u < lo || u > hi) {
       u = std::clamp(u, lo, hi);
@@ -56,6 +56,7 @@ ActuatorOutput Allocator::limit(const ThrustVec& requested, const Vec6& requeste
   }
   out.unallocated = requested_wrench - options_.s * out.u;
   last_ = out.u;
+  out.esc_us = escFor(out.u);
   return out;
 }
 
@@ -65,12 +66,22 @@ ActuatorOutput Allocator::timeout() {
   out.saturated.assign(static_cast<size_t>(options_.s.cols()), false);
   out.timed_out = true;
   last_ = out.u;
+  out.esc_us = escFor(out.u);
   return out;
+}
+
+ThrustVec Allocator::escFor(const ThrustVec& u) const {
+  ThrustVec esc(static_cast<Eigen::Index>(options_.esc.size()));
+  for (size_t i = 0; i < options_.esc.size() && static_cast<Eigen::Index>(i) < u.size(); ++i) {
+    esc(static_cast<Eigen::Index>(i)) = options_.esc[i].escForThrust(u(static_cast<Eigen::Index>(i)));
+  }
+  return esc;
 }
 
 ActuatorOutput Allocator::hold() const {
   ActuatorOutput out;
   out.u = last_;
+  out.esc_us = escFor(last_);
   out.saturated.assign(static_cast<size_t>(options_.s.cols()), false);
   return out;
 }

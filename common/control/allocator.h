@@ -9,6 +9,7 @@
 
 #include "common/control/controller.h"
 #include "common/model/allocation.h"
+#include "common/model/thruster.h"
 
 namespace holdfast::control {
 
@@ -17,10 +18,13 @@ struct AllocatorOptions {
   double u_max = 8.0;
   double slew_rate_n_per_s = 400.0;
   double sample_period_s = 0.02;
+  ThrustVec lower_n, upper_n;              // per-thruster limits; empty: -+u_max
+  std::vector<model::ThrusterSpec> esc;    // thrust model t200: thrust -> ESC command; empty: ideal
 };
 
 struct ActuatorOutput {
   ThrustVec u;                       // applied, after limits and slew
+  ThrustVec esc_us;                  // t200: the ESC command for u (neutral on a timeout); ideal: empty
   std::vector<bool> saturated;       // at the limit, clipped or slew-limited
   Vec6 unallocated = Vec6::Zero();   // requested generalised force minus what S u gives
   bool timed_out = false;            // no fresh command: zero thrust
@@ -46,6 +50,7 @@ class Allocator {
 
  private:
   ActuatorOutput limit(const ThrustVec& requested, const Vec6& requested_wrench);
+  ThrustVec escFor(const ThrustVec& u) const;
   AllocatorOptions options_;
   std::vector<bool> healthy_;
   model::AllocMatrix s_health_;

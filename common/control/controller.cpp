@@ -36,6 +36,7 @@ Controller::Controller(ControllerOptions options)
   // Lockstep: the solver stops on iterations only, never on Ceres' clock.
   if (options_.deadline_clock == DeadlineClock::kModelled) options_.mpc.max_solver_time_s = 0.0;
   setHealth(std::vector<bool>(static_cast<size_t>(options_.s.cols()), true));
+  thrust_est_ = ThrustVec::Zero(options_.s.cols());
   const size_t plan_size = static_cast<size_t>(options_.mpc.horizon * options_.s.cols());
   warm_.assign(plan_size, 0.0);
   job_.warm.assign(plan_size, 0.0);
@@ -69,8 +70,8 @@ void Controller::setHealth(const std::vector<bool>& healthy) {
   // A failure can leave a degree of freedom no thruster acts on: stop asking for it.
   axis_share_ = model::controllableShare(s_health_, 1e-9);
   law_.setAxisShare(axis_share_);
-  lower_ = ThrustVec::Constant(n, -options_.u_max);
-  upper_ = ThrustVec::Constant(n, options_.u_max);
+  lower_ = options_.lower_n.size() == n ? options_.lower_n : ThrustVec::Constant(n, -options_.u_max);
+  upper_ = options_.upper_n.size() == n ? options_.upper_n : ThrustVec::Constant(n, options_.u_max);
   for (Eigen::Index i = 0; i < n; ++i) {
     if (!healthy_[static_cast<size_t>(i)]) lower_(i) = upper_(i) = 0.0;
   }
@@ -86,6 +87,7 @@ void Controller::reset() {
   observer_.reset();
   have_prev_ = false;
   have_warm_ = false;
+  thrust_est_.setZero(options_.s.cols());
 }
 
 Controller::Snapshot Controller::snapshot() const {
@@ -95,6 +97,7 @@ Controller::Snapshot Controller::snapshot() const {
   s.have_prev = have_prev_;
   s.x_prev = x_prev_;
   if (have_warm_) s.warm = warm_;
+  s.thrust_est = thrust_est_;
   return s;
 }
 
@@ -106,6 +109,7 @@ bool Controller::restore(const Snapshot& s) {
   x_prev_ = s.x_prev;
   have_warm_ = !s.warm.empty() && usesOptimizer(options_.kind);
   if (have_warm_) std::copy(s.warm.begin(), s.warm.end(), warm_.begin());
+  thrust_est_ = s.thrust_est.size() == options_.s.cols() ? s.thrust_est : ThrustVec::Zero(options_.s.cols());
   return true;
 }
 
@@ -155,6 +159,17 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
   const Eigen::Index n = options_.s.cols();
   out.thrust = ThrustVec::Zero(n);
   out.u_secondary = ThrustVec::Zero(n);
+  if (!in.state_valid) {
+    out.law = ActiveLaw::kHold;
+    out.status = StepStatus::kNoNavigation;
+    out.detail = "no navigation estimate: zero thrust";
+    have_prev_ = false;  // the observer starts again from the first estimate
+    if (have_warm_) {
+      std::copy(warm_.begin(), warm_.end(), warm_used_.begin());
+      shiftInto(warm_);
+    }
+    return out;
+  }
   if (!in.x.allFinite() || !in.eta_d.allFinite() || !in.tau_e_inertial.allFinite()) {
     out.law = ActiveLaw::kHold;
     out.status = StepStatus::kNonFiniteState;
@@ -166,6 +181,12 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
     return out;
   }
 
+  // The lagged thrust now: last period's applied command through the
+  // thrusters' first-order response (used by the MPC when it models it).
+  if (options_.mpc.thruster_time_constant_s > 0.0 && in.has_applied && in.u_applied.size() == n) {
+    const double beta = std::exp(-options_.sample_period_s / options_.mpc.thruster_time_constant_s);
+    thrust_est_ = beta * thrust_est_ + (1.0 - beta) * in.u_applied;
+  }
   // Disturbance feedforward (paper-notes "Feedforward").
   if (options_.feedforward == Feedforward::kObserver && have_prev_ && in.has_applied && in.u_applied.size() == n) {
     observer_.update(x_prev_, in.u_applied, in.x);
@@ -215,6 +236,7 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
       input.upper = upper_;
       input.s = s_health_;
       input.axis_share = axis_share_;
+      input.thrust_now = thrust_est_;
       if (!has_deadline || modelled) {
         // No deadline, or a modelled one (lockstep): solve here to the iteration limit.
         std::function<void(long long)> hook;

@@ -58,6 +58,9 @@ struct ControllerOptions {
   model::VehicleParams model;        // the controller's model (no model error)
   model::AllocMatrix s;              // full allocation matrix
   double u_max = 8.0;
+  // Per-thruster thrust limits (asymmetric for a T200-like thruster);
+  // empty: -+u_max.
+  ThrustVec lower_n, upper_n;
   double sample_period_s = 0.02;
   SecondaryLawOptions law;           // gains and anti-windup; `integral` is set from kind
   Feedforward feedforward = Feedforward::kObserver;
@@ -83,6 +86,9 @@ struct ControlInput {
   ThrustVec u_applied;
   // Replay of a recorded deadline miss: apply the secondary law without solving.
   bool force_fallback = false;
+  // False while the navigation filter has no estimate: zero thrust, and the
+  // integral and observer start again when it has one.
+  bool state_valid = true;
 };
 
 struct ControlOutput {
@@ -128,6 +134,7 @@ class Controller {
     bool have_prev = false;                     // x_prev: the state of the step before
     State x_prev = State::Zero();
     std::vector<double> warm;                   // the next solve's warm start; empty: none yet
+    ThrustVec thrust_est;                        // the lagged thrust before the step (empty: zero)
   };
   Snapshot snapshot() const;
   // Returns false (and changes nothing) when the warm start has the wrong size.
@@ -177,6 +184,9 @@ class Controller {
   ThrustVec lower_, upper_;
   bool have_prev_ = false;
   State x_prev_ = State::Zero();
+  // The thrusters' lagged thrust, from the commands applied (the MPC's
+  // thrust at x0 when it models the lag).
+  ThrustVec thrust_est_;
   // The warm start of the next solve: the plan of the last solve that
   // finished in time, shifted by one stage; after a step without one, the
   // previous warm start shifted again. A function of the recorded history,

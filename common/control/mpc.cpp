@@ -83,6 +83,25 @@ struct Mpc::Shared {
   // Rollout scratch, sized once.
   mutable std::vector<model::Mat12> phi;
   mutable std::vector<model::Mat12xN> gamma;
+  // Thruster lag (MpcOptions::thruster_time_constant_s): the effective
+  // thrust of stage k is lag_a(k) T_0 + sum_j lag_c(k, j) u_j.
+  bool lag = false;
+  Eigen::MatrixXd lag_c;
+  Eigen::VectorXd lag_a;
+  // The thrust of stage k for the plan `params` (the plan itself without lag).
+  template <typename T>
+  void stageThrust(T const* const* params, int k, Eigen::Matrix<T, Eigen::Dynamic, 1, 0, model::kMaxThrusters, 1>* u) const {
+    u->resize(n);
+    for (int i = 0; i < n; ++i) {
+      if (!lag) {
+        (*u)(i) = params[k][i];
+        continue;
+      }
+      T acc = T(lag_a(k) * (in.thrust_now.size() == n ? in.thrust_now(i) : 0.0));
+      for (int j = 0; j <= k; ++j) acc += T(lag_c(k, j)) * params[j][i];
+      (*u)(i) = acc;
+    }
+  }
 
   State errorOf(const State& x) const {
     State e = x;
@@ -111,7 +130,7 @@ class RolloutCost final : public ceres::CostFunction {
     State x = s.in.x0;
     model::ThrustVec u(n);
     for (int k = 0; k < nh; ++k) {
-      for (int i = 0; i < n; ++i) u(i) = params[k][i];
+      s.stageThrust(params, k, &u);
       if (want_j) {
         model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
         model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
@@ -159,11 +178,16 @@ class RolloutCost final : public ceres::CostFunction {
       if (jacobians[j] == nullptr) continue;
       Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> jac(jacobians[j], rows, n);
       jac.topRows(12 * (j)).setZero();
-      // dx_m/du_j column by column (fixed-size products).
+      // dx_m/du_j column by column (fixed-size products). With the lag u_j
+      // acts on every later stage: d_m = Phi_{m-1} d_{m-1} + c_{m-1,j} Gamma_{m-1}.
       for (int c = 0; c < n; ++c) {
-        State d = s.gamma[static_cast<size_t>(j)].col(c);  // dx_{j+1}/du_j
+        State d = s.lag ? State(s.lag_c(j, j) * s.gamma[static_cast<size_t>(j)].col(c))
+                        : State(s.gamma[static_cast<size_t>(j)].col(c));  // dx_{j+1}/du_j
         for (int m = j + 1; m <= nh; ++m) {
-          if (m > j + 1) d = s.phi[static_cast<size_t>(m - 1)] * d;
+          if (m > j + 1) {
+            d = s.phi[static_cast<size_t>(m - 1)] * d;
+            if (s.lag) d += s.lag_c(m - 1, j) * s.gamma[static_cast<size_t>(m - 1)].col(c);
+          }
           jac.block(12 * (m - 1), c, 12, 1) = s.sqrt_q.cwiseProduct(d);
           if (m == nh) jac.block(12 * nh, c, 12, 1) = s.cost_to_go ? State(s.terminal_g * d) : State(s.sqrt_z.cwiseProduct(d));
         }
@@ -186,9 +210,11 @@ struct RolloutFunctor {
     const int n = s.n, nh = s.horizon, sub = s.opt->substeps;
     const T h = T(s.opt->sample_period_s / sub);
     model::StateT<T> x = s.in.x0.cast<T>();
+    Eigen::Matrix<T, Eigen::Dynamic, 1, 0, model::kMaxThrusters, 1> u;
     for (int k = 0; k < nh; ++k) {
+      s.stageThrust(params, k, &u);
       model::Vec6T<T> tau = s.in.tau_e_body.cast<T>();
-      for (int i = 0; i < n; ++i) tau += s.in.s.col(i).cast<T>() * params[k][i];
+      for (int i = 0; i < n; ++i) tau += s.in.s.col(i).cast<T>() * u(i);
       const auto f = [&](const model::StateT<T>& xs) { return model::derivative<T>(*s.model, xs, tau); };
       for (int q = 0; q < sub; ++q) {
         const model::StateT<T> k1 = f(x);
@@ -421,6 +447,20 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
   s.rows.assign(options_.contraction_form == ContractionForm::kPerAxis ? 6 : 1, Shared::ContractionRow{});
   for (auto& row : s.rows) row.a_unit = model::ThrustVec::Zero(n_);
   s.phi.assign(static_cast<size_t>(nh), model::Mat12::Identity());
+  if (options_.thruster_time_constant_s > 0.0) {
+    // Over a stage of length mu a command u held from thrust T gives the
+    // mean thrust alpha T + (1 - alpha) u and ends at beta T + (1 - beta) u.
+    const double mu = options_.sample_period_s, tau = options_.thruster_time_constant_s;
+    const double beta = std::exp(-mu / tau), alpha = tau / mu * (1.0 - beta);
+    s.lag = true;
+    s.lag_c = Eigen::MatrixXd::Zero(nh, nh);
+    s.lag_a = Eigen::VectorXd::Zero(nh);
+    for (int k = 0; k < nh; ++k) {
+      s.lag_a(k) = alpha * std::pow(beta, k);
+      s.lag_c(k, k) = 1.0 - alpha;
+      for (int j = 0; j < k; ++j) s.lag_c(k, j) = alpha * (1.0 - beta) * std::pow(beta, k - 1 - j);
+    }
+  }
   s.gamma.assign(static_cast<size_t>(nh), model::Mat12xN::Zero(12, n_));
   s.in.u_omega = model::ThrustVec::Zero(n_);
   s.in.lower = model::ThrustVec::Zero(n_);

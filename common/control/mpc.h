@@ -75,6 +75,10 @@ struct MpcOptions {
   SolverBackend backend = SolverBackend::kTiny;
   bool normal_cholesky = false;           // DENSE_NORMAL_CHOLESKY instead of DENSE_QR
   double initial_trust_region_radius = 1e4;
+  // The thrusters' first-order response in the prediction (issue #11): the
+  // thrust over stage k is the mean of the lagged response to the commands,
+  // v_k = a_k T_0 + sum_j c_kj u_j (linear in the plan). 0: thrust at once.
+  double thruster_time_constant_s = 0.0;
 };
 
 // What one solve needs: the measured state and everything held over the horizon.
@@ -89,6 +93,9 @@ struct MpcInput {
   // state residuals of an axis are scaled by its square root, so a lost
   // degree of freedom stops competing with the ones that are left.
   Vec6 axis_share = Vec6::Ones();
+  // With a thruster time constant: the thrust the thrusters give at x0 (the
+  // controller's estimate from the commands it has sent). Empty: zero.
+  ThrustVec thrust_now;
 };
 
 struct MpcSummary {

@@ -30,6 +30,7 @@ const char* toString(StepStatus s) {
     case StepStatus::kContractionViolated: return "CONTRACTION_VIOLATED";
     case StepStatus::kSolverFailed: return "SOLVER_FAILED";
     case StepStatus::kNonFiniteState: return "NON_FINITE_STATE";
+    case StepStatus::kNoNavigation: return "NO_NAVIGATION";
   }
   return "?";
 }

@@ -20,6 +20,7 @@ enum class StepStatus {
   kContractionViolated,
   kSolverFailed,
   kNonFiniteState,
+  kNoNavigation,  // the navigation filter has no estimate yet (or lost it): zero thrust
 };
 
 enum class Feedforward { kNone, kTruth, kObserver };

@@ -43,7 +43,7 @@ PlantStatus Plant::step(const State& x, const ThrustVec& u, const Vec6& tau_e_in
   State xs = x;
   for (int i = 0; i < substeps_; ++i) {
     xs = rk4Step(f, xs, h);
-    if (observe) observe(h * (i + 1), xs, f(xs));
+    if (observe) observe(i + 1, xs, f(xs));
   }
   if (!xs.allFinite()) return PlantStatus::kDiverged;
   *next = xs;
@@ -66,7 +66,7 @@ PlantStatus Plant::stepEsc(const State& x, ThrusterBank* bank, const ThrustVec& 
       return derivative<double>(params_, s, Vec6(tau_thrust + inertialToBody<double>(eta, tau_e_inertial)));
     };
     xs = rk4Step(f, xs, h);
-    if (observe) observe(h * (i + 1), xs, f(xs));
+    if (observe) observe(i + 1, xs, f(xs));
     bank->advance(h, esc_us);
   }
   if (!xs.allFinite()) return PlantStatus::kDiverged;

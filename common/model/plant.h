@@ -20,10 +20,10 @@ struct PlantOptions {
   double internal_step_s = 0.001;  // RK4 step
 };
 
-// The truth at the end of each internal step (t from the start of the
-// sample), with its derivative under the thrust and disturbance of that
-// step: what simulated sensors sample (common/nav/sensors.h).
-using SubstepObserver = std::function<void(double t_s, const State& x, const State& xdot)>;
+// The truth at the end of internal step i (1..substeps) of a sample, with
+// its derivative under the thrust and disturbance of that step: what
+// simulated sensors sample (common/nav/sensors.h).
+using SubstepObserver = std::function<void(int i, const State& x, const State& xdot)>;
 
 class Plant {
  public:

@@ -3,24 +3,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <memory>
 
 #include "common/control/allocator.h"
 #include "common/model/disturbance.h"
 
 namespace holdfast::sim {
 
-ThrusterFailure parseThrusterFailure(const std::string& text, int thrusters) {
-  const size_t at = text.find('@');
-  char* end = nullptr;
-  const long i = at == std::string::npos ? -1 : std::strtol(text.c_str(), &end, 10);
-  const bool index_ok = at != std::string::npos && end == text.c_str() + at && i >= 0 && i < thrusters;
-  const double t = index_ok ? std::strtod(text.c_str() + at + 1, &end) : NAN;
-  if (!index_ok || *end != '\0' || !std::isfinite(t) || t < 0) {
-    throw config::ConfigError("command line --fail-thruster = '" + text + "': expected I@T with I in 0.." +
-                              std::to_string(thrusters - 1) + " and T >= 0 s");
-  }
-  return {static_cast<int>(i), t};
-}
+using config::Settling;
 
 RunSetup makeRunSetup(const config::Config& c) {
   RunSetup r;
@@ -28,19 +18,39 @@ RunSetup makeRunSetup(const config::Config& c) {
   // The closed loop is lockstep: its deadline is the modelled one (docs/sil.md).
   r.controller.deadline_clock = config::lockstepDeadlineClock(c);
   const config::Actuators act = config::actuators(c);
-  r.allocator.s = act.allocation;
-  r.allocator.u_max = act.max_thrust_n;
-  r.allocator.slew_rate_n_per_s = act.slew_rate_n_per_s;
-  r.allocator.sample_period_s = c.control().sample_period_s();
+  r.allocator = config::allocatorOptions(c);
+  r.esc = act.esc;
+  r.realistic_sensors = config::realisticSensors(c);
+  if (r.realistic_sensors) {
+    r.sensors = config::sensorSuite(c);
+    r.filter = config::filterOptions(c);
+  }
   r.scenario = config::scenario(c, "");
   r.plant = config::plantVehicle(c, r.scenario);
   r.plant_options.sample_period_s = c.control().sample_period_s();
   r.plant_options.internal_step_s = c.plant().internal_step_s();
-  r.tolerances.position_m = c.settling().position_tolerance_m();
-  r.tolerances.angle_rad = c.settling().angle_tolerance_rad();
+  // Settling with realistic sensors uses its own, wider tolerance: the
+  // vehicle cannot hold closer than its navigation knows where it is.
+  const Settling& st = c.settling();
+  const bool wide = r.realistic_sensors && st.has_realistic_position_tolerance_m();
+  r.tolerances.position_m = wide ? st.realistic_position_tolerance_m() : st.position_tolerance_m();
+  r.tolerances.angle_rad = wide && st.has_realistic_angle_tolerance_rad() ? st.realistic_angle_tolerance_rad() : st.angle_tolerance_rad();
   r.thruster_names = act.names;
   r.u_max = act.max_thrust_n;
   return r;
+}
+
+HoldWindow RunSetup::holdWindow() const {
+  HoldWindow w;
+  w.realistic_sensors = realistic_sensors;
+  for (const Injection& in : injections) {
+    if (!w.have_fault || in.start_s < w.fault_start_s) {
+      w.have_fault = true;
+      w.fault_start_s = in.start_s;
+      w.fault_end_s = in.end_s();
+    }
+  }
+  return w;
 }
 
 RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
@@ -54,6 +64,15 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
   model::DisturbanceGenerator disturbance(setup.scenario.disturbance, dt);
   const long long total = static_cast<long long>(std::llround(setup.scenario.duration_s / dt));
   result.steps.reserve(static_cast<size_t>(total));
+  // Issue #11: the simulated sensors sample the truth at every internal
+  // step; the filter turns what reached the vehicle into the controller's state.
+  std::unique_ptr<nav::SensorSimulator> sensors;
+  std::unique_ptr<nav::Navigator> navigator;
+  if (setup.realistic_sensors) {
+    sensors = std::make_unique<nav::SensorSimulator>(setup.sensors, setup.plant_options.internal_step_s);
+    navigator = std::make_unique<nav::Navigator>(setup.filter);
+  }
+  model::ThrusterBank bank(setup.esc);
 
   State x;
   x << setup.scenario.initial_eta, setup.scenario.initial_nu;
@@ -65,15 +84,25 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
     const double t = static_cast<double>(k) * dt;
     // The controller learns the allocator's health one period late, as over DDS.
     controller.setHealth(allocator.health());
-    for (const auto& f : setup.failures) {
-      if (k == static_cast<long long>(std::llround(f.time_s / dt))) allocator.failThruster(f.index);
-    }
+    applyThrusterInjections(setup.injections, k, dt, &allocator);
     const Vec6 tau_e = disturbance.next();
+
+    StepRecord rec;
+    rec.est = x;
+    if (navigator) {
+      const nav::NavEstimate est = navigator->step(t, sensors->deliver(t));
+      rec.est << est.eta, est.nu;
+      rec.nav_valid = est.initialised;
+      rec.nav_health = static_cast<int>(est.health);
+      rec.nav_cov = navCov4(est.covariance);
+      for (long long r : est.rejected) rec.nav_rejected += r;
+    }
 
     control::ControlInput in;
     in.step = k;
     in.time_s = t;
-    in.x = x;
+    in.x = rec.est;
+    in.state_valid = rec.nav_valid;
     in.eta_d = setup.scenario.setpoint_eta;
     in.tau_e_inertial = tau_e;
     in.has_applied = have_applied;
@@ -83,7 +112,6 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
     const double step_ms = std::chrono::duration<double, std::milli>(Clock::now() - received).count();
     const control::ActuatorOutput act = allocator.apply(out.mode, out.thrust, out.wrench);
 
-    StepRecord rec;
     rec.step = k;
     rec.t = t;
     rec.x = x;
@@ -92,6 +120,7 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
     rec.mode = out.mode;
     rec.u_cmd = out.thrust;
     rec.u_applied = act.u;
+    rec.esc_us = act.esc_us;
     rec.wrench = out.wrench;
     rec.law = out.law;
     rec.status = out.status;
@@ -108,7 +137,14 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
     result.steps.push_back(std::move(rec));
 
     State next;
-    const model::PlantStatus ps = plant.step(x, act.u, tau_e, &next);
+    if (sensors) applySensorInjections(setup.injections, t, sensors.get());
+    const long long n0 = k * plant.substeps();
+    const model::SubstepObserver observe = [&](int i, const State& xs, const State& xd) {
+      sensors->observe(n0 + i, xs, xd);
+    };
+    const model::PlantStatus ps = setup.esc.empty()
+                                      ? plant.step(x, act.u, tau_e, &next, sensors ? observe : model::SubstepObserver{})
+                                      : plant.stepEsc(x, &bank, act.esc_us, tau_e, &next, sensors ? observe : model::SubstepObserver{});
     if (ps != model::PlantStatus::kOk) {
       result.plant_failed = true;
       result.plant_error = std::string("plant step ") + std::to_string(k) + ": " + model::toString(ps);
@@ -122,7 +158,45 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   result.final_state = x;
   result.metrics = computeMetrics(result.steps, x, dt, setup.tolerances, wall);
+  addNavigationMetrics(&result.metrics, result.steps, dt, setup.holdWindow());
   return result;
+}
+
+Eigen::Matrix4d navCov4(const nav::Cov12& c) {
+  const int idx[4] = {0, 1, 2, 5};
+  Eigen::Matrix4d p;
+  for (int a = 0; a < 4; ++a) {
+    for (int b = 0; b < 4; ++b) p(a, b) = c(idx[a], idx[b]);
+  }
+  return p;
+}
+
+bool applyThrusterInjections(const std::vector<Injection>& injections, long long k, double dt, control::Allocator* allocator) {
+  bool changed = false;
+  for (const Injection& in : injections) {
+    if (!in.thruster) continue;
+    const size_t i = static_cast<size_t>(in.thruster_index);
+    // From the step of its start (as --fail-thruster always did) to the step of its end.
+    const bool failed = k >= std::llround(in.start_s / dt) && (in.permanent() || k < std::llround(in.end_s() / dt));
+    if (failed && allocator->health()[i]) {
+      allocator->failThruster(in.thruster_index);
+      changed = true;
+    } else if (!failed && !allocator->health()[i] && !in.permanent() && k == std::llround(in.end_s() / dt)) {
+      std::vector<bool> h = allocator->health();
+      h[i] = true;
+      allocator->setHealth(h);
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+void applySensorInjections(const std::vector<Injection>& injections, double t, nav::SensorSimulator* sensors) {
+  bool out[nav::kSensorKinds] = {false, false, false, false, false};
+  for (const Injection& in : injections) {
+    if (!in.thruster && in.activeAt(t)) out[static_cast<int>(in.sensor)] = true;
+  }
+  for (int i = 0; i < nav::kSensorKinds; ++i) sensors->setOutage(static_cast<nav::SensorKind>(i), out[i]);
 }
 
 }  // namespace holdfast::sim

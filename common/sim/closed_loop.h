@@ -14,18 +14,12 @@
 #include "common/config/setup.h"
 #include "common/control/allocator.h"
 #include "common/model/plant.h"
+#include "common/nav/eskf.h"
+#include "common/nav/sensors.h"
+#include "common/sim/inject.h"
 #include "common/sim/metrics.h"
 
 namespace holdfast::sim {
-
-struct ThrusterFailure {
-  int index = 0;
-  double time_s = 0.0;
-};
-
-// "I@T": thruster I (0-based) fails at simulated time T s. Throws
-// config::ConfigError naming the flag and the text.
-ThrusterFailure parseThrusterFailure(const std::string& text, int thrusters);
 
 // Everything a run needs, built from a validated configuration.
 struct RunSetup {
@@ -35,9 +29,18 @@ struct RunSetup {
   model::PlantOptions plant_options;
   config::ScenarioSpec scenario;
   Tolerances tolerances;
-  std::vector<ThrusterFailure> failures;
+  std::vector<Injection> injections;       // --inject, --fail-thruster
   std::vector<std::string> thruster_names;
   double u_max = 8.0;
+  // Sensors and thrusters (issue #11): "ideal" gives the controller the
+  // true state and the plant the commanded thrust.
+  bool realistic_sensors = false;
+  nav::SensorSuite sensors;
+  nav::FilterOptions filter;
+  std::vector<model::ThrusterSpec> esc;    // thrust model t200; empty: ideal
+  std::string sensorSuite() const { return realistic_sensors ? "realistic" : "ideal"; }
+  std::string thrusterModel() const { return esc.empty() ? "ideal" : "t200"; }
+  HoldWindow holdWindow() const;
 };
 
 // From the merged config; the scenario is its default_scenario.
@@ -60,5 +63,13 @@ struct RunHooks {
 };
 
 RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks = {});
+
+// The (x, y, z, psi) block of a navigation covariance of (eta, nu).
+Eigen::Matrix4d navCov4(const nav::Cov12& c);
+// Thruster faults due at step k (a failure starts, or a timed one ends);
+// true when the health changed.
+bool applyThrusterInjections(const std::vector<Injection>& injections, long long k, double dt, control::Allocator* allocator);
+// Sensor outages for the sample that starts at t.
+void applySensorInjections(const std::vector<Injection>& injections, double t, nav::SensorSimulator* sensors);
 
 }  // namespace holdfast::sim

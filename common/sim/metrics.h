@@ -36,6 +36,14 @@ struct StepRecord {
   bool time_limit_hit = false;
   Vec6 disturbance_estimate = Vec6::Zero();
   std::vector<bool> healthy;
+  // Navigation (issue #11): what the controller was given. Under sensors
+  // "ideal" est is the truth and nav_cov zero.
+  State est = State::Zero();
+  bool nav_valid = true;
+  int nav_health = 1;                       // nav::NavHealth
+  Eigen::Matrix4d nav_cov = Eigen::Matrix4d::Zero();  // of (x, y, z, psi)
+  long long nav_rejected = 0;               // measurements the gates refused so far
+  ThrustVec esc_us;                         // thrust model t200: the ESC commands
 };
 
 struct Tolerances {
@@ -64,7 +72,29 @@ struct Metrics {
   double sim_s = 0.0;
   long long steps = 0;
   long long solver_time_limit_hits = 0;
+  long long no_navigation_steps = 0;        // zero thrust: no navigation estimate yet
+  // Navigation and station keeping (issue #11), over the hold window
+  // (t >= hold_start_s to the end); null where the run has none.
+  bool realistic_sensors = false;
+  std::optional<double> nav_err_h_rms_m, nav_err_h_p95_m, nav_err_depth_p95_m, nav_err_heading_p95_rad;
+  std::optional<double> nav_nees_mean, nav_within_3sigma_frac;
+  int nav_nees_dim = 4;                     // over (x, y, z, psi)
+  long long nav_outliers_rejected = 0;
+  std::optional<double> hold_err_h_rms_m, hold_err_h_p95_m, hold_err_depth_p95_m, hold_err_heading_p95_rad;
+  std::optional<double> thrust_tv_per_s;
+  std::optional<double> inject_max_err_h_m, inject_recovery_s;
 };
+
+// What the navigation and hold figures need besides the steps.
+struct HoldWindow {
+  double hold_start_s = 20.0;
+  bool realistic_sensors = false;
+  // The first injected fault, if any: [start, end) (end infinite: permanent).
+  bool have_fault = false;
+  double fault_start_s = 0.0, fault_end_s = 0.0;
+};
+// Fills the issue #11 figures of m from the steps.
+void addNavigationMetrics(Metrics* m, const std::vector<StepRecord>& steps, double dt, const HoldWindow& w);
 
 // `final_state`: the state after the last period (the run's end).
 Metrics computeMetrics(const std::vector<StepRecord>& steps, const State& final_state, double dt,

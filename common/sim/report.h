@@ -23,6 +23,9 @@ struct RunInfo {
   std::vector<std::string> thruster_names;
   double paper_lbmpc_settle_s = 0.0;
   std::string output_dir;
+  std::string sensors = "ideal";      // issue #11: the sensor suite
+  std::string thrusters = "ideal";    // and the thrust model
+  std::vector<std::string> injections;
 };
 
 void writeCsv(std::ostream& out, const std::vector<StepRecord>& steps, const std::vector<std::string>& thruster_names);

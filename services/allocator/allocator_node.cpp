@@ -19,18 +19,16 @@ int runAllocator(const AllocatorNodeOptions& o) {
   const config::LoadedConfig lc = loadConfigOrExit(name, o.common.config_file);
   const config::Actuators act = config::actuators(lc.merged);
   const double dt = lc.merged.control().sample_period_s();
-  std::vector<std::pair<int, double>> failures;
+  std::vector<sim::Injection> injections;
   try {
-    for (const auto& f : o.failures) {
-      const sim::ThrusterFailure tf = sim::parseThrusterFailure(f, act.count());
-      failures.emplace_back(tf.index, tf.time_s);
-    }
+    for (const auto& f : o.failures) injections.push_back(sim::parseThrusterFailureFlag(f, act.count()));
+    for (const auto& f : o.injections) injections.push_back(sim::parseInjection(f, act.count()));
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
     return 2;
   }
   const double timeout = o.timeout_s > 0 ? o.timeout_s : act.command_timeout_s;
-  control::Allocator allocator({act.allocation, act.max_thrust_n, act.slew_rate_n_per_s, dt});
+  control::Allocator allocator(config::allocatorOptions(lc.merged));
   const int n = act.count();
 
   auto participant = makeParticipant(name, o.common);
@@ -85,12 +83,11 @@ int runAllocator(const AllocatorNodeOptions& o) {
     watchdog.answered(step);
   };
   const auto applyFailures = [&](long long step) {
-    bool changed = false;
-    for (const auto& [index, t] : failures) {
-      if (allocator.health()[static_cast<size_t>(index)] && step >= std::llround(t / dt)) {
-        allocator.failThruster(index);
-        changed = true;
-        spdlog::warn("{}: thruster {} ({}) failed at step {}", name, index, act.names[static_cast<size_t>(index)], step);
+    const std::vector<bool> before = allocator.health();
+    const bool changed = sim::applyThrusterInjections(injections, step, dt, &allocator);
+    for (size_t i = 0; i < before.size(); ++i) {
+      if (before[i] != allocator.health()[i]) {
+        spdlog::warn("{}: thruster {} ({}) {} at step {}", name, i, act.names[i], before[i] ? "failed" : "is back", step);
       }
     }
     if (changed) {

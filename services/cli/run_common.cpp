@@ -45,7 +45,19 @@ void addRunFlags(CLI::App* app, RunFlags* f) {
   app->add_flag("--json", f->json, "Print the summary as one JSON object (progress goes to stderr)");
   app->add_flag("--no-plot", f->no_plot, "Skip the PNG plot");
   app->add_option("--csv", f->csv, "Also write the per-step CSV here");
-  app->add_option("--fail-thruster", f->failures, "Kill thruster I at simulated time T s: I@T (repeatable)");
+  app->add_option("--fail-thruster", f->failures, "Kill thruster I at simulated time T s: I@T (repeatable; = --inject thruster:I@T)");
+  app->add_option("--inject", f->injections,
+                  "A fault: KIND@T[+DURATION], KIND dvl, fix, depth, imu (the sensor goes silent) or thruster:I; "
+                  "permanent without +DURATION (repeatable)");
+  optionalString(app, "--sensors", &o.sensors, "ideal | realistic (default: the profile's)");
+  optionalString(app, "--thrusters", &o.thrusters, "ideal | t200 (default: the profile's)");
+}
+
+std::vector<sim::Injection> parseInjections(const RunFlags& f, int thrusters) {
+  std::vector<sim::Injection> out;
+  for (const auto& t : f.failures) out.push_back(sim::parseThrusterFailureFlag(t, thrusters));
+  for (const auto& t : f.injections) out.push_back(sim::parseInjection(t, thrusters));
+  return out;
 }
 
 std::string sourcePath(const std::string& rel) { return std::string(HOLDFAST_SOURCE_DIR) + "/" + rel; }
@@ -64,6 +76,9 @@ sim::RunInfo runInfo(const std::string& prefix, const RunFlags& f, const config:
   info.u_max = setup.u_max;
   info.thruster_names = setup.thruster_names;
   info.paper_lbmpc_settle_s = setup.scenario.paper_lbmpc_settle_s;
+  info.sensors = setup.sensorSuite();
+  info.thrusters = setup.thrusterModel();
+  for (const auto& in : setup.injections) info.injections.push_back(in.text);
   return info;
 }
 

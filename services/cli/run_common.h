@@ -21,7 +21,11 @@ struct RunFlags {
   bool no_plot = false;
   std::string csv;
   std::vector<std::string> failures;  // --fail-thruster I@T
+  std::vector<std::string> injections;  // --inject KIND@T[+DURATION]
 };
+
+// The run's faults from --fail-thruster and --inject; throws ConfigError.
+std::vector<sim::Injection> parseInjections(const RunFlags& f, int thrusters);
 
 // --config --profile --controller --scenario --initial --setpoint --disturbance
 // --mass-scale --damping-scale --duration --feedforward --deadline-ms --seed

@@ -81,7 +81,7 @@ int runSil(const SilFlags& f) {
   }
   const config::Config& c = lc.merged;
   try {
-    for (const auto& fail : f.run.failures) sim::parseThrusterFailure(fail, static_cast<int>(setup.allocator.s.cols()));
+    setup.injections = parseInjections(f.run, static_cast<int>(setup.allocator.s.cols()));
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "holdfast sil: %s\n", e.what());
     return 2;

@@ -20,9 +20,7 @@ int runSim(const RunFlags& f) {
   try {
     lc = config::loadForRun(f.config_file, f.profile, f.overrides);
     setup = sim::makeRunSetup(lc.merged);
-    for (const auto& fail : f.failures) {
-      setup.failures.push_back(sim::parseThrusterFailure(fail, static_cast<int>(setup.allocator.s.cols())));
-    }
+    setup.injections = parseInjections(f, static_cast<int>(setup.allocator.s.cols()));
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "holdfast sim: %s\n", e.what());
     return 2;

@@ -96,8 +96,8 @@ struct Rollout {
     State next;
     const long long n0 = k * 20;
     ThrustVec u = ThrustVec::Zero(1);
-    plant.step(x, u, Vec6::Zero(), &next, [&](double t, const State& xs, const State& xd) {
-      sensors.observe(n0 + std::llround(t / 0.001), xs, xd);
+    plant.step(x, u, Vec6::Zero(), &next, [&](int i, const State& xs, const State& xd) {
+      sensors.observe(n0 + i, xs, xd);
     });
     x = next;
     ++k;
@@ -122,7 +122,7 @@ TEST(Sensors, RatesLatenciesAndDeterminism) {
     State next;
     const long long n0 = a.k * 20;
     a.plant.step(a.x, ThrustVec::Zero(1), Vec6::Zero(), &next,
-                 [&](double t, const State& xs, const State& xd) { a.sensors.observe(n0 + std::llround(t / 0.001), xs, xd); });
+                 [&](int j, const State& xs, const State& xd) { a.sensors.observe(n0 + j, xs, xd); });
     a.x = next;
     ++a.k;
     const SensorFrame f = a.sensors.deliver(a.k * 0.02);
@@ -252,8 +252,8 @@ TEST(Navigator, ALateMeasurementGivesTheSameStateAsOneOnTime) {
   for (int i = 0; i < 3000; ++i) {  // 60 s
     State next;
     const long long n0 = on_time.k * 20;
-    on_time.plant.step(on_time.x, ThrustVec::Zero(1), Vec6::Zero(), &next, [&](double t, const State& xs, const State& xd) {
-      on_time.sensors.observe(n0 + std::llround(t / 0.001), xs, xd);
+    on_time.plant.step(on_time.x, ThrustVec::Zero(1), Vec6::Zero(), &next, [&](int j, const State& xs, const State& xd) {
+      on_time.sensors.observe(n0 + j, xs, xd);
     });
     on_time.x = next;
     ++on_time.k;
