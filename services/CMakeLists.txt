@@ -22,6 +22,7 @@ target_compile_definitions(holdfast_cli PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_S
 find_package(spdlog REQUIRED)
 add_library(holdfast_service STATIC
   common/messages.cpp
+  common/nav_messages.cpp
   common/service.cpp
   common/step_assembler.cpp)
 target_link_libraries(holdfast_service
@@ -34,7 +35,7 @@ add_library(holdfast_logdata STATIC cli/log_data.cpp)
 target_link_libraries(holdfast_logdata PUBLIC holdfast_service holdfast_telemetry holdfast_config PRIVATE holdfast_warnings)
 
 # The five processes of the design, named exactly holdfast-<service>.
-foreach(svc plant disturbance controller allocator logger)
+foreach(svc plant disturbance controller allocator logger navigator)
   add_executable(holdfast_${svc} ${svc}/main.cpp ${svc}/${svc}_node.cpp)
   set_target_properties(holdfast_${svc} PROPERTIES OUTPUT_NAME holdfast-${svc})
   target_link_libraries(holdfast_${svc} PRIVATE holdfast_service holdfast_sim holdfast_util holdfast_warnings)

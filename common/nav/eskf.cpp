@@ -374,7 +374,10 @@ NavEstimate Navigator::estimate(double t) {
   NavEstimate out = counters_;
   out.t = t;
   out.initialised = initialised_;
-  for (int k = 0; k < kSensorKinds; ++k) out.age_s[static_cast<size_t>(k)] = t - last_accepted_t_[static_cast<size_t>(k)];
+  for (int k = 0; k < kSensorKinds; ++k) {
+    const double last = last_accepted_t_[static_cast<size_t>(k)];
+    out.age_s[static_cast<size_t>(k)] = std::isfinite(last) ? t - last : -1.0;  // -1: never
+  }
   if (!initialised_) {
     out.health = NavHealth::kInitialising;
     out.detail = counters_.resets > 0 ? "filter reset after a non-finite state: waiting for attitude, depth and a fix"
@@ -409,7 +412,8 @@ NavEstimate Navigator::estimate(double t) {
   std::string stale;
   bool imu_stale = false;
   for (int k = 0; k < kSensorKinds; ++k) {
-    if (out.age_s[static_cast<size_t>(k)] > o_.stale_after_s[static_cast<size_t>(k)]) {
+    const double age = out.age_s[static_cast<size_t>(k)];
+    if (age < 0.0 || age > o_.stale_after_s[static_cast<size_t>(k)]) {
       stale += std::string(stale.empty() ? "" : ", ") + toString(static_cast<SensorKind>(k));
       if (k == static_cast<int>(SensorKind::kImu)) imu_stale = true;
     }

@@ -73,7 +73,7 @@ struct NavEstimate {
   Cov12 covariance = Cov12::Zero();        // of (eta, nu)
   NavHealth health = NavHealth::kInitialising;
   std::string detail;                      // why not OK
-  std::array<double, kSensorKinds> age_s{};        // since the last accepted sample (inf: never)
+  std::array<double, kSensorKinds> age_s{};        // since the last accepted sample (-1: never)
   std::array<long long, kSensorKinds> accepted{};  // since start
   std::array<long long, kSensorKinds> rejected{};  // by the NIS gate, since start
   long long too_old = 0;                   // older than history_s: dropped

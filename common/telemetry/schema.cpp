@@ -43,6 +43,13 @@ const std::map<std::string, std::string>& channelTypes() {
       {t::kActuatorCommand, ActuatorCommand::descriptor()->full_name()},
       {t::kControllerStatus, ControllerStatus::descriptor()->full_name()},
       {t::kAllocatorStatus, AllocatorStatus::descriptor()->full_name()},
+      {t::kNavigationState, NavigationState::descriptor()->full_name()},
+      {t::kImu, Imu::descriptor()->full_name()},
+      {t::kAttitude, Attitude::descriptor()->full_name()},
+      {t::kDepth, Depth::descriptor()->full_name()},
+      {t::kDvl, Dvl::descriptor()->full_name()},
+      {t::kPositionFix, PositionFix::descriptor()->full_name()},
+      {t::kSensorSync, SensorSync::descriptor()->full_name()},
       {kRunChannel, RunInfo::descriptor()->full_name()},
       {kLoggerChannel, LoggerStats::descriptor()->full_name()},
   };

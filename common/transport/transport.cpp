@@ -31,6 +31,13 @@
 #include "common/transport/security.h"
 #include "idl/ActuatorCommandPubSubTypes.h"
 #include "idl/AllocatorStatusPubSubTypes.h"
+#include "idl/AttitudePubSubTypes.h"
+#include "idl/DepthPubSubTypes.h"
+#include "idl/DvlPubSubTypes.h"
+#include "idl/ImuPubSubTypes.h"
+#include "idl/NavigationStatePubSubTypes.h"
+#include "idl/PositionFixPubSubTypes.h"
+#include "idl/SensorSyncPubSubTypes.h"
 #include "idl/ControllerStatusPubSubTypes.h"
 #include "idl/DisturbancePubSubTypes.h"
 #include "idl/SetpointPubSubTypes.h"
@@ -68,6 +75,13 @@ HOLDFAST_TOPIC_TYPE(ThrustCommand)
 HOLDFAST_TOPIC_TYPE(ActuatorCommand)
 HOLDFAST_TOPIC_TYPE(ControllerStatus)
 HOLDFAST_TOPIC_TYPE(AllocatorStatus)
+HOLDFAST_TOPIC_TYPE(Imu)
+HOLDFAST_TOPIC_TYPE(Attitude)
+HOLDFAST_TOPIC_TYPE(Depth)
+HOLDFAST_TOPIC_TYPE(Dvl)
+HOLDFAST_TOPIC_TYPE(PositionFix)
+HOLDFAST_TOPIC_TYPE(SensorSync)
+HOLDFAST_TOPIC_TYPE(NavigationState)
 #undef HOLDFAST_TOPIC_TYPE
 
 }  // namespace
@@ -90,7 +104,40 @@ bool allFinite(const ThrustCommand& s) {
 }
 template <>
 bool allFinite(const ActuatorCommand& s) {
-  return std::isfinite(s.sim_time_s()) && finite(s.thrust());
+  return std::isfinite(s.sim_time_s()) && finite(s.thrust()) && finite(s.esc_us());
+}
+template <>
+bool allFinite(const Imu& s) {
+  return std::isfinite(s.sim_time_s()) && std::isfinite(s.measured_time_s()) && finite(s.gyro()) && finite(s.accel());
+}
+template <>
+bool allFinite(const Attitude& s) {
+  return std::isfinite(s.sim_time_s()) && std::isfinite(s.measured_time_s()) && finite(s.rpy());
+}
+template <>
+bool allFinite(const Depth& s) {
+  return std::isfinite(s.sim_time_s()) && std::isfinite(s.measured_time_s()) && std::isfinite(s.pressure_pa()) &&
+         std::isfinite(s.depth_m());
+}
+template <>
+bool allFinite(const Dvl& s) {
+  return std::isfinite(s.sim_time_s()) && std::isfinite(s.measured_time_s()) && finite(s.velocity()) &&
+         finite(s.covariance()) && std::isfinite(s.figure_of_merit()) && std::isfinite(s.altitude_m());
+}
+template <>
+bool allFinite(const PositionFix& s) {
+  return std::isfinite(s.sim_time_s()) && std::isfinite(s.measured_time_s()) && finite(s.position()) &&
+         std::isfinite(s.sigma_m());
+}
+template <>
+bool allFinite(const SensorSync& s) {
+  return std::isfinite(s.sim_time_s());
+}
+template <>
+bool allFinite(const NavigationState& s) {
+  return std::isfinite(s.sim_time_s()) && finite(s.eta()) && finite(s.nu()) && finite(s.covariance()) &&
+         finite(s.age_s()) && finite(s.gyro_bias()) && finite(s.accel_bias()) &&
+         std::isfinite(s.heading_bias()) && std::isfinite(s.horizontal_sigma_m());
 }
 template <>
 bool allFinite(const ControllerStatus& s) {
@@ -503,6 +550,13 @@ HOLDFAST_INSTANTIATE(ThrustCommand)
 HOLDFAST_INSTANTIATE(ActuatorCommand)
 HOLDFAST_INSTANTIATE(ControllerStatus)
 HOLDFAST_INSTANTIATE(AllocatorStatus)
+HOLDFAST_INSTANTIATE(Imu)
+HOLDFAST_INSTANTIATE(Attitude)
+HOLDFAST_INSTANTIATE(Depth)
+HOLDFAST_INSTANTIATE(Dvl)
+HOLDFAST_INSTANTIATE(PositionFix)
+HOLDFAST_INSTANTIATE(SensorSync)
+HOLDFAST_INSTANTIATE(NavigationState)
 #undef HOLDFAST_INSTANTIATE
 
 }  // namespace holdfast::transport

@@ -6,7 +6,8 @@
 //
 // T is one of the generated topic types (idl/*.idl): holdfast::msg::VehicleState,
 // Disturbance, Setpoint, ThrustCommand, ActuatorCommand, ControllerStatus,
-// AllocatorStatus.
+// AllocatorStatus, Imu, Attitude, Depth, Dvl, PositionFix, SensorSync,
+// NavigationState.
 #pragma once
 
 #include <chrono>
@@ -34,6 +35,14 @@ inline constexpr const char* kThrustCommand = "rt/holdfast/thrust_command";
 inline constexpr const char* kActuatorCommand = "rt/holdfast/actuator_command";
 inline constexpr const char* kControllerStatus = "rt/holdfast/controller_status";
 inline constexpr const char* kAllocatorStatus = "rt/holdfast/allocator_status";
+// Issue #11: the sensors, the lockstep sync marker, and the estimate.
+inline constexpr const char* kImu = "rt/holdfast/imu";
+inline constexpr const char* kAttitude = "rt/holdfast/attitude";
+inline constexpr const char* kDepth = "rt/holdfast/depth";
+inline constexpr const char* kDvl = "rt/holdfast/dvl";
+inline constexpr const char* kPositionFix = "rt/holdfast/position_fix";
+inline constexpr const char* kSensorSync = "rt/holdfast/sensor_sync";
+inline constexpr const char* kNavigationState = "rt/holdfast/navigation_state";
 }  // namespace topic
 
 // Wakes a service's loop when any of its readers has a sample.

@@ -11,6 +11,7 @@
 #include "common/model/allocation.h"
 #include "common/util/json.h"
 #include "services/common/messages.h"
+#include "services/common/nav_messages.h"
 
 namespace holdfast::service {
 
@@ -36,7 +37,8 @@ int runAllocator(const AllocatorNodeOptions& o) {
   const std::string qos = controlProfile(o.common);
   using transport::Ordering;
   auto command_in = participant->reader<msg::ThrustCommand>(transport::topic::kThrustCommand, qos, &notifier, Ordering::kStrictStep);
-  auto state_in = participant->reader<msg::VehicleState>(transport::topic::kVehicleState, qos, &notifier, Ordering::kStrictStep);
+  // Step numbering: the steps the controller answers (the navigator's).
+  auto state_in = participant->reader<msg::NavigationState>(transport::topic::kNavigationState, qos, &notifier, Ordering::kStrictStep);
   auto actuator_out = participant->writer<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos);
   auto status_out = participant->writer<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, "lockstep");
   if (!waitFor(notifier, o.common.ready_timeout_s, [&] {
@@ -65,6 +67,9 @@ int runAllocator(const AllocatorNodeOptions& o) {
     putThrust(a.thrust(), out.u);
     for (int i = 0; i < n && i < 16; ++i) a.saturated()[static_cast<size_t>(i)] = out.saturated[static_cast<size_t>(i)];
     a.timed_out(out.timed_out);
+    a.thrust_model(act.t200() ? 1 : 0);
+    a.esc_us().fill(0.0);
+    for (int i = 0; i < n && i < 16 && i < out.esc_us.size(); ++i) a.esc_us()[static_cast<size_t>(i)] = out.esc_us(i);
     a.state_stamp_ns(stamp);
     actuator_out->write(a);
     msg::AllocatorStatus st;
@@ -100,7 +105,7 @@ int runAllocator(const AllocatorNodeOptions& o) {
 
   while (!stopRequested()) {
     notifier.waitUntil(Clock::now() + std::chrono::milliseconds(5));
-    msg::VehicleState s;
+    msg::NavigationState s;
     Clock::time_point arrived;
     while (state_in->take(&s, &arrived)) watchdog.onState(s.step(), arrived);
     msg::ThrustCommand cmd;

@@ -109,6 +109,34 @@ LogData readLog(const std::string& path) {
           msg::Setpoint m;
           ok = decodeInto<telemetry::Setpoint>(ev.data, &m);
           if (ok) d.setpoints.emplace_back(ev.timestamp_us, m);
+        } else if (ev.channel == t::kNavigationState) {
+          msg::NavigationState m;
+          ok = decodeInto<telemetry::NavigationState>(ev.data, &m);
+          if (ok) d.steps->add(m);
+        } else if (ev.channel == t::kImu) {
+          msg::Imu m;
+          ok = decodeInto<telemetry::Imu>(ev.data, &m);
+          if (ok) d.sensors[m.step()].imu.push_back(m);
+        } else if (ev.channel == t::kAttitude) {
+          msg::Attitude m;
+          ok = decodeInto<telemetry::Attitude>(ev.data, &m);
+          if (ok) d.sensors[m.step()].attitude.push_back(m);
+        } else if (ev.channel == t::kDepth) {
+          msg::Depth m;
+          ok = decodeInto<telemetry::Depth>(ev.data, &m);
+          if (ok) d.sensors[m.step()].depth.push_back(m);
+        } else if (ev.channel == t::kDvl) {
+          msg::Dvl m;
+          ok = decodeInto<telemetry::Dvl>(ev.data, &m);
+          if (ok) d.sensors[m.step()].dvl.push_back(m);
+        } else if (ev.channel == t::kPositionFix) {
+          msg::PositionFix m;
+          ok = decodeInto<telemetry::PositionFix>(ev.data, &m);
+          if (ok) d.sensors[m.step()].fix.push_back(m);
+        } else if (ev.channel == t::kSensorSync) {
+          msg::SensorSync m;
+          ok = decodeInto<telemetry::SensorSync>(ev.data, &m);
+          if (ok) d.sensors[m.step()].sync = m;
         } else if (ev.channel == t::kVehicleStateTelemetry) {
           msg::VehicleState m;
           ok = decodeInto<telemetry::VehicleState>(ev.data, &m);

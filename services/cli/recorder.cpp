@@ -14,11 +14,13 @@ Recorder::Recorder(transport::Participant& p, bool realtime, int thrusters) : n_
   actuator_ = p.reader<msg::ActuatorCommand>(t::kActuatorCommand, qos, &notifier_, Ordering::kAny, q);
   status_ = p.reader<msg::ControllerStatus>(t::kControllerStatus, "logger", &notifier_, Ordering::kAny, q);
   health_ = p.reader<msg::AllocatorStatus>(t::kAllocatorStatus, "logger", &notifier_, Ordering::kAny, q);
+  navigation_ = p.reader<msg::NavigationState>(t::kNavigationState, qos, &notifier_, Ordering::kAny, q);
 }
 
 bool Recorder::matched() const {
   return state_->matchedWriters() > 0 && disturbance_->matchedWriters() > 0 && command_->matchedWriters() > 0 &&
-         actuator_->matchedWriters() > 0 && status_->matchedWriters() > 0 && health_->matchedWriters() > 0;
+         actuator_->matchedWriters() > 0 && status_->matchedWriters() > 0 && health_->matchedWriters() > 0 &&
+         navigation_->matchedWriters() > 0;
 }
 
 long long Recorder::drain() {
@@ -34,6 +36,8 @@ long long Recorder::drain() {
   while (status_->take(&st)) steps_.add(st);
   msg::AllocatorStatus h;
   while (health_->take(&h)) steps_.add(h);
+  msg::NavigationState nv;
+  while (navigation_->take(&nv)) steps_.add(nv);
   return steps_.newestStep();
 }
 
@@ -45,7 +49,8 @@ std::string Recorder::lastSteps() const {
 
 long long Recorder::dropped() const {
   return state_->counters().dropped() + disturbance_->counters().dropped() + command_->counters().dropped() +
-         actuator_->counters().dropped() + status_->counters().dropped() + health_->counters().dropped();
+         actuator_->counters().dropped() + status_->counters().dropped() + health_->counters().dropped() +
+         navigation_->counters().dropped();
 }
 
 }  // namespace holdfast::cli

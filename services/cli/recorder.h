@@ -37,6 +37,7 @@ class Recorder {
   std::unique_ptr<transport::Reader<msg::ActuatorCommand>> actuator_;
   std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_;
   std::unique_ptr<transport::Reader<msg::AllocatorStatus>> health_;
+  std::unique_ptr<transport::Reader<msg::NavigationState>> navigation_;
   service::StepAssembler steps_;
 };
 

@@ -1,4 +1,5 @@
 // holdfast replay LOG --into-controller [--config FILE] [--tolerance X] [--plot]
+// holdfast replay LOG --into-navigator [--config FILE] [--tolerance X] [--json]
 // holdfast replay LOG --publish [--rate X] [--domain N]
 #include <unistd.h>
 
@@ -23,6 +24,7 @@
 #include "services/cli/run_common.h"
 #include "services/cli/supervisor.h"
 #include "services/common/messages.h"
+#include "services/common/nav_messages.h"
 
 namespace holdfast::cli {
 
@@ -31,6 +33,7 @@ namespace {
 struct ReplayFlags {
   std::string log;
   bool into_controller = false;
+  bool into_navigator = false;
   bool publish = false;
   std::string config_file;
   double tolerance = 1e-9;
@@ -57,20 +60,56 @@ struct ChunkResult {
   long long last_step = -1;
 };
 
+// What the controller was given at step k: the recorded navigation state
+// (issue #11), or, in logs from before it, the plant's state (the truth it
+// was given then). nullopt when the log has neither.
+struct ControllerState {
+  model::State x;
+  bool valid = true;
+  double t = 0.0;
+};
+std::optional<ControllerState> controllerState(const LogData& d, long long k) {
+  const auto& nav = d.steps->navigation();
+  if (!nav.empty()) {
+    const auto it = nav.find(k);
+    if (it == nav.end()) return std::nullopt;
+    return ControllerState{service::stateOf(it->second), it->second.initialised(), it->second.sim_time_s()};
+  }
+  const auto it = d.steps->states().find(k);
+  if (it == d.steps->states().end()) return std::nullopt;
+  return ControllerState{service::stateOf(it->second), true, it->second.sim_time_s()};
+}
+
+// The thrusters' lagged thrust the controller held before step k: its
+// filter over the applied thrust of steps up to k - 2 (it updates at each
+// step with the previous one's), from the first recorded.
+model::ThrustVec thrustEstimate(const LogData& d, const control::ControllerOptions& co, long long k) {
+  const int n = static_cast<int>(co.s.cols());
+  model::ThrustVec est = model::ThrustVec::Zero(n);
+  if (!(co.mpc.thruster_time_constant_s > 0.0)) return est;
+  const double beta = std::exp(-co.sample_period_s / co.mpc.thruster_time_constant_s);
+  for (const auto& [j, a] : d.steps->actuators()) {
+    if (j > k - 2) break;
+    est = beta * est + (1.0 - beta) * service::thrustOf(a.thrust(), n);
+  }
+  return est;
+}
+
 // The controller's state before step k as the log recorded it, when the log
 // holds everything it needs (else nullopt).
-std::optional<control::Controller::Snapshot> recordedSnapshot(const LogData& d, long long k, size_t plan_size,
-                                                              bool optimizer) {
+std::optional<control::Controller::Snapshot> recordedSnapshot(const LogData& d, const control::ControllerOptions& co,
+                                                              long long k, size_t plan_size, bool optimizer) {
   const auto& st = d.steps->statuses();
   const auto now = st.find(k), before = st.find(k - 1);
-  const auto x_prev = d.steps->states().find(k - 1);
-  if (now == st.end() || before == st.end() || x_prev == d.steps->states().end()) return std::nullopt;
+  const auto x_prev = controllerState(d, k - 1);
+  if (now == st.end() || before == st.end() || !x_prev || !x_prev->valid) return std::nullopt;
   if (d.steps->commands().count(k - 1) == 0) return std::nullopt;
   control::Controller::Snapshot s;
   s.integral = service::vec6(now->second.integral());
   s.disturbance_estimate = service::vec6(before->second.disturbance_estimate());
   s.have_prev = true;
-  s.x_prev = service::stateOf(x_prev->second);
+  s.x_prev = x_prev->x;
+  s.thrust_est = thrustEstimate(d, co, k);
   if (optimizer) {
     if (now->second.warm_start().size() != plan_size) return std::nullopt;
     s.warm = now->second.warm_start();
@@ -97,7 +136,6 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
   auto controller = std::make_unique<control::Controller>(co);
   const bool optimizer = control::usesOptimizer(co.kind);
   const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
-  const auto& states = d.steps->states();
   const auto& commands = d.steps->commands();
   const auto& actuators = d.steps->actuators();
   const auto& healths = d.steps->healths();
@@ -110,7 +148,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
   }
   for (size_t i = begin; i < end; ++i) {
     const long long k = keys[i];
-    const auto& st = states.at(k);
+    const ControllerState st = *controllerState(d, k);
     const auto& cmd = commands.at(k);
     if (last_processed >= 0 && last_processed != k - 1 && commands.find(k - 1) == commands.end()) {
       // The recorded controller was gone and came back: a new process, fresh state.
@@ -125,8 +163,9 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
     }
     control::ControlInput in;
     in.step = k;
-    in.time_s = st.sim_time_s();
-    in.x = service::stateOf(st);
+    in.time_s = st.t;
+    in.x = st.x;
+    in.state_valid = st.valid;
     const auto s = statuses.find(k);
     in.eta_d = s != statuses.end() ? service::vec6(s->second.eta_d()) : sc.setpoint_eta;
     if (const auto dist = disturbances.find(k); dist != disturbances.end()) in.tau_e_inertial = service::vec6(dist->second.tau_e());
@@ -172,14 +211,81 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
       ++r.law_diffs;
       ++r.law_diff_reasons[std::string("recorded ") + statusName(rec_status) + ", replayed " + control::toString(out.status)];
     }
-    if (f.plot) r.series.emplace_back(k, st.sim_time_s(), rec, out.thrust);
+    if (f.plot) r.series.emplace_back(k, st.t, rec, out.thrust);
   }
   r.end = controller->snapshot();
   r.last_step = last_processed;
   return r;
 }
 
-int intoController(const ReplayFlags& f, const LogData& d) {
+// The recorded sensor samples into a fresh navigation filter, step by step,
+// each estimate compared with the recorded one; the replayed estimates then
+// take the recorded ones' place as the controller's input. Returns the
+// report as JSON fields ("key":value,...) and prints it unless --json.
+struct NavigatorReplay {
+  long long steps = 0;
+  double max_abs_eta = 0.0, max_abs_nu = 0.0, max_abs_cov = 0.0;
+  long long beyond = 0, first_beyond = -1;
+};
+
+int intoNavigator(const ReplayFlags& f, LogData* d, NavigatorReplay* out) {
+  if (d->sensors.empty() || d->steps->navigation().empty()) {
+    std::fprintf(stderr, "holdfast replay: --into-navigator: %s has no sensor samples (a log recorded with sensors "
+                         "\"ideal\", or before issue #11)\n", f.log.c_str());
+    return 2;
+  }
+  nav::FilterOptions fo;
+  double dt = 0.02;
+  try {
+    const config::LoadedConfig lc = f.config_file.empty()
+                                        ? config::loadConfigText(d->run.config_text(), f.log + " (recorded configuration)")
+                                        : config::loadConfig(f.config_file);
+    fo = config::filterOptions(lc.merged);
+    dt = lc.merged.control().sample_period_s();
+  } catch (const config::ConfigError& e) {
+    std::fprintf(stderr, "holdfast replay: %s\n", e.what());
+    return 2;
+  }
+  nav::Navigator navigator(fo);
+  std::vector<msg::NavigationState> replayed;
+  for (const auto& [k, rec] : d->steps->navigation()) {
+    nav::SensorFrame frame;
+    if (const auto it = d->sensors.find(k); it != d->sensors.end()) {
+      for (const auto& m : it->second.imu) service::addToFrame(m, &frame);
+      for (const auto& m : it->second.attitude) service::addToFrame(m, &frame);
+      for (const auto& m : it->second.depth) service::addToFrame(m, &frame);
+      for (const auto& m : it->second.dvl) service::addToFrame(m, &frame);
+      for (const auto& m : it->second.fix) service::addToFrame(m, &frame);
+    }
+    msg::NavigationState m = service::toMessage(navigator.step(static_cast<double>(k) * dt, frame), k);
+    m.state_stamp_ns(rec.state_stamp_ns());
+    double d_eta = 0, d_nu = 0, d_cov = 0;
+    for (size_t i = 0; i < 6; ++i) {
+      d_eta = std::max(d_eta, std::abs(m.eta()[i] - rec.eta()[i]));
+      d_nu = std::max(d_nu, std::abs(m.nu()[i] - rec.nu()[i]));
+    }
+    for (size_t i = 0; i < 144; ++i) d_cov = std::max(d_cov, std::abs(m.covariance()[i] - rec.covariance()[i]));
+    if (m.initialised() != rec.initialised()) d_eta = std::numeric_limits<double>::infinity();
+    out->max_abs_eta = std::max(out->max_abs_eta, d_eta);
+    out->max_abs_nu = std::max(out->max_abs_nu, d_nu);
+    out->max_abs_cov = std::max(out->max_abs_cov, d_cov);
+    if (std::max({d_eta, d_nu, d_cov}) > f.tolerance) {
+      ++out->beyond;
+      if (out->first_beyond < 0) out->first_beyond = k;
+    }
+    ++out->steps;
+    replayed.push_back(m);
+  }
+  for (const auto& m : replayed) d->steps->add(m);  // the controller acts on these now
+  if (!f.json) {
+    std::printf("replay of %s into the navigator: %lld steps, max |d eta| %.3g, max |d nu| %.3g, max |d covariance| %.3g; "
+                "%lld beyond %g%s\n", f.log.c_str(), out->steps, out->max_abs_eta, out->max_abs_nu, out->max_abs_cov,
+                out->beyond, f.tolerance, out->beyond == 0 ? ": the filter reproduces the recorded estimates" : "");
+  }
+  return 0;
+}
+
+int intoController(const ReplayFlags& f, const LogData& d, const NavigatorReplay* nav_replay = nullptr) {
   // The configuration: the one recorded in the log, or a changed one.
   config::LoadedConfig lc;
   const bool recorded = f.config_file.empty();
@@ -246,8 +352,8 @@ int intoController(const ReplayFlags& f, const LogData& d) {
   const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
 
   std::vector<long long> keys;  // the steps the controller answered
-  for (const auto& [k, st] : d.steps->states()) {
-    if (d.steps->commands().count(k)) keys.push_back(k);
+  for (const auto& [k, c] : d.steps->commands()) {
+    if (controllerState(d, k)) keys.push_back(k);
   }
   // With the recorded configuration the run splits into chunks, each started
   // from the controller state the log recorded there, and the seams are
@@ -257,7 +363,7 @@ int intoController(const ReplayFlags& f, const LogData& d) {
   std::vector<std::optional<control::Controller::Snapshot>> starts{std::nullopt};
   for (int j = 1; j < jobs; ++j) {
     for (size_t i = std::max(cuts.back() + 1, keys.size() * static_cast<size_t>(j) / static_cast<size_t>(jobs)); i < keys.size(); ++i) {
-      if (auto s = recordedSnapshot(d, keys[i], plan_size, optimizer); s && keys[i - 1] == keys[i] - 1) {
+      if (auto s = recordedSnapshot(d, co, keys[i], plan_size, optimizer); s && keys[i - 1] == keys[i] - 1) {
         cuts.push_back(i);
         starts.push_back(std::move(s));
         break;
@@ -338,7 +444,7 @@ int intoController(const ReplayFlags& f, const LogData& d) {
     }
   }
 
-  const bool ok = beyond == 0;
+  const bool ok = beyond == 0 && (nav_replay == nullptr || nav_replay->beyond == 0);
   if (f.json) {
     JsonWriter j;
     j.beginObject();
@@ -354,7 +460,14 @@ int intoController(const ReplayFlags& f, const LogData& d) {
     for (const auto& [r, c] : law_diff_reasons) j.field(r, c);
     j.endObject();
     j.field("wall_s", wall).field("sim_s", sim_s).field("realtime_factor", wall > 0 ? sim_s / wall : 0.0);
-    j.field("plot", plot_path).field("within_tolerance", ok);
+    if (nav_replay != nullptr) {
+      j.key("navigator").beginObject();
+      j.field("steps_compared", nav_replay->steps).field("max_abs_eta_difference", nav_replay->max_abs_eta);
+      j.field("max_abs_nu_difference", nav_replay->max_abs_nu).field("max_abs_covariance_difference", nav_replay->max_abs_cov);
+      j.field("steps_beyond_tolerance", nav_replay->beyond).field("first_step_beyond_tolerance", nav_replay->first_beyond);
+      j.endObject();
+    }
+    j.field("plot", plot_path).field("within_tolerance", ok && (nav_replay == nullptr || nav_replay->beyond == 0));
     j.endObject();
     std::cout << j.str() << "\n";
   } else {
@@ -402,8 +515,9 @@ int publish(const ReplayFlags& f, const LogData& d) {
     return 2;
   }
   namespace t = transport::topic;
-  // The controller's inputs, as the vehicle would give them.
-  auto state = p->writer<msg::VehicleState>(t::kVehicleState, "realtime");
+  // The controller's inputs, as the vehicle would give them: the recorded
+  // navigation state (logs from before issue #11: the plant's state as it).
+  auto state = p->writer<msg::NavigationState>(t::kNavigationState, "realtime");
   auto dist = p->writer<msg::Disturbance>(t::kDisturbance, "realtime");
   auto act = p->writer<msg::ActuatorCommand>(t::kActuatorCommand, "realtime");
   auto health = p->writer<msg::AllocatorStatus>(t::kAllocatorStatus, "lockstep");
@@ -432,8 +546,9 @@ int publish(const ReplayFlags& f, const LogData& d) {
     if (const auto a = d.steps->actuators().find(k - 1); a != d.steps->actuators().end()) act->write(a->second);
     if (const auto h = d.steps->healths().find(k - 1); h != d.steps->healths().end()) health->write(h->second);
     if (const auto di = d.steps->disturbances().find(k); di != d.steps->disturbances().end()) dist->write(di->second);
-    msg::VehicleState out = s;
-    out.stamp_ns(service::steadyNanos());
+    const auto nv = d.steps->navigation().find(k);
+    msg::NavigationState out = nv != d.steps->navigation().end() ? nv->second : service::truthMessage(s);
+    out.state_stamp_ns(service::steadyNanos());
     state->write(out);
     ++published;
   }
@@ -442,8 +557,8 @@ int publish(const ReplayFlags& f, const LogData& d) {
 }
 
 int runReplay(const ReplayFlags& f) {
-  if (f.into_controller == f.publish) {
-    std::fprintf(stderr, "holdfast replay: give exactly one of --into-controller and --publish\n");
+  if ((f.into_controller || f.into_navigator) == f.publish) {
+    std::fprintf(stderr, "holdfast replay: give exactly one of --into-controller, --into-navigator and --publish\n");
     return 2;
   }
   if (!(f.tolerance >= 0.0) || !std::isfinite(f.tolerance)) {
@@ -465,6 +580,12 @@ int runReplay(const ReplayFlags& f) {
     std::fprintf(stderr, "holdfast replay: nothing to replay in %s\n", f.log.c_str());
     return 1;
   }
+  if (f.into_navigator) {
+    NavigatorReplay nr;
+    if (const int rc = intoNavigator(f, &d, &nr); rc != 0) return rc;
+    const int rc = intoController(f, d, &nr);
+    return rc == 0 && nr.beyond > 0 ? 1 : rc;
+  }
   return f.into_controller ? intoController(f, d) : publish(f, d);
 }
 
@@ -477,6 +598,8 @@ void addReplayCommand(CLI::App& root, std::vector<Command>& out) {
                 "recorded topics on DDS");
   r->add_option("log", f->log, "Log file")->required();
   r->add_flag("--into-controller", f->into_controller, "Run the controller in-process on the recorded inputs");
+  r->add_flag("--into-navigator", f->into_navigator,
+              "Run the navigation filter on the recorded sensor samples, then the controller on its estimates");
   r->add_flag("--publish", f->publish, "Re-publish the recorded inputs of the controller on DDS");
   r->add_option("--config", f->config_file, "A changed configuration (default: the one recorded in the log)");
   r->add_option("--tolerance", f->tolerance, "Largest |du| (N) that counts as the same command")->capture_default_str();

@@ -157,20 +157,24 @@ int runSil(const SilFlags& f) {
     }
     return a;
   };
-  for (const char* svc : {"holdfast-logger", "holdfast-disturbance", "holdfast-allocator", "holdfast-controller", "holdfast-plant"}) {
+  for (const char* svc : {"holdfast-logger", "holdfast-disturbance", "holdfast-allocator", "holdfast-controller",
+                          "holdfast-navigator", "holdfast-plant"}) {
     Child ch;
     ch.name = svc;
     ch.argv = common(svc);
     ch.log_file = dir + "/" + svc + ".log";
     if (ch.name == "holdfast-plant") {
-      // controller, disturbance, allocator, logger and this recorder
-      ch.argv.insert(ch.argv.end(), {"--wait-subscribers", "5", "--start-signal"});
+      // The readers of the true state: disturbance, logger, this recorder,
+      // and the navigator when it passes the truth through (sensors ideal).
+      ch.argv.insert(ch.argv.end(), {"--wait-subscribers", setup.realistic_sensors ? "3" : "4", "--start-signal"});
+      for (const auto& in : f.run.injections) ch.argv.insert(ch.argv.end(), {"--inject", in});
     }
     if (ch.name == "holdfast-logger") {
       ch.argv.insert(ch.argv.end(), {"--out", dir + "/holdfast.lcm", "--profile-name", info.profile, "--mode", info.mode});
     }
     if (ch.name == "holdfast-allocator") {
       for (const auto& fail : f.run.failures) ch.argv.insert(ch.argv.end(), {"--fail-thruster", fail});
+      for (const auto& in : f.run.injections) ch.argv.insert(ch.argv.end(), {"--inject", in});
     }
     sup.add(std::move(ch));
   }
@@ -232,9 +236,9 @@ int runSil(const SilFlags& f) {
       const model::Vec6 e = model::poseError(x.head<6>(), setup.scenario.setpoint_eta);
       int alive = 0;
       for (const auto& ch : sup.children()) alive += ch.running ? 1 : 0;
-      std::fprintf(stderr, "%sholdfast sil: t = %6.2f / %.1f s   position error %7.3f m   %d/5 processes   %s",
+      std::fprintf(stderr, "%sholdfast sil: t = %6.2f / %.1f s   position error %7.3f m   %d/%zu processes   %s",
                    tty ? "\r" : "", static_cast<double>(std::max(k, 0LL)) * dt, setup.scenario.duration_s,
-                   e.head<3>().norm(), alive, tty ? "" : "\n");
+                   e.head<3>().norm(), alive, sup.children().size(), tty ? "" : "\n");
       std::fflush(stderr);
     }
     const Child* plant = sup.find("holdfast-plant");
@@ -280,6 +284,7 @@ int runSil(const SilFlags& f) {
   const double wall = statNumber(plant->stats, "wall_s");
   sim::Metrics m = sim::computeMetrics(records, final_state, dt, setup.tolerances,
                                        std::isfinite(wall) ? wall : std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
+  sim::addNavigationMetrics(&m, records, dt, setup.holdWindow());
   // DDS figures from every process's STATS, and the recorder's own.
   long long dropped = recorder->dropped(), lost = 0;
   for (const auto& ch : sup.children()) {

@@ -1,5 +1,9 @@
 #include "services/common/step_assembler.h"
 
+#include <cmath>
+
+#include "common/sim/closed_loop.h"
+
 namespace holdfast::service {
 
 void StepAssembler::add(const msg::VehicleState& m) {
@@ -45,12 +49,27 @@ std::vector<sim::StepRecord> StepAssembler::records(long long total, const model
       r.solve_ms = c->second.solve_time_ms();
       r.step_ms = r.solve_ms;
       r.solved = r.law == control::ActiveLaw::kOptimizer;
+      // No margin where no law ran (zero thrust), as the in-process run records it.
+      if (r.law == control::ActiveLaw::kHold) r.contraction_margin = std::nan("");
     } else {
       r.law = control::ActiveLaw::kHold;  // no command for this step (the controller was gone)
       r.optimizer = false;
     }
-    if (const auto a = actuators_.find(k); a != actuators_.end()) held = thrustOf(a->second.thrust(), n_);
+    if (const auto a = actuators_.find(k); a != actuators_.end()) {
+      held = thrustOf(a->second.thrust(), n_);
+      if (a->second.thrust_model() == 1) r.esc_us = thrustOf(a->second.esc_us(), n_);
+    }
     r.u_applied = held;
+    // What the controller was given (issue #11); a log without the topic:
+    // the truth, as the controller had it then.
+    r.est = r.x;
+    if (const auto nv = navigation_.find(k); nv != navigation_.end()) {
+      r.est = stateOf(nv->second);
+      r.nav_valid = nv->second.initialised();
+      r.nav_health = nv->second.health();
+      r.nav_cov = sim::navCov4(covarianceOf(nv->second));
+      for (long long rej : nv->second.rejected()) r.nav_rejected += rej;
+    }
     if (const auto h = healths_.find(k); h != healths_.end()) {
       for (int i = 0; i < n_; ++i) healthy[static_cast<size_t>(i)] = h->second.healthy()[static_cast<size_t>(i)];
     }

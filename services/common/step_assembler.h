@@ -7,6 +7,7 @@
 
 #include "common/sim/metrics.h"
 #include "services/common/messages.h"
+#include "services/common/nav_messages.h"
 
 namespace holdfast::service {
 
@@ -20,6 +21,7 @@ class StepAssembler {
   void add(const msg::ControllerStatus& m) { statuses_[m.step()] = m; }
   void add(const msg::AllocatorStatus& m) { healths_[m.step()] = m; }
   void add(const msg::Setpoint&) {}
+  void add(const msg::NavigationState& m) { navigation_[m.step()] = m; }
 
   // Records for steps [0, total) (total < 0: up to the newest state) and the
   // state after the last one. Where no actuator command was recorded for a
@@ -37,6 +39,7 @@ class StepAssembler {
   const std::map<long long, msg::ActuatorCommand>& actuators() const { return actuators_; }
   const std::map<long long, msg::ControllerStatus>& statuses() const { return statuses_; }
   const std::map<long long, msg::AllocatorStatus>& healths() const { return healths_; }
+  const std::map<long long, msg::NavigationState>& navigation() const { return navigation_; }
 
  private:
   int n_;
@@ -46,6 +49,7 @@ class StepAssembler {
   std::map<long long, msg::ActuatorCommand> actuators_;
   std::map<long long, msg::ControllerStatus> statuses_;
   std::map<long long, msg::AllocatorStatus> healths_;
+  std::map<long long, msg::NavigationState> navigation_;
   long long newest_ = -1;
 };
 

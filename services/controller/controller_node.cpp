@@ -7,6 +7,7 @@
 #include "common/config/setup.h"
 #include "common/util/json.h"
 #include "services/common/messages.h"
+#include "services/common/nav_messages.h"
 
 namespace holdfast::service {
 
@@ -57,7 +58,9 @@ int runController(const ControllerNodeOptions& o) {
   transport::Notifier notifier;
   const std::string qos = controlProfile(o.common);
   using transport::Ordering;
-  auto state_in = participant->reader<msg::VehicleState>(transport::topic::kVehicleState, qos, &notifier, Ordering::kStrictStep);
+  // The state it acts on is the navigation filter's estimate (issue #11;
+  // under sensors "ideal" the truth, passed through by the navigator).
+  auto state_in = participant->reader<msg::NavigationState>(transport::topic::kNavigationState, qos, &notifier, Ordering::kStrictStep);
   auto actuator_in = participant->reader<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos, &notifier, Ordering::kStrictStep);
   auto health_in = participant->reader<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, "lockstep", &notifier, Ordering::kStrictStep);
   auto disturbance_in = participant->reader<msg::Disturbance>(transport::topic::kDisturbance, qos, &notifier, Ordering::kStrictStep);
@@ -118,7 +121,7 @@ int runController(const ControllerNodeOptions& o) {
     drainInputs();
     // Only the newest state counts: older ones were answered by the
     // allocator's timeout or are simply stale.
-    msg::VehicleState s, newest;
+    msg::NavigationState s, newest;
     Clock::time_point arrived, newest_arrived;
     bool have = false;
     while (state_in->take(&s, &arrived)) {
@@ -155,6 +158,7 @@ int runController(const ControllerNodeOptions& o) {
     in.step = k;
     in.time_s = newest.sim_time_s();
     in.x = stateOf(newest);
+    in.state_valid = newest.initialised();
     in.eta_d = eta_d;
     if (const auto* d = truth ? disturbance.find(k) : disturbance.latest(); d != nullptr) in.tau_e_inertial = *d;
     if (const auto* u = continuing ? applied.find(k - 1) : nullptr; u != nullptr) {
@@ -175,7 +179,7 @@ int runController(const ControllerNodeOptions& o) {
     cmd.law(code(out.law));
     cmd.status(code(out.status));
     cmd.solve_time_ms(out.solve.solve_time_s * 1e3);
-    cmd.state_stamp_ns(newest.stamp_ns());
+    cmd.state_stamp_ns(newest.state_stamp_ns());
     command_out->write(cmd);
     last_commanded = k;
     ++processed;

@@ -13,6 +13,7 @@
 #include "common/util/json.h"
 #include "idl/telemetry_convert.h"
 #include "services/common/messages.h"
+#include "services/common/nav_messages.h"
 
 namespace holdfast::service {
 
@@ -122,6 +123,14 @@ int runLogger(const LoggerNodeOptions& o) {
     channels.push_back(subscribe<msg::ActuatorCommand, tel::ActuatorCommand>(*participant, t::kActuatorCommand, qos, &notifier, &keep));
     channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, "logger", &notifier, &keep));
     channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, "logger", &notifier, &keep));
+    // Issue #11: the sensors, the sync marker and the estimate.
+    channels.push_back(subscribe<msg::NavigationState, tel::NavigationState>(*participant, t::kNavigationState, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::Imu, tel::Imu>(*participant, t::kImu, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::Attitude, tel::Attitude>(*participant, t::kAttitude, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::Depth, tel::Depth>(*participant, t::kDepth, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::Dvl, tel::Dvl>(*participant, t::kDvl, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::PositionFix, tel::PositionFix>(*participant, t::kPositionFix, qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::SensorSync, tel::SensorSync>(*participant, t::kSensorSync, qos, &notifier, &keep));
   }
   std::printf("LOG %s\n", o.out.c_str());
   std::fflush(stdout);

@@ -6,6 +6,8 @@
 #include <thread>
 
 #include "common/config/setup.h"
+#include "common/sim/closed_loop.h"
+#include "services/common/nav_messages.h"
 #include "common/sim/metrics.h"
 #include "common/util/json.h"
 
@@ -20,6 +22,20 @@ int PlantNode::run() {
   const double dt = c.control().sample_period_s();
   const model::Plant plant(config::plantVehicle(c, sc), act.allocation, {dt, c.plant().internal_step_s()});
   const long long total = std::llround(sc.duration_s / dt);
+  // Issue #11: the vehicle's sensors and thrusters.
+  std::unique_ptr<nav::SensorSimulator> sensors;
+  std::vector<sim::Injection> injections;
+  try {
+    if (config::realisticSensors(c)) sensors = std::make_unique<nav::SensorSimulator>(config::sensorSuite(c), c.plant().internal_step_s());
+    for (const auto& f : o_.injections) {
+      const sim::Injection in = sim::parseInjection(f, act.count());
+      if (!in.thruster) injections.push_back(in);
+    }
+  } catch (const config::ConfigError& e) {
+    spdlog::error("{}: {}", name, e.what());
+    return 2;
+  }
+  model::ThrusterBank bank(act.esc);
 
   auto participant = makeParticipant(name, o_.common);
   transport::Notifier notifier;
@@ -32,9 +48,24 @@ int PlantNode::run() {
                                                                transport::Ordering::kStrictStep);
   auto disturbance_in = participant->reader<msg::Disturbance>(transport::topic::kDisturbance, qos, &notifier,
                                                               transport::Ordering::kStrictStep);
+  namespace t = transport::topic;
+  std::unique_ptr<transport::Writer<msg::Imu>> imu_out;
+  std::unique_ptr<transport::Writer<msg::Attitude>> attitude_out;
+  std::unique_ptr<transport::Writer<msg::Depth>> depth_out;
+  std::unique_ptr<transport::Writer<msg::Dvl>> dvl_out;
+  std::unique_ptr<transport::Writer<msg::PositionFix>> fix_out;
+  std::unique_ptr<transport::Writer<msg::SensorSync>> sync_out;
+  if (sensors) {
+    imu_out = participant->writer<msg::Imu>(t::kImu, "sensors");
+    attitude_out = participant->writer<msg::Attitude>(t::kAttitude, "sensors");
+    depth_out = participant->writer<msg::Depth>(t::kDepth, "sensors");
+    dvl_out = participant->writer<msg::Dvl>(t::kDvl, "sensors");
+    fix_out = participant->writer<msg::PositionFix>(t::kPositionFix, "sensors");
+    sync_out = participant->writer<msg::SensorSync>(t::kSensorSync, qos);
+  }
   if (!waitFor(notifier, o_.common.ready_timeout_s, [&] {
         return state_out->matchedReaders() >= o_.wait_subscribers && actuator_in->matchedWriters() >= 1 &&
-               disturbance_in->matchedWriters() >= 1;
+               disturbance_in->matchedWriters() >= 1 && (!sync_out || sync_out->matchedReaders() >= 1);
       })) {
     spdlog::error("{}: peers not matched within {} s (state readers {}/{}, allocator {}, disturbance {})", name,
                   o_.common.ready_timeout_s, state_out->matchedReaders(), o_.wait_subscribers,
@@ -49,6 +80,7 @@ int PlantNode::run() {
   State x;
   x << sc.initial_eta, sc.initial_nu;
   ThrustVec u = ThrustVec::Zero(act.count());
+  ThrustVec esc = ThrustVec::Constant(act.count(), act.esc.empty() ? 0.0 : act.esc.front().esc_neutral_us);
   Vec6 tau_e = Vec6::Zero();
   long long late = 0, held_disturbance = 0;
   std::vector<double> latency_ms;
@@ -65,6 +97,17 @@ int PlantNode::run() {
     m.stamp_ns(steadyNanos());
     state_out->write(m);
     if (ops::isTelemetryStep(k, dt, telemetry_hz)) telemetry_out->write(m);
+    if (sensors) {
+      // What reached the vehicle computer by this sample, then the count.
+      SensorMessages sm = toMessages(sensors->deliver(static_cast<double>(k) * dt), k, static_cast<double>(k) * dt);
+      for (const auto& x : sm.imu) imu_out->write(x);
+      for (const auto& x : sm.attitude) attitude_out->write(x);
+      for (const auto& x : sm.depth) depth_out->write(x);
+      for (const auto& x : sm.dvl) dvl_out->write(x);
+      for (const auto& x : sm.fix) fix_out->write(x);
+      sm.sync.state_stamp_ns(m.stamp_ns());
+      sync_out->write(sm.sync);
+    }
     return m.stamp_ns();
   };
 
@@ -88,6 +131,7 @@ int PlantNode::run() {
           }
         }
         u = thrustOf(a.thrust(), act.count());  // the newest command is held
+        esc = thrustOf(a.esc_us(), act.count());
       }
       msg::Disturbance d;
       while (disturbance_in->take(&d)) {
@@ -115,7 +159,12 @@ int PlantNode::run() {
     }
     if (stopRequested()) break;
     State next;
-    const model::PlantStatus ps = plant.step(x, u, tau_e, &next);
+    if (sensors) sim::applySensorInjections(injections, static_cast<double>(k) * dt, sensors.get());
+    const long long n0 = k * plant.substeps();
+    const model::SubstepObserver observe = [&](int i, const State& xs, const State& xd) { sensors->observe(n0 + i, xs, xd); };
+    const model::SubstepObserver none;
+    const model::PlantStatus ps = act.esc.empty() ? plant.step(x, u, tau_e, &next, sensors ? observe : none)
+                                                  : plant.stepEsc(x, &bank, esc, tau_e, &next, sensors ? observe : none);
     if (ps != model::PlantStatus::kOk) {
       spdlog::error("{}: step {}: {}", name, k, model::toString(ps));
       rc = 1;
