@@ -46,6 +46,11 @@ holdfast_test(holdfast_nav_test LABEL unit
   SOURCES nav/nav_test.cpp
   LIBS holdfast_nav)
 
+# Closed loops on the realistic sensors and T200 thrusters (in process, a few seconds each).
+holdfast_test(holdfast_station_keeping_test LABEL unit
+  SOURCES nav/station_keeping_test.cpp
+  LIBS holdfast_sim)
+
 holdfast_test(holdfast_ops_test LABEL unit
   SOURCES ops/setpoint_test.cpp
   LIBS holdfast_control)

@@ -155,7 +155,7 @@ void SensorSimulator::observe(long long n, const State& x, const State& xdot) {
     fix_gm_x_ = a * fix_gm_x_ + q * rng_.gaussian();
     fix_gm_y_ = a * fix_gm_y_ + q * rng_.gaussian();
     const Vec3 white = gaussian3();
-    const bool outlier = rng_.uniform() < s.outlier_probability;
+    const bool outlier = rng_.uniform() < s.outlier_probability || fix_outliers_;
     const double sx = rng_.uniform() < 0.5 ? -1.0 : 1.0, sy = rng_.uniform() < 0.5 ? -1.0 : 1.0;
     FixSample m;
     m.t = t;

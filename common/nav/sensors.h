@@ -147,6 +147,8 @@ class SensorSimulator {
   // A sensor that stops (outage on) or comes back (off); an IMU outage stops it too.
   void setOutage(SensorKind k, bool out) { outage_[static_cast<int>(k)] = out; }
   bool outage(SensorKind k) const { return outage_[static_cast<int>(k)]; }
+  // A burst of fix outliers: while on, every fix is an outlier.
+  void setFixOutliers(bool on) { fix_outliers_ = on; }
   const SensorSuite& suite() const { return suite_; }
   // The biases drawn at start (the truth the filter estimates).
   const Vec3& gyroBias() const { return gyro_bias_; }
@@ -165,6 +167,7 @@ class SensorSimulator {
   double h_;
   model::GaussianRng rng_;
   bool outage_[kSensorKinds] = {false, false, false, false, false};
+  bool fix_outliers_ = false;
   Vec3 gyro_bias_ = Vec3::Zero(), accel_bias_ = Vec3::Zero();
   double fix_gm_x_ = 0.0, fix_gm_y_ = 0.0;
   long long imu_every_, attitude_every_, depth_every_, dvl_every_, fix_every_;

@@ -193,10 +193,17 @@ bool applyThrusterInjections(const std::vector<Injection>& injections, long long
 
 void applySensorInjections(const std::vector<Injection>& injections, double t, nav::SensorSimulator* sensors) {
   bool out[nav::kSensorKinds] = {false, false, false, false, false};
+  bool outliers = false;
   for (const Injection& in : injections) {
-    if (!in.thruster && in.activeAt(t)) out[static_cast<int>(in.sensor)] = true;
+    if (in.thruster || !in.activeAt(t)) continue;
+    if (in.fix_outliers) {
+      outliers = true;
+    } else {
+      out[static_cast<int>(in.sensor)] = true;
+    }
   }
   for (int i = 0; i < nav::kSensorKinds; ++i) sensors->setOutage(static_cast<nav::SensorKind>(i), out[i]);
+  sensors->setFixOutliers(outliers);
 }
 
 }  // namespace holdfast::sim

@@ -23,7 +23,7 @@ bool number(const std::string& s, double* out) {
 Injection parseInjection(const std::string& text, int thrusters) {
   const auto bad = [&](const std::string& why) {
     return config::ConfigError("command line --inject = '" + text + "': " + why +
-                               " (expected KIND@T[+DURATION], KIND one of dvl, fix, depth, imu, thruster:I)");
+                               " (expected KIND@T[+DURATION], KIND one of dvl, fix, depth, imu, fix_outliers, thruster:I)");
   };
   Injection in;
   in.text = text;
@@ -39,6 +39,9 @@ Injection parseInjection(const std::string& text, int thrusters) {
     in.thruster_index = static_cast<int>(i);
   } else if (kind == "imu" || kind == "dvl" || kind == "fix" || kind == "depth") {
     nav::parseSensorKind(kind, &in.sensor);
+  } else if (kind == "fix_outliers") {
+    in.sensor = nav::SensorKind::kFix;
+    in.fix_outliers = true;
   } else {
     throw bad("unknown kind '" + kind + "'");
   }

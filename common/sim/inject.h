@@ -1,5 +1,6 @@
 // Fault injection for sim and sil (issue #11): --inject KIND@T[+DURATION],
-// KIND one of dvl, fix, depth, imu (the sensor goes silent) or thruster:I
+// KIND one of dvl, fix, depth, imu (the sensor goes silent), fix_outliers
+// (every fix is off by the configured outlier distance) or thruster:I
 // (thruster I gives no thrust). Without +DURATION the fault is permanent.
 // --fail-thruster I@T is thruster:I@T.
 #pragma once
@@ -17,6 +18,7 @@ struct Injection {
   bool thruster = false;
   int thruster_index = -1;     // thruster:I
   nav::SensorKind sensor = nav::SensorKind::kDvl;
+  bool fix_outliers = false;   // fix_outliers: the fix keeps coming, wrong
   double start_s = 0.0;
   double duration_s = std::numeric_limits<double>::infinity();  // permanent
   double end_s() const { return start_s + duration_s; }

@@ -30,6 +30,8 @@ config::LoadedConfig load(const std::string& controller, int horizon, double dur
   o.horizon = horizon;
   o.duration_s = duration;
   o.deadline_ms = 0.0;  // a benchmark waits for every solve
+  o.sensors = "ideal";    // the laws on the true state, thrust as commanded
+  o.thrusters = "ideal";
   config::LoadedConfig lc = config::loadForRun(profile(), "", o);
   if (!mpc_extra.empty()) {
     // "key=value;..." applied to control.mpc for variants.

@@ -102,6 +102,8 @@ TEST(Lbmpc, SettlesTheHeavyScenarioWithinTheThrustLimits) {
   o.scenario = "heavy";
   o.duration_s = 20.0;
   o.deadline_ms = 0.0;
+  o.sensors = "ideal";  // the law on the true state (navigation has its own tests)
+  o.thrusters = "ideal";
   const sim::RunResult r = sim::runClosedLoop(setupFor(o));
   ASSERT_TRUE(r.metrics.settle_time_s.has_value());
   EXPECT_LE(r.metrics.max_abs_u, 8.0);

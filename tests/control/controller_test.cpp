@@ -18,6 +18,8 @@ ControllerOptions options(const std::string& kind, double deadline_s = 0.0) {
   config::RunOverrides o;
   o.controller = kind;
   o.deadline_ms = deadline_s * 1e3;
+  o.sensors = "ideal";    // the laws on the true state, thrust as commanded
+  o.thrusters = "ideal";
   const config::LoadedConfig lc =
       config::loadForRun(holdfast::testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
   return config::controllerOptions(lc.merged);

@@ -71,7 +71,10 @@ TEST(Operator, SetpointIsEchoedHeldAndBadOnesRefused) {
   ASSERT_GT(c.rows.size(), 600u);
   EXPECT_DOUBLE_EQ(c.at(c.rows.size() - 1, "x_d"), 1.0);
   EXPECT_DOUBLE_EQ(c.at(c.rows.size() - 1, "z_d"), 0.5);
-  EXPECT_NEAR(c.at(c.rows.size() - 1, "x"), 1.0, 0.05);  // and it went there
+  // And it went there, as well as its navigation knows where it is
+  // (realistic sensors: horizontal navigation error p95 about 0.3 m).
+  EXPECT_NEAR(c.at(c.rows.size() - 1, "x"), 1.0, 0.5);
+  EXPECT_NEAR(c.at(c.rows.size() - 1, "est_x"), 1.0, 0.1);
 }
 
 TEST(Operator, WithNoVehicleTheSetpointToolSendsNothingAndFails) {

@@ -34,6 +34,11 @@ using testing::sil;
 
 const char* kState[] = {"x", "y", "z", "phi", "theta", "psi", "u", "v", "w", "p", "q", "r"};
 
+// The control chain's own faults, on the true state and ideal thrusters, so
+// that their figures (final error, zero thrust after the last command) are
+// the chain's and not the navigation's (tests/sil/navigation_test.cpp has those).
+const std::string kIdeal = " --sensors ideal --thrusters ideal";
+
 class Equality : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Equality, LockstepSilEqualsSimAtEveryStep) {
@@ -66,7 +71,7 @@ INSTANTIATE_TEST_SUITE_P(Controllers, Equality, ::testing::Values("pd", "pid", "
 
 TEST(Faults, ControllerKilledMeansZeroThrustWithinThreePeriods) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--realtime --duration 6", [](const std::string& dir) {
+  const SilRun r = sil(runs, "--realtime --duration 6" + kIdeal, [](const std::string& dir) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2500));
     ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
   });
@@ -105,7 +110,7 @@ TEST(Faults, ControllerKilledMeansZeroThrustWithinThreePeriods) {
 
 TEST(Faults, FrozenControllerGivesZeroThrustAndResumesWithinTheSlewLimit) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--realtime --duration 7", [](const std::string& dir) {
+  const SilRun r = sil(runs, "--realtime --duration 7" + kIdeal, [](const std::string& dir) {
     const pid_t pid = static_cast<pid_t>(pidOf(dir, "holdfast-controller"));
     std::this_thread::sleep_for(std::chrono::milliseconds(2500));
     ::kill(pid, SIGSTOP);
@@ -145,7 +150,7 @@ TEST(Faults, FrozenControllerGivesZeroThrustAndResumesWithinTheSlewLimit) {
 
 TEST(Faults, RestartedControllerResynchronisesAndTheVehicleSettles) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--realtime --duration 9 --restart", [](const std::string& dir) {
+  const SilRun r = sil(runs, "--realtime --duration 9 --restart" + kIdeal, [](const std::string& dir) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2000));
     ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
   });
@@ -159,7 +164,7 @@ TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
   testing::TempDir runs;
   std::string injected;
   const int domain = testing::freeDomain();
-  const SilRun r = sil(runs, "--realtime --duration 5 --domain " + std::to_string(domain), [&](const std::string&) {
+  const SilRun r = sil(runs, "--realtime --duration 5 --domain " + std::to_string(domain) + kIdeal, [&](const std::string&) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     injected = runCommand(binary("holdfast_test_inject") + " " + std::to_string(domain) + " " +
                           testing::sourcePath("deploy/dds/sil.xml") + " 10").output;
@@ -180,7 +185,7 @@ TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
 
 TEST(Faults, Vectored8SurvivesAThrusterFailure) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--profile vectored8 --initial 2,-2,1.5,0,0,1.0 --fail-thruster 2@3 --duration 20");
+  const SilRun r = sil(runs, "--profile vectored8 --initial 2,-2,1.5,0,0,1.0 --fail-thruster 2@3 --duration 20" + kIdeal);
   ASSERT_EQ(r.exit_code, 0) << r.report();
   EXPECT_FALSE(std::isnan(number(r.json, "settle_time_s"))) << r.json;
   EXPECT_LT(number(r.json, "final_pos_err_m"), 0.05);
@@ -190,7 +195,7 @@ TEST(Faults, Vectored8SurvivesAThrusterFailure) {
 
 TEST(Faults, Sasuv6LosesPitchNamesItAndKeepsTheRest) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--fail-thruster 4@10 --duration 30");  // z_fore
+  const SilRun r = sil(runs, "--fail-thruster 4@10 --duration 30" + kIdeal);  // z_fore
   ASSERT_EQ(r.exit_code, 0) << r.report();
   const std::string alloc = processJson(r.json, "holdfast-allocator");
   EXPECT_NE(alloc.find("\"rank\":5"), std::string::npos) << alloc;
@@ -223,7 +228,8 @@ bool alive(long long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0)
 
 std::vector<long long> servicePids(const std::string& dir) {
   std::vector<long long> out;
-  for (const char* n : {"holdfast-plant", "holdfast-disturbance", "holdfast-controller", "holdfast-allocator", "holdfast-logger"}) {
+  for (const char* n : {"holdfast-plant", "holdfast-disturbance", "holdfast-controller", "holdfast-allocator", "holdfast-logger",
+                        "holdfast-navigator"}) {
     out.push_back(pidOf(dir, n));
   }
   return out;
@@ -240,7 +246,7 @@ TEST(Sil, CtrlCStopsEverythingAndLeavesNoProcessBehind) {
     ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-sil")), SIGINT);
   });
   EXPECT_EQ(r.exit_code, 130);
-  ASSERT_EQ(pids.size(), 5u);
+  ASSERT_EQ(pids.size(), 6u);
   for (long long pid : pids) EXPECT_FALSE(alive(pid)) << pid;
 }
 
@@ -253,7 +259,7 @@ TEST(Sil, KillingTheSupervisorTakesTheServicesWithIt) {
     ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-sil")), SIGKILL);
   });
   EXPECT_NE(r.exit_code, 0);
-  ASSERT_EQ(pids.size(), 5u);
+  ASSERT_EQ(pids.size(), 6u);
   // PR_SET_PDEATHSIG: each service gets SIGTERM when the supervisor dies.
   for (int i = 0; i < 100; ++i) {
     bool any = false;

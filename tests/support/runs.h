@@ -22,6 +22,10 @@ inline config::RunOverrides overrides(const std::string& controller, const std::
   o.initial = initial;
   o.duration_s = duration;
   o.deadline_ms = deadline_ms;  // 0: wait for the solver, so results do not depend on timing
+  // The control laws' own tests: the true state and thrust as commanded
+  // (navigation and thrusters have theirs: tests/nav, tests/sim).
+  o.sensors = "ideal";
+  o.thrusters = "ideal";
   return o;
 }
 

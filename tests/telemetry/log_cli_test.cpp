@@ -129,9 +129,11 @@ TEST_F(LogCli, ReplayReproducesTheRecordedCommandsExactly) {
 TEST_F(LogCli, ReplayWithAChangedTuningShowsWhereItActsDifferently) {
   testing::TempDir out;
   std::string cfg = slurp(std::filesystem::path(log_).parent_path() / "config.pbtxt");
-  const size_t p = cfg.find("input_weight: 0.01");
-  ASSERT_NE(p, std::string::npos);
-  cfg.replace(p, 18, "input_weight: 3");
+  // The weight the run used (sensors realistic: realistic_input_weight, 3), far heavier.
+  const std::string key = "realistic_input_weight: 3";
+  const size_t p = cfg.find(key);
+  ASSERT_NE(p, std::string::npos) << cfg.substr(0, 300);
+  cfg.replace(p, key.size(), "realistic_input_weight: 300");
   spit(out.file("heavier.pbtxt"), cfg);
   const std::string log = out.file("copy.lcm");
   std::filesystem::copy_file(log_, log);
