@@ -41,11 +41,12 @@ def main():
     table = read(sys.argv[1])
     groups = {}
     for r in table:
-        groups.setdefault((r["scenario"], r["feedforward"]), []).append(r)
-    for (scenario, ff), runs in groups.items():
+        groups.setdefault((r.get("suite", "ideal"), r["scenario"], r["feedforward"]), []).append(r)
+    for (suite, scenario, ff), runs in groups.items():
         data = [(r["controller"], r["settle_time_s"], read(r["run_csv"])) for r in runs]
         fig = plt.figure(figsize=(20, 17))
-        fig.suptitle("%s, feedforward %s: trajectories, pose, velocity and thrust per controller" % (scenario, ff))
+        fig.suptitle("%s sensors and thrusters, %s, feedforward %s: trajectories, pose, velocity and thrust per controller"
+                     % (suite, scenario, ff))
         ax3 = fig.add_subplot(4, 5, 1, projection="3d")
         top = fig.add_subplot(4, 5, 2)
         for name, settle, rows in data:
@@ -91,7 +92,7 @@ def main():
             if j == 0:
                 ax.legend(fontsize=6, ncol=2)
         fig.tight_layout(rect=(0, 0, 1, 0.97))
-        fig.savefig(os.path.join(sys.argv[2], "%s-%s.png" % (scenario, ff)), dpi=80)
+        fig.savefig(os.path.join(sys.argv[2], "%s-%s-%s.png" % (suite, scenario, ff)), dpi=80)
         plt.close(fig)
 
 

@@ -78,6 +78,7 @@ std::string summaryJson(const RunInfo& info, const Metrics& m, const std::string
   j.field("run_id", info.run_id).field("mode", info.mode).field("config", info.config_file);
   j.field("profile", info.profile).field("scenario", info.scenario).field("controller", info.controller);
   j.field("feedforward", info.feedforward).field("horizon", info.horizon).field("u_max", info.u_max);
+  j.field("u_min", info.u_min);
   j.field("sensors", info.sensors).field("thrusters", info.thrusters);
   j.key("injections").beginArray();
   for (const auto& in : info.injections) j.value(in);

@@ -20,6 +20,7 @@ struct RunInfo {
   std::string feedforward;
   int horizon = 0;
   double u_max = 0.0;
+  double u_min = 0.0;                 // the most negative thrust limit (t200: reverse is weaker)
   std::vector<std::string> thruster_names;
   double paper_lbmpc_settle_s = 0.0;
   std::string output_dir;

@@ -27,12 +27,15 @@ struct CompareFlags {
   std::vector<std::string> scenarios{"nominal", "moderate", "heavy"};
   std::vector<std::string> controllers{"pd", "pid", "mpc", "lmpc", "lbmpc"};
   std::vector<std::string> feedforwards{"none", "observer"};
+  // ideal: the paper's table (true state, thrust as commanded); realistic:
+  // the same under the realistic sensors and T200 thrusters (issue #11).
+  std::vector<std::string> suites{"ideal", "realistic"};
   std::optional<double> duration_s;
   bool no_plot = false;
 };
 
 struct Row {
-  std::string scenario, feedforward, controller;
+  std::string suite, scenario, feedforward, controller;
   sim::Metrics m;
   double paper_lbmpc = 0.0;
   std::string paper_others;
@@ -59,7 +62,7 @@ std::string paperClaim(const Row& r) {
 int runCompare(const CompareFlags& f) {
   const std::string id = newRunId("compare");
   std::vector<Row> rows;
-  const size_t total = f.scenarios.size() * f.controllers.size() * f.feedforwards.size();
+  size_t total = 0;
   // Load and check everything first: a bad flag or config stops before any run.
   struct Plan {
     Row row;
@@ -67,11 +70,25 @@ int runCompare(const CompareFlags& f) {
   };
   std::vector<Plan> plans;
   std::string notes;  // what the configuration can and cannot do, per scenario
+  std::vector<std::string> suites;
   try {
+    for (const auto& suite : f.suites) {
+      if (suite != "ideal" && suite != "realistic") throw config::ConfigError("--suites: '" + suite + "' is not ideal or realistic");
+      config::RunOverrides probe;
+      const config::LoadedConfig lc = config::loadForRun(f.config_file, f.profile, probe);
+      if (suite == "realistic" && !(lc.merged.sensors().has_realistic() && lc.merged.actuation().has_t200())) {
+        notes += "- The realistic table is left out: this configuration has no sensors.realistic or actuation.t200.\n";
+        continue;
+      }
+      suites.push_back(suite);
+    }
+    for (const auto& suite : suites) {
     for (const auto& sc : f.scenarios) {
       config::RunOverrides base;
       base.scenario = sc;
       base.duration_s = f.duration_s;
+      base.sensors = suite;
+      base.thrusters = suite == "ideal" ? "ideal" : "t200";
       const config::LoadedConfig lc0 = config::loadForRun(f.config_file, f.profile, base);
       const config::ConfigCheck check = config::checkConfig(lc0, sc);
       for (const auto& ff : f.feedforwards) {
@@ -82,6 +99,8 @@ int runCompare(const CompareFlags& f) {
           const config::LoadedConfig lc = config::loadForRun(f.config_file, f.profile, o);
           Plan p;
           p.setup = sim::makeRunSetup(lc.merged);
+          p.row.suite = suite;
+          p.row.suite = suite;
           p.row.scenario = sc;
           p.row.feedforward = ff;
           p.row.controller = ctl;
@@ -92,6 +111,7 @@ int runCompare(const CompareFlags& f) {
           plans.push_back(std::move(p));
         }
       }
+      if (suite != suites.front()) continue;  // the configuration's notes, once
       for (const auto& prob : check.problems) {
         std::fprintf(stderr, "holdfast compare: warning (%s): %s\n", sc.c_str(), prob.c_str());
         notes += "- " + sc + ": " + prob + "\n";
@@ -110,6 +130,8 @@ int runCompare(const CompareFlags& f) {
                  short_axes + " N or N m, body frame at the start attitude; no controller can hold that attitude there.\n";
       }
     }
+    }
+    total = plans.size();
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "holdfast compare: %s\n", e.what());
     return 2;
@@ -120,17 +142,17 @@ int runCompare(const CompareFlags& f) {
   size_t k = 0;
   for (auto& p : plans) {
     ++k;
-    std::fprintf(stderr, "\rholdfast compare: [%2zu/%zu] %-8s %-8s %-6s ...            ", k, total, p.row.scenario.c_str(),
+    std::fprintf(stderr, "\rholdfast compare: [%2zu/%zu] %-9s %-8s %-8s %-6s ...            ", k, total, p.row.suite.c_str(), p.row.scenario.c_str(),
                  p.row.feedforward.c_str(), p.row.controller.c_str());
     std::fflush(stderr);
     const sim::RunResult r = sim::runClosedLoop(p.setup);
     p.row.m = r.metrics;
     p.row.plant_failed = r.plant_failed;
-    p.row.csv = dir + "/runs/" + p.row.scenario + "-" + p.row.feedforward + "-" + p.row.controller + ".csv";
+    p.row.csv = dir + "/runs/" + p.row.suite + "-" + p.row.scenario + "-" + p.row.feedforward + "-" + p.row.controller + ".csv";
     std::ofstream out(p.row.csv);
     sim::writeCsv(out, r.steps, p.setup.thruster_names);
-    std::fprintf(stderr, "\rholdfast compare: [%2zu/%zu] %-8s %-8s %-6s settle %-7s iae %-7s fallbacks %lld\n", k, total,
-                 p.row.scenario.c_str(), p.row.feedforward.c_str(), p.row.controller.c_str(),
+    std::fprintf(stderr, "\rholdfast compare: [%2zu/%zu] %-9s %-8s %-8s %-6s settle %-7s iae %-7s fallbacks %lld\n", k, total,
+                 p.row.suite.c_str(), p.row.scenario.c_str(), p.row.feedforward.c_str(), p.row.controller.c_str(),
                  fmtOpt(r.metrics.settle_time_s).c_str(), fmt(r.metrics.iae).c_str(), r.metrics.fallback_count);
     rows.push_back(p.row);
   }
@@ -138,18 +160,20 @@ int runCompare(const CompareFlags& f) {
   // CSV
   {
     std::ofstream csv(dir + "/compare.csv");
-    csv << "scenario,feedforward,controller,settle_time_s,paper_claim,settle_over_min_time_bound,"
+    csv << "suite,scenario,feedforward,controller,settle_time_s,paper_claim,settle_over_min_time_bound,"
            "settle_over_lower_bound_turning,final_pos_err_m,final_att_err_rad,iae,iae_pos,iae_att,"
-           "thrust_impulse_ns,max_abs_u,fallback_count,deadline_misses,solve_ms_p50,solve_ms_p99,run_csv\n";
+           "thrust_impulse_ns,max_abs_u,fallback_count,deadline_misses,solve_ms_p50,solve_ms_p99,"
+           "hold_err_h_p95_m,nav_err_h_p95_m,thrust_tv_per_s,run_csv\n";
     for (const auto& r : rows) {
       const double st = r.m.settle_time_s.value_or(NAN);
-      csv << r.scenario << "," << r.feedforward << "," << r.controller << "," << fmtOpt(r.m.settle_time_s, 3) << ",\""
+      csv << r.suite << "," << r.scenario << "," << r.feedforward << "," << r.controller << "," << fmtOpt(r.m.settle_time_s, 3) << ",\""
           << paperClaim(r) << "\"," << fmt(st / r.bound_no_turn, 3) << "," << fmt(st / r.bound_turning, 3) << ","
           << fmt(r.m.final_pos_err_m, 5) << "," << fmt(r.m.final_att_err_rad, 5) << "," << fmt(r.m.iae, 3) << ","
           << fmt(r.m.iae_pos, 3) << "," << fmt(r.m.iae_att, 3) << "," << fmt(r.m.thrust_impulse_ns, 2) << ","
           << fmt(r.m.max_abs_u, 4) << "," << r.m.fallback_count << "," << r.m.deadline_misses << ","
           << (r.m.solve_ms_p50 ? fmt(*r.m.solve_ms_p50, 3) : "") << ","
-          << (r.m.solve_ms_p99 ? fmt(*r.m.solve_ms_p99, 3) : "") << "," << r.csv << "\n";
+          << (r.m.solve_ms_p99 ? fmt(*r.m.solve_ms_p99, 3) : "") << "," << fmt(r.m.hold_err_h_p95_m.value_or(NAN), 4) << ","
+          << fmt(r.m.nav_err_h_p95_m.value_or(NAN), 4) << "," << fmt(r.m.thrust_tv_per_s.value_or(NAN), 2) << "," << r.csv << "\n";
     }
   }
 
@@ -158,35 +182,43 @@ int runCompare(const CompareFlags& f) {
   md << "# holdfast compare " << id << "\n\n";
   md << "Profile `" << (f.config_file.empty() ? f.profile : f.config_file)
      << "`. Settling: position error < 0.05 m and every angle error < 0.05 rad from then to the end of the run "
-        "(architecture.md). The paper does not define \"reaches DP\"; its claims are quoted beside ours. "
+        "(architecture.md); under the realistic sensors and T200 thrusters the profile's wider realistic tolerance "
+        "(sasuv6: 0.25 m, 0.1 rad), with the hold columns over t >= 20 s (docs/navigation.md). The paper does not define \"reaches DP\"; its claims are quoted beside ours. "
         "`xbound` is settle time over `min_time_bound_s` (per axis, no turning) and `xturn` over "
         "`lower_bound_turning_s` from `holdfast config check`.\n\n";
   if (!notes.empty()) md << "## What this configuration can do\n\n" << notes << "\n";
   std::string verdicts;
+  for (const auto& suite : suites) {
+  md << "# " << (suite == "ideal" ? "The paper's table: the true state, thrust as commanded (sensors and thrusters ideal)"
+                                  : "Under the realistic sensors and T200 thrusters (the navigation filter's estimate)")
+     << "\n\n";
   for (const auto& sc : f.scenarios) {
     for (const auto& ff : f.feedforwards) {
-      md << "## " << sc << ", feedforward `" << ff << "`\n\n";
+      md << "## " << suite << ": " << sc << ", feedforward `" << ff << "`\n\n";
       md << "| controller | settle [s] | paper's claim | xbound | xturn | final pos [m] | final att [rad] | IAE | "
-            "thrust impulse [N s] | max abs u [N] | fallbacks | deadline misses | solve p50/p99 [ms] |\n";
-      md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+            "thrust impulse [N s] | max abs u [N] | fallbacks | deadline misses | solve p50/p99 [ms] | hold p95 [m] | "
+            "nav p95 [m] | thrust variation [N/s] |\n";
+      md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
       const Row* best = nullptr;
       const Row* lb = nullptr;
       const Row* pid = nullptr;
       for (const auto& r : rows) {
-        if (r.scenario != sc || r.feedforward != ff) continue;
+        if (r.suite != suite || r.scenario != sc || r.feedforward != ff) continue;
         const double st = r.m.settle_time_s.value_or(NAN);
         md << "| " << r.controller << " | " << fmtOpt(r.m.settle_time_s) << " | " << paperClaim(r) << " | "
            << fmt(st / r.bound_no_turn) << " | " << fmt(st / r.bound_turning) << " | " << fmt(r.m.final_pos_err_m, 4)
            << " | " << fmt(r.m.final_att_err_rad, 4) << " | " << fmt(r.m.iae) << " | " << fmt(r.m.thrust_impulse_ns, 1)
            << " | " << fmt(r.m.max_abs_u, 3) << " | " << r.m.fallback_count << " | " << r.m.deadline_misses << " | "
-           << (r.m.solve_ms_p50 ? fmt(*r.m.solve_ms_p50, 3) + " / " + fmt(*r.m.solve_ms_p99, 3) : "-") << " |\n";
+           << (r.m.solve_ms_p50 ? fmt(*r.m.solve_ms_p50, 3) + " / " + fmt(*r.m.solve_ms_p99, 3) : "-") << " | "
+           << fmt(r.m.hold_err_h_p95_m.value_or(NAN), 3) << " | " << fmt(r.m.nav_err_h_p95_m.value_or(NAN), 3) << " | "
+           << fmt(r.m.thrust_tv_per_s.value_or(NAN), 1) << " |\n";
         if (r.m.settle_time_s && (!best || !best->m.settle_time_s || *r.m.settle_time_s < *best->m.settle_time_s)) best = &r;
         if (r.controller == "lbmpc") lb = &r;
         if (r.controller == "pid") pid = &r;
       }
       md << "\n";
       std::ostringstream v;
-      v << "- " << sc << ", `" << ff << "`: ";
+      v << "- " << suite << ", " << sc << ", `" << ff << "`: ";
       if (best == nullptr) {
         v << "no controller settled.";
       } else {
@@ -212,8 +244,9 @@ int runCompare(const CompareFlags& f) {
       md << v.str() << "\n\n";
     }
   }
+  }
   md << "## Verdicts\n\n" << verdicts << "\n";
-  md << "Per-run CSVs are in `runs/`; plots `<scenario>-<feedforward>.png` show trajectories (3D and top view), "
+  md << "Per-run CSVs are in `runs/`; plots `<suite>-<scenario>-<feedforward>.png` show trajectories (3D and top view), "
         "pose, velocities and thrusts per controller.\n";
   writeText(dir + "/compare.md", md.str());
 
@@ -224,7 +257,7 @@ int runCompare(const CompareFlags& f) {
   }
   std::cout << md.str();
   std::fprintf(stderr, "holdfast compare: wrote %s (compare.md, compare.csv%s)\n", dir.c_str(),
-               f.no_plot ? "" : ", <scenario>-<feedforward>.png");
+               f.no_plot ? "" : ", <suite>-<scenario>-<feedforward>.png");
   return 0;
 }
 
@@ -240,6 +273,8 @@ void addCompareCommand(CLI::App& root, std::vector<Command>& out) {
   c->add_option("--scenarios", f->scenarios, "Scenarios to run")->delimiter(',')->capture_default_str();
   c->add_option("--controllers", f->controllers, "Controllers to run")->delimiter(',')->capture_default_str();
   c->add_option("--feedforwards", f->feedforwards, "Feedforward settings")->delimiter(',')->capture_default_str();
+  c->add_option("--suites", f->suites, "ideal (the paper's table) and/or realistic (sensors and T200 thrusters)")
+      ->delimiter(',')->capture_default_str();
   c->add_option_function<double>("--duration", [f](const double& v) { f->duration_s = v; },
                                  "Simulated seconds per run (default: the scenario's)");
   c->add_flag("--no-plot", f->no_plot, "Skip the PNG plots");

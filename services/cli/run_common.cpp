@@ -74,6 +74,8 @@ sim::RunInfo runInfo(const std::string& prefix, const RunFlags& f, const config:
   info.feedforward = c.control().secondary_law().disturbance_feedforward();
   info.horizon = c.control().mpc().horizon();
   info.u_max = setup.u_max;
+  info.u_min = setup.allocator.lower_n.size() > 0 ? setup.allocator.lower_n.minCoeff() : -setup.u_max;
+  if (setup.allocator.upper_n.size() > 0) info.u_max = setup.allocator.upper_n.maxCoeff();
   info.thruster_names = setup.thruster_names;
   info.paper_lbmpc_settle_s = setup.scenario.paper_lbmpc_settle_s;
   info.sensors = setup.sensorSuite();

@@ -11,6 +11,8 @@
 #include "common/config/overrides.h"
 #include "common/config/setup.h"
 #include "common/model/allocation.h"
+#include "common/model/plant.h"
+#include "common/nav/eskf.h"
 #include "common/sim/closed_loop.h"
 #include "common/sim/metrics.h"
 
@@ -173,3 +175,49 @@ BENCHMARK(BM_Sim60s)->Iterations(1)->Unit(benchmark::kSecond);
 }  // namespace
 
 BENCHMARK_MAIN();
+
+// The navigation filter's cost (issue #11): 60 s of a recorded closed loop
+// (sensors realistic, T200), every control step's frame fed to a fresh
+// filter and timed; per IMU sample = the step's time / its IMU samples.
+void BM_NavigatorPerImuSample(benchmark::State& state) {
+  config::RunOverrides o;
+  o.controller = "lbmpc";
+  o.duration_s = 60.0;
+  const config::LoadedConfig lc = config::loadForRun(profile(), "", o);
+  const sim::RunSetup setup = sim::makeRunSetup(lc.merged);
+  // The frames the filter saw: the sensors re-run on the recorded truth.
+  nav::SensorSimulator sensors(setup.sensors, setup.plant_options.internal_step_s);
+  const model::Plant plant(setup.plant, setup.allocator.s, setup.plant_options);
+  model::ThrusterBank bank(setup.esc);
+  const sim::RunResult r = sim::runClosedLoop(setup);
+  std::vector<nav::SensorFrame> frames;
+  model::State x = r.steps.front().x;
+  for (size_t k = 0; k < r.steps.size(); ++k) {
+    const double t = static_cast<double>(k) * setup.plant_options.sample_period_s;
+    frames.push_back(sensors.deliver(t));
+    model::State next;
+    const long long n0 = static_cast<long long>(k) * plant.substeps();
+    plant.stepEsc(x, &bank, r.steps[k].esc_us, r.steps[k].tau_e, &next,
+                  [&](int i, const model::State& xs, const model::State& xd) { sensors.observe(n0 + i, xs, xd); });
+    x = next;
+  }
+  std::vector<double> per_imu_us, late_us;
+  for (auto _ : state) {
+    nav::Navigator navigator(setup.filter);
+    for (size_t k = 0; k < frames.size(); ++k) {
+      const auto t0 = Clock::now();
+      const nav::NavEstimate e = navigator.step(static_cast<double>(k) * setup.plant_options.sample_period_s, frames[k]);
+      const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
+      benchmark::DoNotOptimize(e.eta);
+      if (!frames[k].imu.empty() && navigator.initialised()) per_imu_us.push_back(us / static_cast<double>(frames[k].imu.size()));
+      if (!frames[k].fix.empty() && navigator.initialised()) late_us.push_back(us);
+    }
+  }
+  state.counters["per_imu_p50_us"] = sim::percentile(per_imu_us, 50);
+  state.counters["per_imu_p99_us"] = sim::percentile(per_imu_us, 99);
+  double mx = 0;
+  for (double v : per_imu_us) mx = std::max(mx, v);
+  state.counters["per_imu_max_us"] = mx;
+  state.counters["late_fix_step_p99_us"] = sim::percentile(late_us, 99);
+}
+BENCHMARK(BM_NavigatorPerImuSample)->Iterations(1)->Unit(benchmark::kMillisecond);
