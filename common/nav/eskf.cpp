@@ -75,33 +75,50 @@ Navigator::Entry Navigator::propagate(const Entry& from, const ImuSample& s) con
   const double dt = s.t - from.t;
   const Nominal& x = from.x;
   const Mat3& rm = o_.imu.rotation;
-  const Vec3 w = rm * (s.gyro - x.bg);
-  const Vec3 f = rm * (s.accel - x.ba) - w.cross(w.cross(o_.imu.position_m));
+  // The IMU reports point samples: integrate with the mean of the rate and
+  // of the specific force at both ends (second order). With the end value
+  // alone the 2.7 rad/s yaw of the approach left a 3 degree heading error
+  // that the DVL then made the filter believe (NEES 28 over 300 s).
+  const auto rate = [&](const ImuSample& m) { return Vec3(rm * (m.gyro - x.bg)); };
+  const auto force = [&](const ImuSample& m, const Vec3& w) {
+    return Vec3(rm * (m.accel - x.ba) - w.cross(w.cross(o_.imu.position_m)));
+  };
+  const Vec3 w0 = rate(from.imu), w1 = rate(s);
+  const Vec3 w = 0.5 * (w0 + w1);
   const Mat3 r = x.q.toRotationMatrix();
-  const Vec3 rf = r * f;
+  const Eigen::Quaterniond q1 = (x.q * expRotation(w * dt)).normalized();
+  const Vec3 rf0 = r * force(from.imu, w0), rf1 = q1.toRotationMatrix() * force(s, w1);
+  const Vec3 rf = 0.5 * (rf0 + rf1);
   const Vec3 a = rf + Vec3(0.0, 0.0, kGravity);
-  to.omega = w;
+  to.omega = w1;
   to.prior_x = x;
   to.prior_x.p = x.p + x.v * dt + 0.5 * a * dt * dt;
   to.prior_x.v = x.v + a * dt;
-  to.prior_x.q = (x.q * expRotation(w * dt)).normalized();
+  to.prior_x.q = q1;
   const double decay = std::exp(-dt / o_.fix_gm_time_constant_s);
   to.prior_x.bf = x.bf * decay;
   to.x = to.prior_x;
 
-  ErrorCov fm = ErrorCov::Identity();
-  fm.block<3, 3>(P, V) = Mat3::Identity() * dt;
-  fm.block<3, 3>(V, TH) = -skew(rf) * dt;
-  fm.block<3, 3>(V, BA) = -r * rm * dt;
-  fm.block<3, 3>(TH, BG) = -r * rm * dt;
-  fm.block<2, 2>(BF, BF) = Eigen::Matrix2d::Identity() * decay;
-  ErrorCov q = ErrorCov::Zero();
-  q.block<3, 3>(V, V).diagonal().setConstant(o_.accel_noise_density * o_.accel_noise_density * dt);
-  q.block<3, 3>(TH, TH).diagonal().setConstant(o_.gyro_noise_density * o_.gyro_noise_density * dt);
-  q.block<3, 3>(BG, BG).diagonal().setConstant(o_.gyro_bias_walk_density * o_.gyro_bias_walk_density * dt);
-  q.block<3, 3>(BA, BA).diagonal().setConstant(o_.accel_bias_walk_density * o_.accel_bias_walk_density * dt);
-  q.block<2, 2>(BF, BF).diagonal().setConstant(o_.fix_gm_sigma_m * o_.fix_gm_sigma_m * (1.0 - decay * decay));
-  to.prior_P = fm * from.P * fm.transpose() + q;
+  // P <- F P F^T + Q with F = I plus five blocks (18 x 18 dense would be
+  // 12k multiply-adds per IMU sample; by blocks about a tenth of that).
+  const Mat3 a_vth = -skew(rf) * dt, a_vba = -r * rm * dt, a_thbg = -r * rm * dt;
+  const ErrorCov& p0 = from.P;
+  ErrorCov p1 = p0;  // F P
+  p1.middleRows<3>(P) += dt * p0.middleRows<3>(V);
+  p1.middleRows<3>(V) += a_vth * p0.middleRows<3>(TH) + a_vba * p0.middleRows<3>(BA);
+  p1.middleRows<3>(TH) += a_thbg * p0.middleRows<3>(BG);
+  p1.middleRows<2>(BF) *= decay;
+  ErrorCov p2 = p1;  // (F P) F^T
+  p2.middleCols<3>(P) += dt * p1.middleCols<3>(V);
+  p2.middleCols<3>(V) += p1.middleCols<3>(TH) * a_vth.transpose() + p1.middleCols<3>(BA) * a_vba.transpose();
+  p2.middleCols<3>(TH) += p1.middleCols<3>(BG) * a_thbg.transpose();
+  p2.middleCols<2>(BF) *= decay;
+  p2.block<3, 3>(V, V).diagonal().array() += o_.accel_noise_density * o_.accel_noise_density * dt;
+  p2.block<3, 3>(TH, TH).diagonal().array() += o_.gyro_noise_density * o_.gyro_noise_density * dt;
+  p2.block<3, 3>(BG, BG).diagonal().array() += o_.gyro_bias_walk_density * o_.gyro_bias_walk_density * dt;
+  p2.block<3, 3>(BA, BA).diagonal().array() += o_.accel_bias_walk_density * o_.accel_bias_walk_density * dt;
+  p2.block<2, 2>(BF, BF).diagonal().array() += o_.fix_gm_sigma_m * o_.fix_gm_sigma_m * (1.0 - decay * decay);
+  to.prior_P = p2;
   to.prior_P = 0.5 * (to.prior_P + to.prior_P.transpose());
   to.P = to.prior_P;
   return to;
@@ -137,8 +154,10 @@ bool Navigator::update(Entry* e, const Eigen::Matrix<double, M, 1>& r, const Eig
   }
   const Eigen::Matrix<double, kErrorStates, M> gain = pht * s_inv;
   const Eigen::Matrix<double, kErrorStates, 1> dx = gain * r;
-  const ErrorCov ikh = ErrorCov::Identity() - gain * h;
-  e->P = ikh * e->P * ikh.transpose() + gain * noise * gain.transpose();  // Joseph form
+  // Joseph form, expanded: (I - K H) P (I - K H)^T + K R K^T
+  //   = P - K (H P) - (K (H P))^T + K S K^T, symmetric by construction.
+  const ErrorCov khp = gain * pht.transpose();
+  e->P = e->P - khp - khp.transpose() + gain * s * gain.transpose();
   e->P = 0.5 * (e->P + e->P.transpose());
   Nominal& x = e->x;
   x.p += dx.segment<3>(P);
@@ -280,6 +299,13 @@ void Navigator::processImu(const ImuSample& s) {
 
 void Navigator::tryInitialise() {
   if (initialised_ || !(have_att_ && have_depth_ && have_fix_ && have_imu_)) return;
+  // The velocity from the DVL when it has bottom lock: starting from v = 0
+  // while the vehicle drifts (0.5 m/s in a 2 N current) linearises the first
+  // DVL update at the wrong velocity, loses the coupling of velocity and
+  // heading errors, and the filter then reads the mismatch as a heading
+  // error it is sure of (3 degrees off, NEES 28 over 300 s). Without a
+  // lock for dvl_init_wait_s after the rest, from v = 0.
+  if (!have_dvl_ && last_imu_.t - first_fix_.t < o_.dvl_init_wait_s) return;
   const Mat3 r0 = model::rotation(first_att_.rpy(0), first_att_.rpy(1), first_att_.rpy(2)) * o_.attitude.rotation.transpose();
   Entry e;
   e.t = last_imu_.t;
@@ -306,6 +332,20 @@ void Navigator::tryInitialise() {
   p0(TH + 2, BH) = p0(BH, TH + 2) = -hb * hb;
   p0.block<3, 3>(BG, BG).diagonal().setConstant(o_.initial_gyro_bias_sigma_rad_s * o_.initial_gyro_bias_sigma_rad_s);
   p0.block<3, 3>(BA, BA).diagonal().setConstant(o_.initial_accel_bias_sigma_m_s2 * o_.initial_accel_bias_sigma_m_s2);
+  if (have_dvl_) {
+    // v = R (R_dvl v_dvl - w x r_dvl): its error carries the attitude's,
+    // dv = -[v]x dtheta, plus the DVL's own noise.
+    const Vec3 body_v = o_.dvl.rotation * first_dvl_.velocity - e.omega.cross(o_.dvl.position_m);
+    e.x.v = r0 * body_v;
+    const Mat3 vx = skew(e.x.v);
+    const Mat3 ptt = p0.block<3, 3>(TH, TH);
+    const double sv = std::max(first_dvl_.sigma_m_s, o_.dvl_sigma_floor_m_s);
+    p0.block<3, 3>(V, V) = vx * ptt * vx.transpose() + Mat3::Identity() * (sv * sv + 1e-4);
+    p0.block<3, 3>(V, TH) = -vx * ptt;
+    p0.block<3, 3>(TH, V) = p0.block<3, 3>(V, TH).transpose();
+    p0.block<3, 1>(V, BH) = -vx * p0.block<3, 1>(TH, BH);
+    p0.block<1, 3>(BH, V) = p0.block<3, 1>(V, BH).transpose();
+  }
   e.P = e.prior_P = p0;
   e.prior_x = e.x;
   history_.clear();
@@ -348,6 +388,7 @@ NavEstimate Navigator::step(double t, const SensorFrame& frame) {
         case 3:
           m.kind = SensorKind::kDvl;
           m.dvl = frame.dvl[it.index];
+          if (!initialised_ && m.dvl.valid) first_dvl_ = m.dvl, have_dvl_ = true;
           break;
         default:
           m.kind = SensorKind::kFix;
@@ -364,7 +405,7 @@ NavEstimate Navigator::step(double t, const SensorFrame& frame) {
                         history_.back().x.q.coeffs().allFinite())) {
     initialised_ = false;
     history_.clear();
-    have_att_ = have_depth_ = have_fix_ = false;
+    have_att_ = have_depth_ = have_fix_ = have_dvl_ = false;
     ++counters_.resets;
   }
   return estimate(t);

@@ -59,6 +59,7 @@ struct FilterOptions {
   // A sensor is stale when nothing of it was accepted for this long.
   std::array<double, kSensorKinds> stale_after_s = {0.1, 0.5, 1.0, 2.0, 5.0};
   double history_s = 2.0;                  // how late a measurement may be and still be used
+  double dvl_init_wait_s = 2.0;            // initialise without a DVL velocity after this long without a lock
   double max_horizontal_sigma_m = 2.0;     // above: unhealthy (position no longer usable)
 };
 
@@ -155,8 +156,9 @@ class Navigator {
   bool initialised_ = false;
   std::deque<Entry> history_;
   // Before initialisation: the latest of each aiding sample.
-  bool have_att_ = false, have_depth_ = false, have_fix_ = false;
+  bool have_att_ = false, have_depth_ = false, have_fix_ = false, have_dvl_ = false;
   AttitudeSample first_att_;
+  DvlSample first_dvl_;
   DepthSample first_depth_;
   FixSample first_fix_;
   ImuSample last_imu_;

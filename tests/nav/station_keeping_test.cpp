@@ -44,6 +44,26 @@ TEST(StationKeeping, RealisticSensorsAndT200MeetTheTargets) {
   EXPECT_EQ(m.no_navigation_steps, 75) << "zero thrust until the first fix (1 s) has arrived (0.5 s later)";
 }
 
+TEST(StationKeeping, InACurrentTheFilterStartsFromTheDvlVelocityAndKeepsItsHeadingHonest) {
+  // Regression: in the moderate current the vehicle drifts at 0.5 m/s
+  // before the filter starts. Started from v = 0, the first DVL update was
+  // linearised at the wrong velocity and the filter came out 3 degrees off
+  // in heading and sure of it (NEES 28 over 300 s, seed 1).
+  config::RunOverrides o;
+  o.controller = "lbmpc";
+  o.scenario = "moderate";
+  o.duration_s = 60.0;
+  o.seed = 1;
+  const config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+  const sim::RunResult r = sim::runClosedLoop(sim::makeRunSetup(lc.merged));
+  ASSERT_TRUE(r.metrics.nav_err_heading_p95_rad && r.metrics.nav_nees_mean && r.metrics.nav_within_3sigma_frac);
+  std::printf("moderate seed 1: heading error p95 %.4f rad, NEES %.2f, within 3 sigma %.3f\n",
+              *r.metrics.nav_err_heading_p95_rad, *r.metrics.nav_nees_mean, *r.metrics.nav_within_3sigma_frac);
+  EXPECT_LE(*r.metrics.nav_err_heading_p95_rad, 0.04);
+  EXPECT_LE(*r.metrics.nav_nees_mean, 8.0);
+  EXPECT_GE(*r.metrics.nav_within_3sigma_frac, 0.95);
+}
+
 TEST(StationKeeping, ADvlOutageDegradesAndRecovers) {
   const sim::RunResult r = run("lbmpc", 60.0, {"dvl@20+10"});
   ASSERT_TRUE(r.metrics.inject_max_err_h_m.has_value());
