@@ -32,6 +32,59 @@ ConfigCheck checkConfig(const LoadedConfig& loaded, const std::string& scenario_
   r.thrusters = act.count();
   r.allocation_from_geometry = act.from_geometry;
   r.u_max = act.max_thrust_n;
+  r.sensors = sensorSuiteName(c);
+  r.thrust_model = act.thrusterModel();
+  {
+    JsonWriter j;
+    std::ostringstream t;
+    j.beginObject();
+    j.field("sensors", r.sensors).field("thrust_model", r.thrust_model);
+    j.key("thrust_min_n").array(std::vector<double>(act.lower_n.data(), act.lower_n.data() + act.lower_n.size()));
+    j.key("thrust_max_n").array(std::vector<double>(act.upper_n.data(), act.upper_n.data() + act.upper_n.size()));
+    t << "sensors:    " << r.sensors << "; thrusters: " << r.thrust_model << ", thrust per thruster "
+      << act.lower_n.minCoeff() << " .. " << act.upper_n.maxCoeff() << " N";
+    if (act.t200()) t << ", response " << act.esc.front().time_constant_s << " s, ESC " << act.esc.front().esc_min_us << " / "
+                      << act.esc.front().esc_neutral_us << " / " << act.esc.front().esc_max_us << " us";
+    t << "\n";
+    if (realisticSensors(c)) {
+      const nav::SensorSuite ss = sensorSuite(c);  // throws on a rate or latency the plant cannot give
+      const nav::FilterOptions fo = filterOptions(c);
+      j.key("imu").beginObject().field("rate_hz", ss.imu.rate_hz).field("gyro_noise_density", ss.imu.gyro_noise_density)
+          .field("gyro_sigma_per_sample_rad_s", ss.imu.gyro_noise_density * std::sqrt(ss.imu.rate_hz))
+          .field("gyro_bias_walk_density", ss.imu.gyro_bias_walk_density).field("gyro_bias_rad_s", ss.imu.gyro_bias_rad_s)
+          .field("accel_noise_density", ss.imu.accel_noise_density)
+          .field("accel_sigma_per_sample_m_s2", ss.imu.accel_noise_density * std::sqrt(ss.imu.rate_hz))
+          .field("accel_bias_m_s2", ss.imu.accel_bias_m_s2).endObject();
+      j.key("attitude").beginObject().field("rate_hz", ss.attitude.rate_hz).field("roll_pitch_sigma_rad", ss.attitude.roll_pitch_sigma_rad)
+          .field("heading_sigma_rad", ss.attitude.heading_sigma_rad).field("heading_bias_rad", ss.attitude.heading_bias_rad).endObject();
+      j.key("depth").beginObject().field("rate_hz", ss.depth.rate_hz).field("sigma_m", ss.depth.sigma_m)
+          .field("resolution_m", ss.depth.resolution_m).endObject();
+      j.key("dvl").beginObject().field("rate_hz", ss.dvl.rate_hz).field("sigma_m_s", ss.dvl.sigma_m_s)
+          .field("scale_error", ss.dvl.scale_error).field("delay_s", ss.dvl.delay_s)
+          .field("min_altitude_m", ss.dvl.min_altitude_m).field("max_altitude_m", ss.dvl.max_altitude_m)
+          .field("altitude_at_start_m", ss.dvl.bottom_depth_m - sc.initial_eta(2)).endObject();
+      j.key("fix").beginObject().field("rate_hz", ss.fix.rate_hz).field("sigma_m", ss.fix.sigma_m).field("gm_sigma_m", ss.fix.gm_sigma_m)
+          .field("gm_time_constant_s", ss.fix.gm_time_constant_s).field("latency_s", ss.fix.latency_s)
+          .field("outlier_probability", ss.fix.outlier_probability).field("outlier_m", ss.fix.outlier_m).endObject();
+      j.key("filter").beginObject().field("error_states", static_cast<long long>(nav::kErrorStates))
+          .field("gate_probability", fo.gate_probability)
+          .field("gate_chi2_1d", nav::chiSquareGate(1, fo.gate_probability)).field("gate_chi2_2d", nav::chiSquareGate(2, fo.gate_probability))
+          .field("gate_chi2_3d", nav::chiSquareGate(3, fo.gate_probability));
+      j.key("stale_after_s").array(std::vector<double>(fo.stale_after_s.begin(), fo.stale_after_s.end()));
+      j.field("history_s", fo.history_s).field("max_horizontal_sigma_m", fo.max_horizontal_sigma_m).endObject();
+      t << "            IMU " << ss.imu.rate_hz << " Hz (gyro " << ss.imu.gyro_noise_density << " rad/s/sqrt(Hz), accel "
+        << ss.imu.accel_noise_density << " m/s^2/sqrt(Hz)); attitude " << ss.attitude.rate_hz << " Hz (heading sigma "
+        << ss.attitude.heading_sigma_rad << " rad, bias " << ss.attitude.heading_bias_rad << " rad); depth " << ss.depth.rate_hz
+        << " Hz (" << ss.depth.sigma_m << " m); DVL " << ss.dvl.rate_hz << " Hz (" << ss.dvl.sigma_m_s << " m/s, "
+        << ss.dvl.delay_s << " s late); fix " << ss.fix.rate_hz << " Hz (" << ss.fix.sigma_m << " m + GM " << ss.fix.gm_sigma_m
+        << " m, " << ss.fix.latency_s << " s late, " << ss.fix.outlier_probability * 100 << " % outliers)\n";
+      t << "            filter: " << nav::kErrorStates << " error states, NIS gate " << fo.gate_probability
+        << ", history " << fo.history_s << " s, unhealthy above " << fo.max_horizontal_sigma_m << " m horizontal sigma\n";
+    }
+    j.endObject();
+    r.navigation_json = j.str();
+    r.navigation_text = t.str();
+  }
 
   const model::AllocationAnalysis an = model::analyseAllocation(act.allocation, act.rank_tolerance);
   r.rank_s = an.rank;
@@ -141,6 +194,7 @@ std::string toText(const ConfigCheck& r) {
   const char* axes[6] = {"surge", "sway", "heave", "roll", "pitch", "yaw"};
   o << "config:     " << r.file << "\n";
   o << "scenario:   " << r.scenario << "\n";
+  o << r.navigation_text;
   o << "thrusters:  " << r.thrusters << (r.allocation_from_geometry ? " (S computed from geometry)"
                                                                      : " (S given literally)")
     << ", |u| <= " << r.u_max << " N\n\n";
@@ -235,6 +289,7 @@ std::string toJson(const ConfigCheck& r) {
   j.field("usable", r.problems.empty());
   j.key("problems").array(r.problems);
   j.key("notes").array(r.notes);
+  j.key("navigation").raw(r.navigation_json);
   j.endObject();
   return j.str();
 }

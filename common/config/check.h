@@ -13,6 +13,12 @@ struct ConfigCheck {
   std::string file;
   std::string scenario;
   int thrusters = 0;
+  // Issue #11: the sensor suite and thrust model, as a JSON object and as
+  // text lines (rates, noise, latencies, the filter's gates and timeouts,
+  // the thrust limits).
+  std::string sensors = "ideal", thrust_model = "ideal";
+  std::string navigation_json = "{}";
+  std::string navigation_text;
   bool allocation_from_geometry = true;
   // P-5 and (26)-(28)
   int rank_s = 0;
