@@ -97,17 +97,17 @@ target_link_libraries(holdfast_test_inject PRIVATE holdfast_transport holdfast_w
 
 # Real processes over Fast DDS; run serially (ctest without -j).
 holdfast_test(holdfast_sil_test LABEL integration
-  SOURCES sil/sil_test.cpp sil/determinism_test.cpp
+  SOURCES sil/sil_test.cpp sil/determinism_test.cpp sil/security_test.cpp
   LIBS holdfast_config holdfast_transport)
 add_dependencies(holdfast_sil_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
-                 holdfast_allocator holdfast_logger holdfast_test_inject)
+                 holdfast_allocator holdfast_navigator holdfast_logger holdfast_test_inject)
 
 # holdfast setpoint / monitor against a real-time SIL on this machine.
 holdfast_test(holdfast_operator_test LABEL integration
   SOURCES sil/operator_test.cpp
   LIBS holdfast_config holdfast_transport)
 add_dependencies(holdfast_operator_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
-                 holdfast_allocator holdfast_logger)
+                 holdfast_allocator holdfast_navigator holdfast_logger)
 
 # The two-host rig: vehicle and topside in two network namespaces over a
 # degraded veth link (deploy/netns/split-test; label netns). Exit 77, when
