@@ -1,7 +1,10 @@
 #include "common/transport/domain.h"
 
+#include <arpa/inet.h>
 #include <dirent.h>
 #include <fcntl.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -159,6 +162,49 @@ int domainOfShmPort(const std::string& file_name) {
   }
   if (digits == 0 || port < 7400) return -1;
   return static_cast<int>((port - 7400) / 250);
+}
+
+namespace {
+
+bool udpPortFree(int port) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) return true;  // cannot tell; Fast DDS will see for itself
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  const bool ok = ::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a) == 0;
+  ::close(fd);
+  return ok;
+}
+
+bool shmPortFileExists(const std::string& dir, int port) {
+  struct stat st {};
+  return ::lstat((dir + "/fastrtps_port" + std::to_string(port)).c_str(), &st) == 0;
+}
+
+}  // namespace
+
+int unusedParticipantId(int domain, const RtpsPorts& p, const std::string& dir, int max_id) {
+  for (int id = 0; id <= max_id; ++id) {
+    const int meta = p.metaUnicast(domain, id), user = p.userUnicast(domain, id);
+    if (meta > 65535 || user > 65535) return -1;
+    if (shmPortFileExists(dir, meta) || shmPortFileExists(dir, user)) continue;
+    if (udpPortFree(meta) && udpPortFree(user)) return id;
+  }
+  return -1;
+}
+
+ParticipantIdLock::ParticipantIdLock(int domain) {
+  fd_ = ::open(("/tmp/holdfast-participant-" + std::to_string(domain) + ".lock").c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (fd_ >= 0) {
+    while (flock(fd_, LOCK_EX) != 0 && errno == EINTR) {
+    }
+  }
+}
+
+ParticipantIdLock::~ParticipantIdLock() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 ShmCleanResult removeStaleSharedMemory(const ShmCleanOptions& o) {

@@ -51,6 +51,41 @@ bool domainLocked(int domain);
 // domain 50: port 7400 + 250 d + offset), or -1.
 int domainOfShmPort(const std::string& file_name);
 
+// RTPS port numbers (the Fast DDS defaults; deploy/dds profiles keep them).
+struct RtpsPorts {
+  int base = 7400, domain_gain = 250, participant_gain = 2, meta_unicast_offset = 10, user_unicast_offset = 11;
+  int metaUnicast(int domain, int id) const { return base + domain_gain * domain + meta_unicast_offset + participant_gain * id; }
+  int userUnicast(int domain, int id) const { return base + domain_gain * domain + user_unicast_offset + participant_gain * id; }
+};
+
+// A participant id for a new participant on `domain` that reuses no port a
+// participant on this machine has had since its port files were cleaned:
+// neither unicast port has a Fast DDS SHM port file in `dir` (a live
+// participant's, or a dead one's), and both are free for UDP. The lowest such
+// id in 0..max_id, or -1 when there is none.
+//
+// Why: Fast DDS 2.9 picks the lowest id whose UDP port is free, so a service
+// restarted after kill -9 takes the dead one's id. Its SHM ports are then
+// "zombies", which Fast DDS resets by removing and re-creating the segment,
+// while every live peer keeps writing into the removed one it still has
+// mapped (eProsima/Fast-DDS#4728, fixed after 2.9). About one restart in
+// twelve never heard its peers again, and the vehicle drifted on zero thrust.
+int unusedParticipantId(int domain, const RtpsPorts& ports = {}, const std::string& dir = "/dev/shm", int max_id = 119);
+
+// Held from choosing a participant id until the participant exists (its
+// port files are then in /dev/shm), so that two processes starting at once
+// on one domain never choose the same id: /tmp/holdfast-participant-N.lock.
+class ParticipantIdLock {
+ public:
+  explicit ParticipantIdLock(int domain);
+  ~ParticipantIdLock();
+  ParticipantIdLock(const ParticipantIdLock&) = delete;
+  ParticipantIdLock& operator=(const ParticipantIdLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 struct ShmCleanOptions {
   std::string dir = "/dev/shm";
   // Port files (and their semaphores) are names any participant of their

@@ -1,5 +1,7 @@
 #include "common/transport/transport.h"
 
+#include "common/transport/domain.h"
+
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -325,6 +327,18 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
                          options_.participant_profile + "'");
   }
   qos.name(options_.name);
+  const ParticipantIdLock id_lock(options_.domain);
+  if (qos.wire_protocol().participant_id < 0) {
+    // Never a dead participant's ports (common/transport/domain.h).
+    const auto& pp = qos.wire_protocol().port;
+    RtpsPorts ports;
+    ports.base = static_cast<int>(pp.portBase);
+    ports.domain_gain = static_cast<int>(pp.domainIDGain);
+    ports.participant_gain = static_cast<int>(pp.participantIDGain);
+    ports.meta_unicast_offset = static_cast<int>(pp.offsetd1);
+    ports.user_unicast_offset = static_cast<int>(pp.offsetd3);
+    qos.wire_protocol().participant_id = unusedParticipantId(options_.domain, ports);
+  }
   applyAddresses(&qos, options_);
   applyPrivacyProperties(&qos);
   if (!options_.security_dir.empty()) applySecurity(&qos, options_.security_dir, options_.name);

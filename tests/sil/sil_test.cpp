@@ -158,6 +158,14 @@ TEST(Faults, RestartedControllerResynchronisesAndTheVehicleSettles) {
   EXPECT_NE(processJson(r.json, "holdfast-controller").find("\"restarts\":1"), std::string::npos) << r.json;
   EXPECT_LT(number(r.json, "final_pos_err_m"), 0.05) << r.json;
   EXPECT_FALSE(std::isnan(number(r.json, "settle_time_s"))) << r.json;
+  // It came back on ports of its own: Fast DDS resetting the dead one's
+  // "zombie" ports is what left about one restart in twelve deaf to its
+  // peers (common/transport/domain.h, unusedParticipantId). Every restart
+  // logged this before the fix.
+  std::ifstream log(r.dir + "/holdfast-controller.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_FALSE(text.empty()) << r.dir;
+  EXPECT_EQ(text.find("Zombie"), std::string::npos) << text.substr(0, 2000);
 }
 
 TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {

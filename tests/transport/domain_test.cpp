@@ -2,8 +2,11 @@
 // processes (this one and its children), without Fast DDS.
 #include "common/transport/domain.h"
 
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <signal.h>
+#include <sys/socket.h>
 #include <sys/mman.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -35,6 +38,35 @@ TEST(DomainLock, ADomainIsHeldByOneRunAtATime) {
   a = DomainLock();  // released
   EXPECT_FALSE(domainLocked(d));
   EXPECT_TRUE(DomainLock::reserve(d).held());
+}
+
+// A restarted service must not take a dead one's ports (domain.h: the
+// zombie-port reset that left about one restart in twelve deaf).
+TEST(ParticipantId, NoPortThatHasAPortFileOrAUdpSocketIsReused) {
+  testing::TempDir dir;
+  const RtpsPorts p;
+  const int domain = 201;  // ports 57660..57900: no Holdfast run uses domains above 200
+  const auto touch = [&](int port) { std::ofstream(dir.file("fastrtps_port" + std::to_string(port))) << ""; };
+  ASSERT_EQ(unusedParticipantId(domain, p, dir.path().string()), 0);
+  touch(p.metaUnicast(domain, 0));  // a live or dead participant's metatraffic port
+  EXPECT_EQ(unusedParticipantId(domain, p, dir.path().string()), 1);
+  touch(p.userUnicast(domain, 1));  // only the user port left behind
+  EXPECT_EQ(unusedParticipantId(domain, p, dir.path().string()), 2);
+  // A participant without shared memory (another tool) holds id 2's UDP port.
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_ANY);
+  a.sin_port = htons(static_cast<uint16_t>(p.metaUnicast(domain, 2)));
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&a), sizeof a), 0);
+  EXPECT_EQ(unusedParticipantId(domain, p, dir.path().string()), 3);
+  ::close(fd);
+  EXPECT_EQ(unusedParticipantId(domain, p, dir.path().string()), 2);
+  // None left: the caller lets Fast DDS choose.
+  EXPECT_EQ(unusedParticipantId(domain, p, dir.path().string(), 1), -1);
+  EXPECT_EQ(p.metaUnicast(150, 0), 44910);  // the ports a run on domain 150 was seen to use
+  EXPECT_EQ(p.userUnicast(150, 6), 44923);
 }
 
 TEST(ShmPort, DomainFromThePortNumber) {
