@@ -33,7 +33,8 @@ add_library(holdfast_control STATIC
   control/observer.cpp
   control/secondary_law.cpp
   control/types.cpp
-  ops/setpoint.cpp)
+  ops/setpoint.cpp
+  ops/vehicle_mode.cpp)
 target_include_directories(holdfast_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_control
   PUBLIC holdfast_model Threads::Threads

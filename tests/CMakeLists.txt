@@ -52,7 +52,7 @@ holdfast_test(holdfast_station_keeping_test LABEL unit
   LIBS holdfast_sim)
 
 holdfast_test(holdfast_ops_test LABEL unit
-  SOURCES ops/setpoint_test.cpp
+  SOURCES ops/setpoint_test.cpp ops/vehicle_mode_test.cpp
   LIBS holdfast_control)
 
 holdfast_test(holdfast_closed_loop_test LABEL unit
