@@ -171,6 +171,15 @@ int runSil(const SilFlags& f) {
     }
     if (ch.name == "holdfast-logger") {
       ch.argv.insert(ch.argv.end(), {"--out", dir + "/holdfast.lcm", "--profile-name", info.profile, "--mode", info.mode});
+      // Part of the start gate: the first step of every topic is in the log.
+      namespace t = transport::topic;
+      std::string topics = std::string(t::kVehicleState) + "," + t::kDisturbance + "," + t::kThrustCommand + "," +
+                           t::kActuatorCommand + "," + t::kControllerStatus + "," + t::kAllocatorStatus + "," +
+                           t::kNavigationState;
+      if (setup.realistic_sensors) {
+        for (const char* s : {t::kImu, t::kAttitude, t::kDepth, t::kDvl, t::kPositionFix, t::kSensorSync}) topics += std::string(",") + s;
+      }
+      ch.argv.insert(ch.argv.end(), {"--wait-writers", topics});
     }
     if (ch.name == "holdfast-allocator") {
       for (const auto& fail : f.run.failures) ch.argv.insert(ch.argv.end(), {"--fail-thruster", fail});
@@ -202,7 +211,10 @@ int runSil(const SilFlags& f) {
     sup.poll(std::chrono::milliseconds(20));
     recorder->drain();
     if (!sup.died().empty() || g_interrupted || std::chrono::steady_clock::now() > ready_deadline) {
-      for (const Child* d : sup.died()) std::fprintf(stderr, "holdfast sil: %s exited during start-up (see %s)\n", d->name.c_str(), d->log_file.c_str());
+      for (const Child* d : sup.died()) {
+        std::fprintf(stderr, "holdfast sil: %s exited during start-up (%s %d; see %s)\n", d->name.c_str(),
+                     d->signal != 0 ? "signal" : "exit", d->signal != 0 ? d->signal : d->exit_code, d->log_file.c_str());
+      }
       if (std::chrono::steady_clock::now() > ready_deadline) std::fprintf(stderr, "holdfast sil: discovery did not complete within 40 s\n");
       sup.stopAll(std::chrono::milliseconds(3000));
       return g_interrupted ? 130 : 1;

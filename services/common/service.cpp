@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <iostream>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include "common/transport/domain.h"
@@ -106,6 +107,9 @@ void installSignalHandlers() {
   sigemptyset(&su.sa_mask);
   sigaction(SIGUSR1, &su, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
+  // spdlog writes to stdout by default, which is sil's READY/STATS pipe: a
+  // service's errors ("peers not matched ...") never reached its log file.
+  spdlog::set_default_logger(spdlog::stderr_color_mt("holdfast"));
 }
 
 bool stopRequested() { return g_stop.load(); }

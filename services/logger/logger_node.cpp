@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -25,6 +26,7 @@ struct Channel {
   std::string topic;
   std::function<long long(telemetry::LogWriter&)> drain;  // events written
   std::function<transport::ReaderCounters()> counters;
+  std::function<int()> matched_writers;
   long long written = 0;
 };
 
@@ -55,6 +57,7 @@ Channel subscribe(transport::Participant& p, const char* topic, const std::strin
     return k;
   };
   c.counters = [reader] { return reader->counters(); };
+  c.matched_writers = [reader] { return reader->matchedWriters(); };
   return c;
 }
 
@@ -131,6 +134,33 @@ int runLogger(const LoggerNodeOptions& o) {
     channels.push_back(subscribe<msg::Dvl, tel::Dvl>(*participant, t::kDvl, qos, &notifier, &keep));
     channels.push_back(subscribe<msg::PositionFix, tel::PositionFix>(*participant, t::kPositionFix, qos, &notifier, &keep));
     channels.push_back(subscribe<msg::SensorSync, tel::SensorSync>(*participant, t::kSensorSync, qos, &notifier, &keep));
+  }
+  // sil: READY only once every topic the run publishes has matched, so
+  // that the plant's first step is in the log for every topic (the start
+  // gate waits for READY; without this the logger sometimes matched the
+  // disturbance writer 0.8 s late, past its 64-sample history, and replay
+  // found a gap). At sea services come and go: no waiting.
+  if (!o.wait_writers.empty()) {
+    std::vector<const Channel*> wanted;
+    for (const std::string& topic : o.wait_writers) {
+      const Channel* found = nullptr;
+      for (const auto& ch : channels) {
+        if (ch.topic == topic) found = &ch;
+      }
+      if (found == nullptr) {
+        std::fprintf(stderr, "%s: --wait-writers: %s is not a topic this logger records\n", name.c_str(), topic.c_str());
+        return 2;
+      }
+      wanted.push_back(found);
+    }
+    if (!waitFor(notifier, o.common.ready_timeout_s, [&] {
+          return std::all_of(wanted.begin(), wanted.end(), [](const Channel* ch) { return ch->matched_writers() >= 1; });
+        })) {
+      for (const Channel* ch : wanted) {
+        if (ch->matched_writers() < 1) spdlog::error("{}: no writer of {} matched within {} s", name, ch->topic, o.common.ready_timeout_s);
+      }
+      return stopRequested() ? 0 : 1;
+    }
   }
   std::printf("LOG %s\n", o.out.c_str());
   std::fflush(stdout);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "services/common/service.h"
 
@@ -14,6 +15,7 @@ struct LoggerNodeOptions {
   std::string profile_name;          // for the run metadata
   std::string mode;                  // sil, sil-realtime, vehicle, topside
   std::string topics = "all";        // all | link (topside)
+  std::vector<std::string> wait_writers;  // READY only once each of these topics has a writer (sil)
 };
 
 int runLogger(const LoggerNodeOptions& o);

@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
   app.add_option("--profile-name", o.profile_name, "Profile name for the run metadata");
   app.add_option("--topics", o.topics, "all: every topic (vehicle side); link: what crosses the topside link")
       ->check(CLI::IsMember({"all", "link"}))->capture_default_str();
+  app.add_option("--wait-writers", o.wait_writers,
+                 "Topics (rt/holdfast/...) that must each have a writer before the logger is READY (sil's start gate)")
+      ->delimiter(',');
   app.add_option("--mode", o.mode, "sil, sil-realtime, vehicle or topside (run metadata)");
   holdfast::service::parseOrExit(app, argc, argv);
   return holdfast::service::guarded("holdfast-logger", [&] { return holdfast::service::runLogger(o); });

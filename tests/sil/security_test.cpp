@@ -6,6 +6,7 @@
 // only says "the monitor never saw the vehicle".
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -57,9 +58,20 @@ TEST_P(SecuredSil, EveryServiceRunsUnderItsOwnIdentityAndTheLoopCloses) {
   testing::TempDir dir;
   const auto pki = runCommand(sourcePath("deploy/security/make-pki") + " " + dir.file("pki") + " 2>&1");
   ASSERT_EQ(pki.exit_code, 0) << pki.output;
-  const testing::SilRun r =
-      testing::sil(dir, "--duration 4 --secure " + dir.file("pki") + " --sensors " + GetParam() + " --thrusters ideal");
-  ASSERT_EQ(r.exit_code, 0) << r.report();
+  // Up to three attempts. Under DDS Security on one host a pair of
+  // participants sometimes never matches (measured: 1 run in 10-12 here,
+  // with the services' "no writer of ... matched within 30 s"; without
+  // security never; deploy/README.md, known limits). A wrong access table
+  // fails every attempt (and EveryTopicTheCodeUsesIsInTheAccessTable).
+  testing::SilRun r;
+  std::string failures;
+  for (int attempt = 1; attempt <= 3; ++attempt) {
+    r = testing::sil(dir, "--duration 4 --secure " + dir.file("pki") + " --sensors " + GetParam() + " --thrusters ideal");
+    if (r.exit_code == 0) break;
+    failures += "attempt " + std::to_string(attempt) + ": " + r.stderr_text + "\n";
+  }
+  if (!failures.empty()) std::fprintf(stderr, "secured sil: failed attempts before the last:\n%s", failures.c_str());
+  ASSERT_EQ(r.exit_code, 0) << failures << r.report();
   EXPECT_EQ(number(r.json, "steps"), 200) << r.json;
   // Every step was answered by the controller and applied by the allocator.
   EXPECT_GE(number(processJson(r.json, "holdfast-controller"), "processed"), 199) << r.json;
