@@ -160,8 +160,9 @@ int domainOfShmPort(const std::string& file_name) {
     ++i;
     ++digits;
   }
-  if (digits == 0 || port < 7400) return -1;
-  return static_cast<int>((port - 7400) / 250);
+  const RtpsPorts p;
+  if (digits == 0 || port < p.base) return -1;
+  return static_cast<int>((port - p.base) / p.domain_gain);
 }
 
 namespace {

@@ -47,16 +47,16 @@ class DomainLock {
 // True when some process on this machine holds the domain's lock.
 bool domainLocked(int domain);
 
-// The DDS domain a Fast DDS SHM port file serves ("fastrtps_port19910" is
-// domain 50: port 7400 + 250 d + offset), or -1.
-int domainOfShmPort(const std::string& file_name);
-
 // RTPS port numbers (the Fast DDS defaults; deploy/dds profiles keep them).
 struct RtpsPorts {
   int base = 7400, domain_gain = 250, participant_gain = 2, meta_unicast_offset = 10, user_unicast_offset = 11;
   int metaUnicast(int domain, int id) const { return base + domain_gain * domain + meta_unicast_offset + participant_gain * id; }
   int userUnicast(int domain, int id) const { return base + domain_gain * domain + user_unicast_offset + participant_gain * id; }
 };
+
+// The DDS domain a Fast DDS SHM port file serves ("fastrtps_port19910" is
+// domain 50: port 7400 + 250 d + offset), or -1.
+int domainOfShmPort(const std::string& file_name);
 
 // A participant id for a new participant on `domain` that reuses no port a
 // participant on this machine has had since its port files were cleaned:
