@@ -337,4 +337,28 @@ ops::OperationsSpec operations(const Config& c) {
   return s;
 }
 
+ops::FailsafeSpec failsafe(const Config& c) {
+  ops::FailsafeSpec s;
+  if (!c.has_failsafe()) return s;
+  const Failsafe& f = c.failsafe();
+  const FailsafeRule* rules[ops::kTriggerCount] = {&f.link(), &f.nav(), &f.depth(), &f.geofence(), &f.leak(), &f.battery()};
+  for (int i = 0; i < ops::kTriggerCount; ++i) {
+    ops::FailsafeRule& r = s.rules[static_cast<size_t>(i)];
+    r.enabled = rules[i]->enabled();
+    r.timeout_s = rules[i]->timeout_s();
+    if (!ops::parseAction(rules[i]->action(), &r.action)) {
+      throw ConfigError(std::string("failsafe.") + ops::triggerName(static_cast<ops::Trigger>(i)) + ".action = \"" +
+                        rules[i]->action() + "\" is not one of hold, goto, surface, disarm");
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    if (f.geofence_min_m(i) > f.geofence_max_m(i)) {
+      throw ConfigError("failsafe.geofence_min_m[" + std::to_string(i) + "] = " + std::to_string(f.geofence_min_m(i)) +
+                        " is above failsafe.geofence_max_m[" + std::to_string(i) + "] = " +
+                        std::to_string(f.geofence_max_m(i)) + ": the geofence is empty");
+    }
+  }
+  return s;
+}
+
 }  // namespace holdfast::config

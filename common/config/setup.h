@@ -16,6 +16,7 @@
 #include "common/nav/eskf.h"
 #include "common/nav/sensors.h"
 #include "common/ops/setpoint.h"
+#include "common/ops/vehicle_mode.h"
 
 namespace holdfast::config {
 
@@ -85,5 +86,7 @@ ScenarioSpec scenario(const Config& c, const std::string& name);
 std::vector<std::string> scenarioNames(const Config& c);
 // operations {}: throws ConfigError when the setpoint box is empty.
 ops::OperationsSpec operations(const Config& c);
+// The failsafe {} block (issue #12); ops::FailsafeSpec's defaults when it is absent.
+ops::FailsafeSpec failsafe(const Config& c);
 
 }  // namespace holdfast::config

@@ -134,6 +134,34 @@ TEST(Errors, BadChoice) {
       << e;
 }
 
+// Issue #12: the failsafe {} block (docs/operations.md).
+TEST(Failsafe, TheShippedBlockGivesTheDocumentedRules) {
+  const auto c = loadConfig(profile("sasuv6"));
+  const ops::FailsafeSpec f = failsafe(c.merged);
+  const auto rule = [&](ops::Trigger t) { return f.rules[static_cast<size_t>(t)]; };
+  EXPECT_EQ(rule(ops::Trigger::kLink).action, ops::FailsafeAction::kHold);
+  EXPECT_DOUBLE_EQ(rule(ops::Trigger::kLink).timeout_s, 5.0);
+  EXPECT_EQ(rule(ops::Trigger::kNav).action, ops::FailsafeAction::kSurface);
+  EXPECT_DOUBLE_EQ(rule(ops::Trigger::kNav).timeout_s, 2.0);
+  EXPECT_TRUE(rule(ops::Trigger::kLeak).latched);
+  EXPECT_TRUE(rule(ops::Trigger::kBattery).latched);
+  EXPECT_FALSE(rule(ops::Trigger::kGeofence).latched);
+}
+
+TEST(Failsafe, ABadActionOrAnEmptyGeofenceNamesTheField) {
+  ChildProfile bad("failsafe { link { action: \"land\" } }\n");
+  const std::string e = errorOf(bad.path);
+  EXPECT_NE(e.find("failsafe.link.action = \"land\": must be one of hold|goto|surface|disarm"), std::string::npos) << e;
+  ChildProfile empty("failsafe { geofence_min_m: [10, -60, -1] geofence_max_m: [0, 60, 100] }\n");
+  const auto c = loadConfig(empty.path);
+  try {
+    failsafe(c.merged);
+    ADD_FAILURE() << "an empty geofence was accepted";
+  } catch (const ConfigError& err) {
+    EXPECT_NE(std::string(err.what()).find("failsafe.geofence_min_m[0] = 10"), std::string::npos) << err.what();
+  }
+}
+
 TEST(Errors, MissingFile) {
   const std::string e = errorOf("/nonexistent/holdfast.pbtxt");
   EXPECT_NE(e.find("cannot read config file '/nonexistent/holdfast.pbtxt': No such file"), std::string::npos)
