@@ -50,6 +50,8 @@ const std::map<std::string, std::string>& channelTypes() {
       {t::kDvl, Dvl::descriptor()->full_name()},
       {t::kPositionFix, PositionFix::descriptor()->full_name()},
       {t::kSensorSync, SensorSync::descriptor()->full_name()},
+      {t::kOperatorCommand, OperatorCommand::descriptor()->full_name()},
+      {t::kEvent, Event::descriptor()->full_name()},
       {kRunChannel, RunInfo::descriptor()->full_name()},
       {kLoggerChannel, LoggerStats::descriptor()->full_name()},
   };

@@ -43,6 +43,9 @@ inline constexpr const char* kDvl = "rt/holdfast/dvl";
 inline constexpr const char* kPositionFix = "rt/holdfast/position_fix";
 inline constexpr const char* kSensorSync = "rt/holdfast/sensor_sync";
 inline constexpr const char* kNavigationState = "rt/holdfast/navigation_state";
+// Issue #12 (docs/operations.md).
+inline constexpr const char* kOperatorCommand = "rt/holdfast/operator_command";
+inline constexpr const char* kEvent = "rt/holdfast/event";
 }  // namespace topic
 
 // Wakes a service's loop when any of its readers has a sample.
