@@ -34,7 +34,9 @@ add_library(holdfast_control STATIC
   control/secondary_law.cpp
   control/types.cpp
   ops/setpoint.cpp
-  ops/vehicle_mode.cpp)
+  ops/reference_model.cpp
+  ops/vehicle_mode.cpp
+  ops/vehicle_ops.cpp)
 target_include_directories(holdfast_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_control
   PUBLIC holdfast_model Threads::Threads
@@ -59,6 +61,7 @@ add_library(holdfast_sim STATIC
   sim/closed_loop.cpp
   sim/inject.cpp
   sim/metrics.cpp
+  sim/operator.cpp
   sim/report.cpp)
 target_include_directories(holdfast_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_sim

@@ -32,7 +32,7 @@ target_link_libraries(holdfast_config_proto PUBLIC protobuf::libprotobuf)
 # time (ROS 2-compatible names with -typeros2: holdfast::msg::dds_::X_).
 set(HOLDFAST_TOPICS
   ActuatorCommand AllocatorStatus Attitude ControllerStatus Depth Disturbance Dvl Event Imu NavigationState
-  OperatorCommand PositionFix SensorSync Setpoint ThrustCommand VehicleState
+  OperatorCommand PositionFix SensorSync Setpoint ThrustCommand VehicleHealth VehicleState
   CACHE INTERNAL "topic types")
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)

@@ -50,7 +50,9 @@ model::VehicleParams controllerModel(const Config& c) {
 }
 
 model::VehicleParams plantVehicle(const Config& c, const ScenarioSpec& s) {
-  return nominalVehicle(c).scaled(s.mass_scale, s.damping_scale);
+  model::VehicleParams p = nominalVehicle(c).scaled(s.mass_scale, s.damping_scale);
+  if (c.plant().free_surface()) p.free_surface_radius_m = c.vehicle().radius_m();
+  return p;
 }
 
 Actuators actuators(const Config& c) {
@@ -335,6 +337,35 @@ ops::OperationsSpec operations(const Config& c) {
   s.setpoint_ack_timeout_s = o.setpoint_ack_timeout_s();
   s.link_timeout_s = o.link_timeout_s();
   return s;
+}
+
+ops::ReferenceLimits guidance(const Config& c) {
+  ops::ReferenceLimits r;
+  if (!c.has_guidance()) return r;
+  const Guidance& g = c.guidance();
+  r.enabled = g.enabled();
+  r.natural_frequency = vec6(g.natural_frequency_rad_s());
+  r.max_speed = vec6(g.max_speed());
+  r.max_accel = vec6(g.max_accel());
+  return r;
+}
+
+ops::VehicleOpsSpec vehicleOps(const Config& c) {
+  ops::VehicleOpsSpec v;
+  v.failsafe = failsafe(c);
+  v.operations = operations(c);
+  v.reference = guidance(c);
+  v.auto_arm = !c.operations().has_start_armed() || c.operations().start_armed();
+  if (c.has_failsafe()) {
+    const Failsafe& f = c.failsafe();
+    v.depth_limit_m = f.depth_limit_m();
+    v.geofence_min_m = vec3(f.geofence_min_m());
+    v.geofence_max_m = vec3(f.geofence_max_m());
+    v.goto_pose = vec6(f.goto_pose());
+    v.surface_rate_m_s = f.surface_rate_m_s();
+    v.battery_min_v = f.battery_min_v();
+  }
+  return v;
 }
 
 ops::FailsafeSpec failsafe(const Config& c) {

@@ -17,6 +17,7 @@
 #include "common/nav/sensors.h"
 #include "common/ops/setpoint.h"
 #include "common/ops/vehicle_mode.h"
+#include "common/ops/vehicle_ops.h"
 
 namespace holdfast::config {
 
@@ -88,5 +89,9 @@ std::vector<std::string> scenarioNames(const Config& c);
 ops::OperationsSpec operations(const Config& c);
 // The failsafe {} block (issue #12); ops::FailsafeSpec's defaults when it is absent.
 ops::FailsafeSpec failsafe(const Config& c);
+// The guidance {} block (off when absent).
+ops::ReferenceLimits guidance(const Config& c);
+// Everything the vehicle's supervisor needs: failsafe, operations, guidance.
+ops::VehicleOpsSpec vehicleOps(const Config& c);
 
 }  // namespace holdfast::config

@@ -70,6 +70,12 @@ ActuatorOutput Allocator::timeout() {
   return out;
 }
 
+ActuatorOutput Allocator::neutral() {
+  ActuatorOutput out = timeout();
+  out.timed_out = false;
+  return out;
+}
+
 ThrustVec Allocator::escFor(const ThrustVec& u) const {
   ThrustVec esc(static_cast<Eigen::Index>(options_.esc.size()));
   for (size_t i = 0; i < options_.esc.size() && static_cast<Eigen::Index>(i) < u.size(); ++i) {

@@ -38,6 +38,9 @@ class Allocator {
   ActuatorOutput apply(CommandMode mode, const ThrustVec& thrust, const Vec6& wrench);
   // No fresh command within the timeout: zero thrust at once (not slewed).
   ActuatorOutput timeout();
+  // Neutral output because the vehicle mode allows no thrust (DISARMED,
+  // ESTOP, a neutral failsafe): zero thrust, not a timeout.
+  ActuatorOutput neutral();
   // Lockstep, controller gone, timeout not reached: the last output again.
   ActuatorOutput hold() const;
 

@@ -159,6 +159,15 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
   const Eigen::Index n = options_.s.cols();
   out.thrust = ThrustVec::Zero(n);
   out.u_secondary = ThrustVec::Zero(n);
+  if (!in.thrust_allowed) {
+    out.law = ActiveLaw::kHold;
+    out.status = StepStatus::kNeutral;
+    out.detail = "vehicle mode: neutral output";
+    if (!neutral_) reset();
+    neutral_ = true;
+    return out;
+  }
+  neutral_ = false;
   if (!in.state_valid) {
     out.law = ActiveLaw::kHold;
     out.status = StepStatus::kNoNavigation;

@@ -89,6 +89,11 @@ struct ControlInput {
   // False while the navigation filter has no estimate: zero thrust, and the
   // integral and observer start again when it has one.
   bool state_valid = true;
+  // The vehicle mode (ops::VehicleOps): false while DISARMED, in ESTOP or a
+  // neutral failsafe: zero thrust, no solve, no integration; when it comes
+  // back the integral, observer and warm start begin again (arming never
+  // carries over what an earlier dive integrated).
+  bool thrust_allowed = true;
 };
 
 struct ControlOutput {
@@ -183,6 +188,7 @@ class Controller {
   Vec6 axis_share_ = Vec6::Ones();
   ThrustVec lower_, upper_;
   bool have_prev_ = false;
+  bool neutral_ = false;  // the last step was neutral (reset() on entry)
   State x_prev_ = State::Zero();
   // The thrusters' lagged thrust, from the commands applied (the MPC's
   // thrust at x0 when it models the lag).

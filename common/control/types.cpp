@@ -31,6 +31,7 @@ const char* toString(StepStatus s) {
     case StepStatus::kSolverFailed: return "SOLVER_FAILED";
     case StepStatus::kNonFiniteState: return "NON_FINITE_STATE";
     case StepStatus::kNoNavigation: return "NO_NAVIGATION";
+    case StepStatus::kNeutral: return "NEUTRAL";
   }
   return "?";
 }

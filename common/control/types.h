@@ -21,6 +21,7 @@ enum class StepStatus {
   kSolverFailed,
   kNonFiniteState,
   kNoNavigation,  // the navigation filter has no estimate yet (or lost it): zero thrust
+  kNeutral,       // the vehicle mode allows no thrust (DISARMED, ESTOP, a neutral failsafe): zero thrust
 };
 
 enum class Feedforward { kNone, kTruth, kObserver };

@@ -32,6 +32,11 @@ struct VehicleParams {
   Vec3 cg_m = Vec3::Zero();              // (xg, yg, zg), Table 3
   Vec3 cb_m = Vec3::Zero();              // centre of buoyancy (origin of the body frame)
   bool restoring_forces = true;          // g(eta) on or off (paper E10)
+  // The free surface (issue #12): buoyancy scales with the submerged volume
+  // of a sphere of this radius about the centre of buoyancy, so a positively
+  // buoyant vehicle rises and floats at z ~ 0. 0: always fully submerged
+  // (the paper's model; the controller's model keeps it 0).
+  double free_surface_radius_m = 0.0;
   Kinematics kinematics = Kinematics::kFull;
 
   // The paper's "model error": M and D multiplied, weight and buoyancy not
@@ -123,6 +128,16 @@ Vec6T<T> dampingForce(const VehicleParams& p, const Vec6T<T>& nu) {
   return d;
 }
 
+// The submerged fraction of a sphere of radius r whose centre is at depth z
+// (NED, z down): 1 below z = r, 0 above z = -r, the spherical cap between.
+template <typename T>
+T submergedFraction(const T& z, double r) {
+  T h = z + T(r);  // submerged height from the sphere's bottom
+  if (h <= T(0)) return T(0);
+  if (h >= T(2 * r)) return T(1);
+  return h * h * (T(3 * r) - h) / T(4 * r * r * r);
+}
+
 // Restoring forces g(eta), Fossen (2011) eq. (4.6) (paper E10). The paper sets
 // g = 0; restoring_forces = false reproduces that.
 template <typename T>
@@ -132,16 +147,18 @@ Vec6T<T> restoringForce(const VehicleParams& p, const Vec6T<T>& eta) {
   Vec6T<T> g = Vec6T<T>::Zero();
   if (!p.restoring_forces) return g;
   const T sf = sin(eta(3)), cf = cos(eta(3)), st = sin(eta(4)), ct = cos(eta(4));
-  const double w = p.weight_n, b = p.buoyancy_n;
-  const double xs = p.cg_m(0) * w - p.cb_m(0) * b;
-  const double ys = p.cg_m(1) * w - p.cb_m(1) * b;
-  const double zs = p.cg_m(2) * w - p.cb_m(2) * b;
-  g(0) = T(w - b) * st;
-  g(1) = -T(w - b) * ct * sf;
-  g(2) = -T(w - b) * ct * cf;
-  g(3) = -T(ys) * ct * cf + T(zs) * ct * sf;
-  g(4) = T(zs) * st + T(xs) * ct * cf;
-  g(5) = -T(xs) * ct * sf - T(ys) * st;
+  const double w = p.weight_n;
+  T b = T(p.buoyancy_n);
+  if (p.free_surface_radius_m > 0.0) b = b * submergedFraction(eta(2), p.free_surface_radius_m);
+  const T xs = T(p.cg_m(0) * w) - T(p.cb_m(0)) * b;
+  const T ys = T(p.cg_m(1) * w) - T(p.cb_m(1)) * b;
+  const T zs = T(p.cg_m(2) * w) - T(p.cb_m(2)) * b;
+  g(0) = (T(w) - b) * st;
+  g(1) = -(T(w) - b) * ct * sf;
+  g(2) = -(T(w) - b) * ct * cf;
+  g(3) = -ys * ct * cf + zs * ct * sf;
+  g(4) = zs * st + xs * ct * cf;
+  g(5) = -xs * ct * sf - ys * st;
   return g;
 }
 

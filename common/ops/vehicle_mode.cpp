@@ -62,6 +62,7 @@ const char* refusalName(Refusal r) {
     case Refusal::kEstopLatched: return "estop_latched";
     case Refusal::kNotInEstop: return "not_in_estop";
     case Refusal::kFailsafeActive: return "failsafe_active";
+    case Refusal::kOutOfBox: return "out_of_box";
   }
   return "?";
 }
@@ -147,6 +148,14 @@ CommandResult ModeMachine::command(const Command& c, const ArmingInputs& checks,
     return ok;
   }
   if (!sequenceIsNew(c)) {
+    if (c.kind == CommandKind::kHeartbeat) {
+      // A stale heartbeat is dropped silently: refusing it with an event
+      // would flood the log with every duplicate the link delivers.
+      CommandResult quiet;
+      quiet.refusal = Refusal::kStaleSequence;
+      quiet.field = "sequence";
+      return quiet;
+    }
     const uint64_t last = last_sequence_[std::make_pair(c.source, c.epoch)];
     return refuse(Refusal::kStaleSequence, "sequence",
                   "sequence " + std::to_string(c.sequence) + " is not newer than " + std::to_string(last) +
@@ -238,7 +247,7 @@ void ModeMachine::update(const Conditions& c, double now_s) {
   }
   if (worst == FailsafeAction::kNone) {
     if (mode_ == VehicleMode::kFailsafe) {
-      setMode(VehicleMode::kArmed, FailsafeAction::kNone, now_s, "every failsafe cleared: holding here");
+      setMode(VehicleMode::kArmed, FailsafeAction::kNone, now_s, "every failsafe cleared: holding");
       hold_here_ = true;
     }
   } else if (worst == FailsafeAction::kDisarm) {
@@ -259,6 +268,12 @@ bool ModeMachine::takeArmed() {
   const bool a = armed_edge_;
   armed_edge_ = false;
   return a;
+}
+
+void ModeMachine::restore(VehicleMode mode, FailsafeAction action) {
+  mode_ = mode;
+  action_ = mode == VehicleMode::kFailsafe ? action : FailsafeAction::kNone;
+  armed_edge_ = false;
 }
 
 std::vector<Event> ModeMachine::takeEvents() {

@@ -87,6 +87,7 @@ enum class Refusal {
   kEstopLatched,    // field "vehicle_mode": only reset leaves ESTOP
   kNotInEstop,      // field "vehicle_mode": reset outside ESTOP
   kFailsafeActive,  // field "failsafe": cannot arm while a latched one is active
+  kOutOfBox,        // field "setpoint": outside the operations box or tilt limit
 };
 const char* refusalName(Refusal r);
 
@@ -134,6 +135,9 @@ class ModeMachine {
   // its reference at the current estimate, so arming never commands a step.
   bool takeArmed();
   std::vector<Event> takeEvents();
+  // A restarted controller takes up the mode that was in force (what the
+  // allocator last heard); no event, no arming checks.
+  void restore(VehicleMode mode, FailsafeAction action);
 
  private:
   void setMode(VehicleMode m, FailsafeAction a, double now_s, const std::string& why);

@@ -7,6 +7,7 @@
 
 #include "common/control/allocator.h"
 #include "common/model/disturbance.h"
+#include "common/sim/operator.h"
 
 namespace holdfast::sim {
 
@@ -37,6 +38,7 @@ RunSetup makeRunSetup(const config::Config& c) {
   r.tolerances.angle_rad = wide && st.has_realistic_angle_tolerance_rad() ? st.realistic_angle_tolerance_rad() : st.angle_tolerance_rad();
   r.thruster_names = act.names;
   r.u_max = act.max_thrust_n;
+  r.vehicle_ops = config::vehicleOps(c);
   return r;
 }
 
@@ -79,6 +81,8 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
   ThrustVec applied = ThrustVec::Zero(setup.allocator.s.cols());
   bool have_applied = false;
   const bool optimizer = control::usesOptimizer(setup.controller.kind);
+  ops::VehicleOps vops(setup.vehicle_ops, setup.scenario.setpoint_eta, dt);
+  LockstepOperator op(setup.injections, dt);
   const auto t0 = Clock::now();
   for (long long k = 0; k < total; ++k) {
     const double t = static_cast<double>(k) * dt;
@@ -89,6 +93,10 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
 
     StepRecord rec;
     rec.est = x;
+    ops::OpsInput oi;
+    oi.t_s = t;
+    oi.eta = x.head<6>();
+    oi.nav_valid = oi.nav_healthy = true;
     if (navigator) {
       const nav::NavEstimate est = navigator->step(t, sensors->deliver(t));
       rec.est << est.eta, est.nu;
@@ -96,21 +104,33 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
       rec.nav_health = static_cast<int>(est.health);
       rec.nav_cov = navCov4(est.covariance);
       for (long long r : est.rejected) rec.nav_rejected += r;
+      oi = opsInputFromNav(t, est.eta, est.initialised, rec.nav_health, est.age_s, setup.filter.stale_after_s);
     }
+    oi.allocation_ok = allocationSpans(setup.allocator.s, allocator.health());
+    const HealthSample hs = simulatedHealth(setup.injections, t);
+    oi.have_health = true;
+    oi.leak = hs.leak;
+    oi.battery_v = hs.battery_v;
+    op.apply(k, oi, &vops, &result.events);
+    const ops::OpsOutput oo = vops.step(oi);
+    for (auto& e : vops.takeEvents()) result.events.push_back(std::move(e));
 
     control::ControlInput in;
     in.step = k;
     in.time_s = t;
     in.x = rec.est;
     in.state_valid = rec.nav_valid;
-    in.eta_d = setup.scenario.setpoint_eta;
+    in.eta_d = oo.eta_ref;
+    in.thrust_allowed = oo.thrust_allowed;
     in.tau_e_inertial = tau_e;
     in.has_applied = have_applied;
     in.u_applied = applied;
     const auto received = Clock::now();
     const control::ControlOutput out = controller.step(in, received);
     const double step_ms = std::chrono::duration<double, std::milli>(Clock::now() - received).count();
-    const control::ActuatorOutput act = allocator.apply(out.mode, out.thrust, out.wrench);
+    // The allocator enforces the mode again: no thrust unless it allows it.
+    const control::ActuatorOutput act =
+        oo.thrust_allowed ? allocator.apply(out.mode, out.thrust, out.wrench) : allocator.neutral();
 
     rec.step = k;
     rec.t = t;
@@ -134,6 +154,11 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
     rec.time_limit_hit = out.solve.time_limit_hit;
     rec.disturbance_estimate = out.disturbance_estimate;
     rec.healthy = allocator.health();
+    rec.vehicle_mode = static_cast<int>(oo.mode);
+    rec.failsafe_action = static_cast<int>(oo.action);
+    rec.thrust_allowed = oo.thrust_allowed;
+    rec.target = oo.target;
+    result.vehicle_mode_final = oo.label;
     result.steps.push_back(std::move(rec));
 
     State next;
@@ -159,6 +184,8 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
   result.final_state = x;
   result.metrics = computeMetrics(result.steps, x, dt, setup.tolerances, wall);
   addNavigationMetrics(&result.metrics, result.steps, dt, setup.holdWindow());
+  result.metrics.events = result.events;
+  result.metrics.vehicle_mode_final = result.vehicle_mode_final;
   return result;
 }
 
@@ -195,8 +222,10 @@ void applySensorInjections(const std::vector<Injection>& injections, double t, n
   bool out[nav::kSensorKinds] = {false, false, false, false, false};
   bool outliers = false;
   for (const Injection& in : injections) {
-    if (in.thruster || !in.activeAt(t)) continue;
-    if (in.fix_outliers) {
+    if (!in.sensorFault() || !in.activeAt(t)) continue;
+    if (in.ops == OpsFault::kNav) {
+      out[static_cast<int>(nav::SensorKind::kDvl)] = out[static_cast<int>(nav::SensorKind::kFix)] = true;
+    } else if (in.fix_outliers) {
       outliers = true;
     } else {
       out[static_cast<int>(in.sensor)] = true;

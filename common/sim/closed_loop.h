@@ -16,6 +16,7 @@
 #include "common/model/plant.h"
 #include "common/nav/eskf.h"
 #include "common/nav/sensors.h"
+#include "common/ops/vehicle_ops.h"
 #include "common/sim/inject.h"
 #include "common/sim/metrics.h"
 
@@ -38,6 +39,8 @@ struct RunSetup {
   nav::SensorSuite sensors;
   nav::FilterOptions filter;
   std::vector<model::ThrusterSpec> esc;    // thrust model t200; empty: ideal
+  // Modes, failsafes and guidance (issue #12).
+  ops::VehicleOpsSpec vehicle_ops;
   std::string sensorSuite() const { return realistic_sensors ? "realistic" : "ideal"; }
   std::string thrusterModel() const { return esc.empty() ? "ideal" : "t200"; }
   HoldWindow holdWindow() const;
@@ -52,6 +55,8 @@ struct RunResult {
   Metrics metrics;
   bool plant_failed = false;
   std::string plant_error;
+  std::vector<ops::Event> events;   // mode changes, refusals, failsafes, injections
+  std::string vehicle_mode_final = "DISARMED";
 };
 
 struct RunHooks {

@@ -23,7 +23,7 @@ bool number(const std::string& s, double* out) {
 Injection parseInjection(const std::string& text, int thrusters) {
   const auto bad = [&](const std::string& why) {
     return config::ConfigError("command line --inject = '" + text + "': " + why +
-                               " (expected KIND@T[+DURATION], KIND one of dvl, fix, depth, imu, fix_outliers, thruster:I)");
+                               " (expected KIND@T[+DURATION], KIND one of dvl, fix, depth, imu, fix_outliers, thruster:I, link, nav, leak, battery, estop)");
   };
   Injection in;
   in.text = text;
@@ -42,6 +42,16 @@ Injection parseInjection(const std::string& text, int thrusters) {
   } else if (kind == "fix_outliers") {
     in.sensor = nav::SensorKind::kFix;
     in.fix_outliers = true;
+  } else if (kind == "link") {
+    in.ops = OpsFault::kLink;
+  } else if (kind == "nav") {
+    in.ops = OpsFault::kNav;
+  } else if (kind == "leak") {
+    in.ops = OpsFault::kLeak;
+  } else if (kind == "battery") {
+    in.ops = OpsFault::kBattery;
+  } else if (kind == "estop") {
+    in.ops = OpsFault::kEstop;
   } else {
     throw bad("unknown kind '" + kind + "'");
   }
@@ -52,7 +62,42 @@ Injection parseInjection(const std::string& text, int thrusters) {
       throw bad("duration '" + when.substr(plus + 1) + "' must be a positive number of seconds");
     }
   }
+  if (in.ops == OpsFault::kEstop && plus != std::string::npos) {
+    throw bad("an E-stop takes no duration: it is latched until a reset");
+  }
   return in;
+}
+
+bool opsFaultActive(const std::vector<Injection>& injections, OpsFault kind, double t) {
+  for (const Injection& in : injections) {
+    if (in.ops == kind && in.activeAt(t)) return true;
+  }
+  return false;
+}
+
+HealthSample simulatedHealth(const std::vector<Injection>& injections, double t) {
+  HealthSample h;
+  h.leak = opsFaultActive(injections, OpsFault::kLeak, t);
+  if (opsFaultActive(injections, OpsFault::kBattery, t)) h.battery_v = 13.0;
+  return h;
+}
+
+std::vector<std::pair<double, std::string>> injectionEvents(const std::vector<Injection>& injections, long long k, double dt) {
+  std::vector<std::pair<double, std::string>> out;
+  const double t = static_cast<double>(k) * dt;
+  for (const Injection& in : injections) {
+    const long long start = std::llround(std::ceil(in.start_s / dt - 1e-9));
+    if (start == k) out.emplace_back(t, in.text + ": start");
+    if (!in.permanent() && std::llround(std::ceil(in.end_s() / dt - 1e-9)) == k) out.emplace_back(t, in.text + ": end");
+  }
+  return out;
+}
+
+bool estopDue(const std::vector<Injection>& injections, long long k, double dt) {
+  for (const Injection& in : injections) {
+    if (in.ops == OpsFault::kEstop && std::llround(std::ceil(in.start_s / dt - 1e-9)) == k) return true;
+  }
+  return false;
 }
 
 Injection parseThrusterFailureFlag(const std::string& text, int thrusters) {

@@ -40,9 +40,12 @@ Metrics computeMetrics(const std::vector<StepRecord>& steps, const State& final_
     inside.emplace_back(s.t, pos < tol.position_m && e.tail<3>().cwiseAbs().maxCoeff() < tol.angle_rad);
     for (Eigen::Index i = 0; i < s.u_applied.size(); ++i) m.thrust_impulse_ns += std::abs(s.u_applied(i)) * dt;
     if (s.u_cmd.size() > 0) m.max_abs_u = std::max(m.max_abs_u, s.u_cmd.cwiseAbs().maxCoeff());
-    if (s.status == control::StepStatus::kNoNavigation) ++m.no_navigation_steps;
+    if (!s.nav_valid || s.status == control::StepStatus::kNoNavigation) ++m.no_navigation_steps;
     if (s.optimizer) {
-      if (s.status != control::StepStatus::kOk && s.status != control::StepStatus::kNoNavigation) ++m.fallback_count;
+      if (s.status != control::StepStatus::kOk && s.status != control::StepStatus::kNoNavigation &&
+          s.status != control::StepStatus::kNeutral) {
+        ++m.fallback_count;
+      }
       if (s.status == control::StepStatus::kDeadlineMissed) ++m.deadline_misses;
       if (s.solved || s.status == control::StepStatus::kBoundViolated ||
           s.status == control::StepStatus::kContractionViolated || s.status == control::StepStatus::kSolverFailed) {

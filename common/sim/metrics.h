@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "common/ops/vehicle_mode.h"
+
 #include "common/control/controller.h"
 
 namespace holdfast::sim {
@@ -44,6 +46,13 @@ struct StepRecord {
   Eigen::Matrix4d nav_cov = Eigen::Matrix4d::Zero();  // of (x, y, z, psi)
   long long nav_rejected = 0;               // measurements the gates refused so far
   ThrustVec esc_us;                         // thrust model t200: the ESC commands
+  // Issue #12: the vehicle mode (ops::VehicleMode, ops::FailsafeAction) and
+  // whether it allowed thrust; eta_d above is the reference the controller
+  // was given, target where that reference was going.
+  int vehicle_mode = 1;
+  int failsafe_action = 0;
+  bool thrust_allowed = true;
+  Vec6 target = Vec6::Zero();
 };
 
 struct Tolerances {
@@ -83,6 +92,10 @@ struct Metrics {
   std::optional<double> hold_err_h_rms_m, hold_err_h_p95_m, hold_err_depth_p95_m, hold_err_heading_p95_rad;
   std::optional<double> thrust_tv_per_s;
   std::optional<double> inject_max_err_h_m, inject_recovery_s;
+  // Issue #12: what the supervisor did (filled by the caller: the closed
+  // loop, or sil from its log).
+  std::vector<ops::Event> events;
+  std::string vehicle_mode_final;
 };
 
 // What the navigation and hold figures need besides the steps.

@@ -27,6 +27,7 @@ void writeCsv(std::ostream& out, const std::vector<StepRecord>& steps, const std
   for (auto* v : nu) out << ",est_" << v;
   out << ",nav_health,nav_sigma_h";
   for (const auto& n : names) out << ",esc_" << n;
+  out << ",vehicle_mode";
   out << "\n";
   const auto num = [&](double v) { out << "," << formatDouble(v); };
   for (const auto& s : steps) {
@@ -55,6 +56,7 @@ void writeCsv(std::ostream& out, const std::vector<StepRecord>& steps, const std
         out << ",";
       }
     }
+    out << "," << ops::modeLabel(static_cast<ops::VehicleMode>(s.vehicle_mode), static_cast<ops::FailsafeAction>(s.failsafe_action));
     out << "\n";
   }
 }
@@ -120,6 +122,14 @@ std::string summaryJson(const RunInfo& info, const Metrics& m, const std::string
   } else {
     j.null();
   }
+  j.field("vehicle_mode_final", m.vehicle_mode_final);
+  j.key("events").beginArray();
+  for (const auto& e : m.events) {
+    j.beginObject();
+    j.field("t_s", e.t_s).field("kind", e.kind).field("detail", e.detail);
+    j.endObject();
+  }
+  j.endArray();
   j.field("output_dir", info.output_dir);
   j.endObject();
   std::string s = j.str();
@@ -173,6 +183,18 @@ std::string summaryText(const RunInfo& info, const Metrics& m) {
     o << "  injected fault      max horizontal error " << opt(m.inject_max_err_h_m, " m") << ", recovered under 0.5 m "
       << (m.inject_recovery_s ? opt(m.inject_recovery_s, " s after its end") : std::string("never")) << "\n";
   }
+  o << "  vehicle mode        " << (m.vehicle_mode_final.empty() ? "n/a" : m.vehicle_mode_final) << " at the end";
+  int shown = 0;
+  for (const auto& e : m.events) {
+    if (shown++ == 0) o << "; events:";
+    if (shown > 8) {
+      o << " ...";
+      break;
+    }
+    std::snprintf(buf, sizeof buf, "\n    %7.2f s  %-8s %s", e.t_s, e.kind.c_str(), e.detail.c_str());
+    o << buf;
+  }
+  o << "\n";
   std::snprintf(buf, sizeof buf, "  simulated %.1f s in %.2f s wall: %.1fx real time\n", m.sim_s, m.wall_s, m.realtime_factor);
   o << buf;
   return o.str();

@@ -52,6 +52,7 @@ const std::map<std::string, std::string>& channelTypes() {
       {t::kSensorSync, SensorSync::descriptor()->full_name()},
       {t::kOperatorCommand, OperatorCommand::descriptor()->full_name()},
       {t::kEvent, Event::descriptor()->full_name()},
+      {t::kVehicleHealth, VehicleHealth::descriptor()->full_name()},
       {kRunChannel, RunInfo::descriptor()->full_name()},
       {kLoggerChannel, LoggerStats::descriptor()->full_name()},
   };

@@ -44,6 +44,9 @@
 #include "idl/DisturbancePubSubTypes.h"
 #include "idl/SetpointPubSubTypes.h"
 #include "idl/ThrustCommandPubSubTypes.h"
+#include "idl/EventPubSubTypes.h"
+#include "idl/OperatorCommandPubSubTypes.h"
+#include "idl/VehicleHealthPubSubTypes.h"
 #include "idl/VehicleStatePubSubTypes.h"
 
 namespace holdfast::transport {
@@ -84,6 +87,9 @@ HOLDFAST_TOPIC_TYPE(Dvl)
 HOLDFAST_TOPIC_TYPE(PositionFix)
 HOLDFAST_TOPIC_TYPE(SensorSync)
 HOLDFAST_TOPIC_TYPE(NavigationState)
+HOLDFAST_TOPIC_TYPE(OperatorCommand)
+HOLDFAST_TOPIC_TYPE(Event)
+HOLDFAST_TOPIC_TYPE(VehicleHealth)
 #undef HOLDFAST_TOPIC_TYPE
 
 }  // namespace
@@ -146,7 +152,19 @@ bool allFinite(const ControllerStatus& s) {
   return std::isfinite(s.sim_time_s()) && std::isfinite(s.cost()) && std::isfinite(s.contraction_margin()) &&
          std::isfinite(s.lyapunov()) && std::isfinite(s.solve_time_ms()) && std::isfinite(s.modelled_solve_ms()) &&
          finite(s.disturbance_estimate()) &&
-         finite(s.integral()) && finite(s.eta_d()) && std::isfinite(s.setpoint_age_s());
+         finite(s.integral()) && finite(s.eta_d()) && std::isfinite(s.setpoint_age_s()) && finite(s.target());
+}
+template <>
+bool allFinite(const OperatorCommand&) {
+  return true;
+}
+template <>
+bool allFinite(const Event& s) {
+  return std::isfinite(s.t_s());
+}
+template <>
+bool allFinite(const VehicleHealth& s) {
+  return std::isfinite(s.sim_time_s()) && std::isfinite(s.battery_v());
 }
 template <>
 bool allFinite(const AllocatorStatus& s) {
@@ -571,6 +589,9 @@ HOLDFAST_INSTANTIATE(Dvl)
 HOLDFAST_INSTANTIATE(PositionFix)
 HOLDFAST_INSTANTIATE(SensorSync)
 HOLDFAST_INSTANTIATE(NavigationState)
+HOLDFAST_INSTANTIATE(OperatorCommand)
+HOLDFAST_INSTANTIATE(Event)
+HOLDFAST_INSTANTIATE(VehicleHealth)
 #undef HOLDFAST_INSTANTIATE
 
 }  // namespace holdfast::transport

@@ -46,6 +46,7 @@ inline constexpr const char* kNavigationState = "rt/holdfast/navigation_state";
 // Issue #12 (docs/operations.md).
 inline constexpr const char* kOperatorCommand = "rt/holdfast/operator_command";
 inline constexpr const char* kEvent = "rt/holdfast/event";
+inline constexpr const char* kVehicleHealth = "rt/holdfast/vehicle_health";
 }  // namespace topic
 
 // Wakes a service's loop when any of its readers has a sample.

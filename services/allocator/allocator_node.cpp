@@ -9,6 +9,7 @@
 #include "common/control/allocator.h"
 #include "common/sim/closed_loop.h"
 #include "common/model/allocation.h"
+#include "common/ops/vehicle_mode.h"
 #include "common/util/json.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
@@ -39,6 +40,9 @@ int runAllocator(const AllocatorNodeOptions& o) {
   auto command_in = participant->reader<msg::ThrustCommand>(transport::topic::kThrustCommand, qos, &notifier, Ordering::kStrictStep);
   // Step numbering: the steps the controller answers (the navigator's).
   auto state_in = participant->reader<msg::NavigationState>(transport::topic::kNavigationState, qos, &notifier, Ordering::kStrictStep);
+  // Issue #12: an E-stop reaches the allocator directly too, so that neutral
+  // output does not depend on the controller being alive.
+  auto operator_in = participant->reader<msg::OperatorCommand>(transport::topic::kOperatorCommand, "operator", &notifier, Ordering::kAny);
   auto actuator_out = participant->writer<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos);
   auto status_out = participant->writer<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, "lockstep");
   if (!waitFor(notifier, o.common.ready_timeout_s, [&] {
@@ -57,6 +61,9 @@ int runAllocator(const AllocatorNodeOptions& o) {
   bool outage_logged = false;  // one warning per outage, not one per step
   int rank = 6;
   std::string lost;
+  uint8_t heard_mode = 0, heard_action = 0;  // ops::VehicleMode, FailsafeAction of the last command
+  bool estop_latched = false;
+  long long neutral = 0;
   const auto publish = [&](long long step, const control::ActuatorOutput& out, long long stamp) {
     // Failures scheduled up to this step take effect now; the controller hears
     // of them in this step's status and drops the column from its model.
@@ -84,6 +91,9 @@ int runAllocator(const AllocatorNodeOptions& o) {
     st.timeouts(timeouts);
     st.rank(rank);
     st.lost_dof(lost.substr(0, 95));
+    st.vehicle_mode(heard_mode);
+    st.failsafe_action(heard_action);
+    st.estop_latched(estop_latched);
     status_out->write(st);
     watchdog.answered(step);
   };
@@ -108,6 +118,18 @@ int runAllocator(const AllocatorNodeOptions& o) {
     msg::NavigationState s;
     Clock::time_point arrived;
     while (state_in->take(&s, &arrived)) watchdog.onState(s.step(), arrived);
+    msg::OperatorCommand oc;
+    while (operator_in->take(&oc)) {
+      if (oc.kind() == static_cast<uint8_t>(ops::CommandKind::kEstop) && !estop_latched) {
+        estop_latched = true;
+        spdlog::warn("{}: E-stop from '{}': neutral output, latched until a reset", name, oc.source());
+      } else if (oc.kind() == static_cast<uint8_t>(ops::CommandKind::kReset) && estop_latched) {
+        // The controller decides whether the reset is accepted; its commands
+        // say ESTOP for as long as it is not.
+        estop_latched = false;
+        spdlog::info("{}: reset from '{}': the controller's mode governs again", name, oc.source());
+      }
+    }
     msg::ThrustCommand cmd;
     while (command_in->take(&cmd)) {
       if (cmd.step() <= watchdog.lastAnswered()) {
@@ -127,7 +149,16 @@ int runAllocator(const AllocatorNodeOptions& o) {
       }
       applyFailures(cmd.step());
       const control::CommandMode mode = cmd.mode() == 1 ? control::CommandMode::kWrench : control::CommandMode::kThrust;
-      const control::ActuatorOutput out = allocator.apply(mode, thrustOf(cmd.thrust(), n), vec6(cmd.wrench()));
+      // The mode is enforced here again: thrust only when the command's mode
+      // allows it (ARMED, or a failsafe that needs thrust) and no E-stop is latched.
+      heard_mode = cmd.vehicle_mode();
+      heard_action = cmd.failsafe_action();
+      const bool allowed = cmd.thrust_allowed() && !estop_latched &&
+                           (heard_mode == static_cast<uint8_t>(ops::VehicleMode::kArmed) ||
+                            heard_mode == static_cast<uint8_t>(ops::VehicleMode::kFailsafe));
+      if (!allowed) ++neutral;
+      const control::ActuatorOutput out =
+          allowed ? allocator.apply(mode, thrustOf(cmd.thrust(), n), vec6(cmd.wrench())) : allocator.neutral();
       last_command = Clock::now();
       watchdog.onCommand(cmd.step(), last_command);
       if (outage_logged) spdlog::info("{}: commands again from step {}", name, cmd.step());
@@ -145,7 +176,7 @@ int runAllocator(const AllocatorNodeOptions& o) {
       case control::CommandWatchdog::Action::kHold:
         applyFailures(step);
         ++holds;
-        publish(step, allocator.hold(), 0);
+        publish(step, estop_latched ? allocator.neutral() : allocator.hold(), 0);
         break;
       case control::CommandWatchdog::Action::kZero:
         applyFailures(step);
@@ -165,7 +196,8 @@ int runAllocator(const AllocatorNodeOptions& o) {
   }
   JsonWriter j;
   j.beginObject();
-  j.field("commands", commands).field("timeouts", timeouts).field("holds", holds).field("rank", rank).field("lost_dof", lost);
+  j.field("commands", commands).field("neutral", neutral).field("estop_latched", estop_latched);
+  j.field("timeouts", timeouts).field("holds", holds).field("rank", rank).field("lost_dof", lost);
   j.key("command_in").raw(countersJson(command_in->counters()));
   j.key("state_in").raw(countersJson(state_in->counters()));
   j.endObject();

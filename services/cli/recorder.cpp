@@ -15,6 +15,7 @@ Recorder::Recorder(transport::Participant& p, bool realtime, int thrusters) : n_
   status_ = p.reader<msg::ControllerStatus>(t::kControllerStatus, "logger", &notifier_, Ordering::kAny, q);
   health_ = p.reader<msg::AllocatorStatus>(t::kAllocatorStatus, "logger", &notifier_, Ordering::kAny, q);
   navigation_ = p.reader<msg::NavigationState>(t::kNavigationState, qos, &notifier_, Ordering::kAny, q);
+  event_ = p.reader<msg::Event>(t::kEvent, "events", &notifier_, Ordering::kAny, q);
 }
 
 bool Recorder::matched() const {
@@ -38,6 +39,8 @@ long long Recorder::drain() {
   while (health_->take(&h)) steps_.add(h);
   msg::NavigationState nv;
   while (navigation_->take(&nv)) steps_.add(nv);
+  msg::Event ev;
+  while (event_->take(&ev)) events_.push_back({ev.t_s(), ev.kind().to_string(), ev.detail().to_string()});
   return steps_.newestStep();
 }
 

@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/sim/metrics.h"
 #include "common/transport/transport.h"
@@ -27,6 +28,8 @@ class Recorder {
   // The newest step seen on each lockstep topic, for a stalled run's message:
   // "vehicle_state 812, disturbance 812, thrust_command 811, actuator_command 811".
   std::string lastSteps() const;
+  // Issue #12: the events the controller published, in order.
+  const std::vector<ops::Event>& events() const { return events_; }
 
  private:
   int n_;
@@ -38,6 +41,8 @@ class Recorder {
   std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_;
   std::unique_ptr<transport::Reader<msg::AllocatorStatus>> health_;
   std::unique_ptr<transport::Reader<msg::NavigationState>> navigation_;
+  std::unique_ptr<transport::Reader<msg::Event>> event_;
+  std::vector<ops::Event> events_;
   service::StepAssembler steps_;
 };
 

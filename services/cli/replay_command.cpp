@@ -174,6 +174,9 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
       in.u_applied = service::thrustOf(a->second.thrust(), n);
     }
     const int rec_status = cmd.status();
+    // The recorded vehicle mode: neutral steps are replayed neutral (the
+    // supervisor's decision is an input here, like the setpoint).
+    in.thrust_allowed = rec_status != static_cast<int>(control::StepStatus::kNeutral);
     in.force_fallback = force_recorded_misses && rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
     const bool have_warm = optimizer && s != statuses.end() && s->second.warm_start().size() == plan_size;
     if (have_warm) {

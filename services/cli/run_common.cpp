@@ -47,7 +47,8 @@ void addRunFlags(CLI::App* app, RunFlags* f) {
   app->add_option("--csv", f->csv, "Also write the per-step CSV here");
   app->add_option("--fail-thruster", f->failures, "Kill thruster I at simulated time T s: I@T (repeatable; = --inject thruster:I@T)");
   app->add_option("--inject", f->injections,
-                  "A fault: KIND@T[+DURATION], KIND dvl, fix, depth, imu (the sensor goes silent), fix_outliers or thruster:I; "
+                  "A fault: KIND@T[+DURATION], KIND dvl, fix, depth, imu (the sensor goes silent), fix_outliers, thruster:I, "
+                  "link (the operator heartbeat stops), nav (DVL and fix stop), leak, battery or estop; "
                   "permanent without +DURATION (repeatable)");
   optionalString(app, "--sensors", &o.sensors, "ideal | realistic (default: the profile's)");
   optionalString(app, "--thrusters", &o.thrusters, "ideal | t200 (default: the profile's)");

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <thread>
 
 #include "common/config/check.h"
@@ -22,6 +23,7 @@
 #include "common/transport/domain.h"
 #include "common/util/json.h"
 #include "services/cli/commands.h"
+#include "common/sim/operator.h"
 #include "services/cli/recorder.h"
 #include "services/cli/run_common.h"
 #include "services/cli/supervisor.h"
@@ -29,6 +31,50 @@
 namespace holdfast::cli {
 
 namespace {
+
+// The SIL's operator in real time: a heartbeat at 2 Hz unless --inject link
+// cuts it, and --inject estop's E-stop at its time (wall seconds since the
+// plant started, which is sim time in real time).
+class SilOperator {
+ public:
+  SilOperator(const transport::ParticipantOptions& po, std::vector<sim::Injection> injections)
+      : participant_(std::make_unique<transport::Participant>(po)),
+        writer_(participant_->writer<msg::OperatorCommand>(transport::topic::kOperatorCommand, "operator")),
+        injections_(std::move(injections)),
+        epoch_(static_cast<uint64_t>(std::chrono::system_clock::now().time_since_epoch().count())) {}
+
+  void tick(double t) {
+    for (size_t i = 0; i < injections_.size(); ++i) {
+      if (injections_[i].ops == sim::OpsFault::kEstop && t >= injections_[i].start_s && !estop_sent_[i]) {
+        estop_sent_[i] = true;
+        send(ops::CommandKind::kEstop);
+      }
+    }
+    if (t < next_heartbeat_) return;
+    next_heartbeat_ = t + 0.5;
+    if (!sim::opsFaultActive(injections_, sim::OpsFault::kLink, t)) send(ops::CommandKind::kHeartbeat);
+  }
+
+ private:
+  void send(ops::CommandKind kind) {
+    msg::OperatorCommand c;
+    c.kind(static_cast<uint8_t>(kind));
+    c.source(sim::LockstepOperator::kSource);
+    c.epoch(epoch_);
+    c.sequence_number(++sequence_);
+    c.step(-1);
+    c.stamp_ns(static_cast<long long>(std::chrono::system_clock::now().time_since_epoch().count()));
+    writer_->write(c);
+  }
+
+  std::unique_ptr<transport::Participant> participant_;
+  std::unique_ptr<transport::Writer<msg::OperatorCommand>> writer_;
+  std::vector<sim::Injection> injections_;
+  std::map<size_t, bool> estop_sent_;
+  uint64_t epoch_;
+  uint64_t sequence_ = 0;
+  double next_heartbeat_ = 0.0;
+};
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void onInterrupt(int) { g_interrupted = true; }
@@ -137,6 +183,20 @@ int runSil(const SilFlags& f) {
     std::fprintf(stderr, "holdfast sil: %s\n", e.what());
     return 2;
   }
+  // Real time: the supervisor is the operator (docs/operations.md), with the
+  // operator's identity under --secure (only it may publish commands). In
+  // lockstep the controller simulates the link itself (common/sim/operator.h).
+  std::unique_ptr<SilOperator> sil_operator;
+  if (f.realtime) {
+    transport::ParticipantOptions oo = po;
+    oo.name = "holdfast-operator";
+    try {
+      sil_operator = std::make_unique<SilOperator>(oo, setup.injections);
+    } catch (const transport::TransportError& e) {
+      std::fprintf(stderr, "holdfast sil: the operator's participant: %s\n", e.what());
+      return 2;
+    }
+  }
 
   struct sigaction sa {};
   sa.sa_handler = onInterrupt;
@@ -175,11 +235,14 @@ int runSil(const SilFlags& f) {
       namespace t = transport::topic;
       std::string topics = std::string(t::kVehicleState) + "," + t::kDisturbance + "," + t::kThrustCommand + "," +
                            t::kActuatorCommand + "," + t::kControllerStatus + "," + t::kAllocatorStatus + "," +
-                           t::kNavigationState;
+                           t::kNavigationState + "," + t::kEvent + "," + t::kVehicleHealth;
       if (setup.realistic_sensors) {
         for (const char* s : {t::kImu, t::kAttitude, t::kDepth, t::kDvl, t::kPositionFix, t::kSensorSync}) topics += std::string(",") + s;
       }
       ch.argv.insert(ch.argv.end(), {"--wait-writers", topics});
+    }
+    if (ch.name == "holdfast-controller") {
+      for (const auto& in : f.run.injections) ch.argv.insert(ch.argv.end(), {"--inject", in});
     }
     if (ch.name == "holdfast-allocator") {
       for (const auto& fail : f.run.failures) ch.argv.insert(ch.argv.end(), {"--fail-thruster", fail});
@@ -232,6 +295,7 @@ int runSil(const SilFlags& f) {
     sup.poll(std::chrono::milliseconds(10));
     const long long k = recorder->drain();
     const auto now = std::chrono::steady_clock::now();
+    if (sil_operator) sil_operator->tick(std::chrono::duration<double>(now - t_start).count());
     if (k != last_step) {
       last_step = k;
       last_step_change = now;
@@ -297,6 +361,12 @@ int runSil(const SilFlags& f) {
   sim::Metrics m = sim::computeMetrics(records, final_state, dt, setup.tolerances,
                                        std::isfinite(wall) ? wall : std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
   sim::addNavigationMetrics(&m, records, dt, setup.holdWindow());
+  m.events = recorder->events();
+  if (!records.empty()) {
+    const sim::StepRecord& last = records.back();
+    m.vehicle_mode_final = ops::modeLabel(static_cast<ops::VehicleMode>(last.vehicle_mode),
+                                          static_cast<ops::FailsafeAction>(last.failsafe_action));
+  }
   // DDS figures from every process's STATS, and the recorder's own.
   long long dropped = recorder->dropped(), lost = 0;
   for (const auto& ch : sup.children()) {

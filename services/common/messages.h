@@ -8,6 +8,9 @@
 #include "idl/Disturbance.h"
 #include "idl/Setpoint.h"
 #include "idl/ThrustCommand.h"
+#include "idl/Event.h"
+#include "idl/OperatorCommand.h"
+#include "idl/VehicleHealth.h"
 #include "idl/VehicleState.h"
 
 namespace holdfast::service {

@@ -39,6 +39,7 @@ std::vector<sim::StepRecord> StepAssembler::records(long long total, const model
       r.cost = st->second.cost();
       r.contraction_margin = st->second.contraction_margin();
       r.disturbance_estimate = vec6(st->second.disturbance_estimate());
+      r.target = vec6(st->second.target());
     }
     r.eta_d = eta_d;
     if (const auto c = commands_.find(k); c != commands_.end()) {
@@ -48,6 +49,9 @@ std::vector<sim::StepRecord> StepAssembler::records(long long total, const model
       r.status = static_cast<control::StepStatus>(c->second.status());
       r.solve_ms = c->second.solve_time_ms();
       r.step_ms = r.solve_ms;
+      r.vehicle_mode = c->second.vehicle_mode();
+      r.failsafe_action = c->second.failsafe_action();
+      r.thrust_allowed = c->second.thrust_allowed();
       r.solved = r.law == control::ActiveLaw::kOptimizer;
       // No margin where no law ran (zero thrust), as the in-process run records it.
       if (r.law == control::ActiveLaw::kHold) r.contraction_margin = std::nan("");

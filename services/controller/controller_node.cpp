@@ -5,6 +5,7 @@
 #include <map>
 
 #include "common/config/setup.h"
+#include "common/sim/operator.h"
 #include "common/util/json.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
@@ -40,12 +41,18 @@ int runController(const ControllerNodeOptions& o) {
   control::ControllerOptions co;
   config::ScenarioSpec sc;
   ops::OperationsSpec ops_spec;
+  ops::VehicleOpsSpec vspec;
+  std::vector<sim::Injection> injections;
+  nav::FilterOptions filter;
   try {
     co = config::controllerOptions(c);
     // Lockstep: the deadline on the modelled clock, so load cannot change a command.
     co.deadline_clock = o.common.realtime ? control::DeadlineClock::kWall : config::lockstepDeadlineClock(c);
     sc = config::scenario(c, "");
     ops_spec = config::operations(c);
+    vspec = config::vehicleOps(c);
+    if (config::realisticSensors(c)) filter = config::filterOptions(c);
+    for (const auto& f : o.injections) injections.push_back(sim::parseInjection(f, static_cast<int>(co.s.cols())));
   } catch (const config::ConfigError& e) {
     spdlog::error("{}: {}", name, e.what());
     return 2;
@@ -65,8 +72,11 @@ int runController(const ControllerNodeOptions& o) {
   auto health_in = participant->reader<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, "lockstep", &notifier, Ordering::kStrictStep);
   auto disturbance_in = participant->reader<msg::Disturbance>(transport::topic::kDisturbance, qos, &notifier, Ordering::kStrictStep);
   auto setpoint_in = participant->reader<msg::Setpoint>(transport::topic::kSetpoint, "setpoint", &notifier, Ordering::kAny);
+  auto operator_in = participant->reader<msg::OperatorCommand>(transport::topic::kOperatorCommand, "operator", &notifier, Ordering::kAny);
+  auto vhealth_in = participant->reader<msg::VehicleHealth>(transport::topic::kVehicleHealth, qos, &notifier, Ordering::kStrictStep);
   auto command_out = participant->writer<msg::ThrustCommand>(transport::topic::kThrustCommand, qos);
   auto status_out = participant->writer<msg::ControllerStatus>(transport::topic::kControllerStatus, "lockstep");
+  auto event_out = participant->writer<msg::Event>(transport::topic::kEvent, "events");
 
   if (!waitFor(notifier, o.common.ready_timeout_s, [&] {
         return state_in->matchedWriters() >= 1 && command_out->matchedReaders() >= 1 && actuator_in->matchedWriters() >= 1 &&
@@ -80,8 +90,28 @@ int runController(const ControllerNodeOptions& o) {
   ByStep<ThrustVec> applied;
   ByStep<std::vector<bool>> health;
   ByStep<Vec6> disturbance;
+  ByStep<sim::HealthSample> vhealth;
+  ByStep<std::pair<ops::VehicleMode, ops::FailsafeAction>> heard_mode;
   Vec6 eta_d = sc.setpoint_eta;
   unsigned setpoint_seq = 0;
+  uint64_t setpoint_epoch = 0;
+  const double dt = co.sample_period_s;
+  // The vehicle's supervisor: modes, failsafes, guidance (the same code as sim's closed loop).
+  ops::VehicleOps vops(vspec, sc.setpoint_eta, dt);
+  sim::LockstepOperator lockstep_operator(injections, dt);
+  std::vector<msg::OperatorCommand> pending_commands;
+  struct PendingSetpoint {
+    Vec6 eta;
+    ops::Command cmd;
+    Clock::time_point arrived;
+  };
+  std::vector<PendingSetpoint> pending_setpoints;
+  msg::OperatorCommand last_command;
+  bool have_last_command = false;
+  ops::CommandResult last_result;
+  long long refusals = 0;
+  bool restored = false;
+  std::string mode_label = "DISARMED";
   Clock::time_point setpoint_arrival = Clock::now();
   bool holding = false;
   long long setpoints_refused = 0;
@@ -96,23 +126,41 @@ int runController(const ControllerNodeOptions& o) {
       std::vector<bool> mask(static_cast<size_t>(n), true);
       for (int i = 0; i < n && i < 16; ++i) mask[static_cast<size_t>(i)] = h.healthy()[static_cast<size_t>(i)];
       health.put(h.step(), std::move(mask));
+      const auto mode = h.estop_latched() ? ops::VehicleMode::kEstop : static_cast<ops::VehicleMode>(h.vehicle_mode());
+      heard_mode.put(h.step(), {mode, static_cast<ops::FailsafeAction>(h.failsafe_action())});
     }
     msg::Disturbance d;
     while (disturbance_in->take(&d)) disturbance.put(d.step(), vec6(d.tau_e()));
+    msg::VehicleHealth vh;
+    while (vhealth_in->take(&vh)) vhealth.put(vh.step(), sim::HealthSample{vh.leak(), vh.battery_v()});
+    // Commands and setpoints are applied at the next step, by the supervisor.
+    msg::OperatorCommand oc;
+    while (operator_in->take(&oc)) pending_commands.push_back(oc);
     msg::Setpoint sp;
     Clock::time_point arrived;
     while (setpoint_in->take(&sp, &arrived)) {
-      Vec6 want = vec6(sp.eta_d());
-      std::string why;
-      if (!ops::checkSetpoint(&want, ops_spec, &why)) {
-        ++setpoints_refused;
-        spdlog::warn("{}: refused setpoint #{} from '{}' on {}: {}", name, sp.sequence_number(), sp.source(),
-                     transport::topic::kSetpoint, why);
-        continue;
+      ops::Command cmd;
+      cmd.kind = ops::CommandKind::kSetpoint;
+      cmd.source = sp.source();
+      cmd.epoch = sp.epoch();
+      cmd.sequence = sp.sequence_number();
+      pending_setpoints.push_back({vec6(sp.eta_d()), cmd, arrived});
+    }
+  };
+  const auto publishEvents = [&](long long k, std::vector<ops::Event> events) {
+    for (const ops::Event& e : events) {
+      msg::Event m;
+      m.step(k);
+      m.t_s(e.t_s);
+      m.kind(e.kind.substr(0, 15));
+      m.detail(e.detail.substr(0, 159));
+      m.vehicle_mode(vops.machine().label().substr(0, 23));
+      event_out->write(m);
+      if (e.kind == "refusal") {
+        spdlog::warn("{}: step {}: refused: {}", name, k, e.detail);
+      } else {
+        spdlog::info("{}: step {}: {}: {}", name, k, e.kind, e.detail);
       }
-      eta_d = want;
-      setpoint_seq = sp.sequence_number();
-      setpoint_arrival = arrived;
     }
   };
 
@@ -139,9 +187,10 @@ int runController(const ControllerNodeOptions& o) {
       // long as their publishers are alive, never on a clock (docs/sil.md).
       const auto need_applied = [&] { return continuing && !(applied.find(k - 1) && health.find(k - 1)); };
       const auto need_disturbance = [&] { return truth && !disturbance.find(k); };
+      const auto need_vhealth = [&] { return !vhealth.find(k); };
       const auto waiting = [&] {
         return (need_applied() && actuator_in->hasLiveWriter() && health_in->hasLiveWriter()) ||
-               (need_disturbance() && disturbance_in->hasLiveWriter());
+               (need_disturbance() && disturbance_in->hasLiveWriter()) || (need_vhealth() && vhealth_in->hasLiveWriter());
       };
       while (waiting() && !stopRequested()) {
         notifier.waitUntil(Clock::now() + std::chrono::milliseconds(20));
@@ -154,12 +203,70 @@ int runController(const ControllerNodeOptions& o) {
     } else if (const auto* hl = health.latest(); hl != nullptr) {
       controller.setHealth(*hl);
     }
+    // The supervisor: this step's vehicle health (lockstep: waited for above).
+    ops::OpsInput oi = sim::opsInputFromNav(newest.sim_time_s(), stateOf(newest).head<6>(), newest.initialised(),
+                                            newest.health(), newest.age_s(), filter.stale_after_s);
+    oi.nav_age_s = o.common.realtime ? std::chrono::duration<double>(Clock::now() - newest_arrived).count() : 0.0;
+    oi.allocation_ok = sim::allocationSpans(co.s, controller.health());
+    if (const auto* h = o.common.realtime ? vhealth.latest() : vhealth.find(k); h != nullptr) {
+      oi.have_health = true;
+      oi.leak = h->leak;
+      oi.battery_v = h->battery_v;
+    }
+    if (!restored) {
+      restored = true;
+      // A restarted controller resumes the mode the allocator last heard
+      // (an E-stop stays latched across a restart), not the configured one.
+      if (const auto* m = heard_mode.latest(); m != nullptr && m->first != ops::VehicleMode::kDisarmed) {
+        vops.restore(m->first, m->second, oi.eta);
+        spdlog::warn("{}: resuming vehicle mode {} from the allocator's status", name, ops::modeLabel(m->first, m->second));
+      }
+    }
+    std::vector<ops::Event> events;
+    if (o.common.realtime) {
+      lockstep_operator.events(k, &events);
+    } else {
+      lockstep_operator.apply(k, oi, &vops, &events);
+    }
+    for (const msg::OperatorCommand& pc : pending_commands) {
+      ops::Command cmd;
+      cmd.kind = static_cast<ops::CommandKind>(pc.kind());
+      cmd.source = pc.source();
+      cmd.epoch = pc.epoch();
+      cmd.sequence = pc.sequence_number();
+      const ops::CommandResult r = vops.command(cmd, oi);
+      if (cmd.kind == ops::CommandKind::kHeartbeat) continue;
+      last_command = pc;
+      have_last_command = true;
+      last_result = r;
+      if (!r.applied) ++refusals;
+    }
+    pending_commands.clear();
+    for (const PendingSetpoint& ps : pending_setpoints) {
+      const ops::CommandResult r = vops.setpoint(ps.eta, ps.cmd, oi.t_s);
+      if (!r.applied) {
+        ++setpoints_refused;
+        ++refusals;
+        continue;
+      }
+      setpoint_seq = static_cast<unsigned>(ps.cmd.sequence);
+      setpoint_epoch = ps.cmd.epoch;
+      setpoint_arrival = ps.arrived;
+    }
+    pending_setpoints.clear();
+    const ops::OpsOutput oo = vops.step(oi);
+    for (auto& e : vops.takeEvents()) events.push_back(std::move(e));
+    publishEvents(k, std::move(events));
+    eta_d = vops.activeSetpoint();
+    mode_label = oo.label;
+
     control::ControlInput in;
     in.step = k;
     in.time_s = newest.sim_time_s();
     in.x = stateOf(newest);
     in.state_valid = newest.initialised();
-    in.eta_d = eta_d;
+    in.eta_d = oo.eta_ref;
+    in.thrust_allowed = oo.thrust_allowed;
     if (const auto* d = truth ? disturbance.find(k) : disturbance.latest(); d != nullptr) in.tau_e_inertial = *d;
     if (const auto* u = continuing ? applied.find(k - 1) : nullptr; u != nullptr) {
       in.has_applied = true;
@@ -180,6 +287,9 @@ int runController(const ControllerNodeOptions& o) {
     cmd.status(code(out.status));
     cmd.solve_time_ms(out.solve.solve_time_s * 1e3);
     cmd.state_stamp_ns(newest.state_stamp_ns());
+    cmd.vehicle_mode(static_cast<uint8_t>(oo.mode));
+    cmd.failsafe_action(static_cast<uint8_t>(oo.action));
+    cmd.thrust_allowed(oo.thrust_allowed);
     command_out->write(cmd);
     last_commanded = k;
     ++processed;
@@ -203,7 +313,31 @@ int runController(const ControllerNodeOptions& o) {
                        setpoint_in->counters().dropped());
     put(st.disturbance_estimate(), out.disturbance_estimate);
     put(st.integral(), out.integral);
-    put(st.eta_d(), eta_d);
+    put(st.eta_d(), oo.eta_ref);
+    put(st.target(), oo.target);
+    st.vehicle_mode(static_cast<uint8_t>(oo.mode));
+    st.failsafe_action(static_cast<uint8_t>(oo.action));
+    st.vehicle_mode_label(oo.label.substr(0, 23));
+    std::string active;
+    for (int t = 0; t < ops::kTriggerCount; ++t) {
+      if (vops.machine().triggerActive(static_cast<ops::Trigger>(t))) {
+        active += std::string(active.empty() ? "" : ",") + ops::triggerName(static_cast<ops::Trigger>(t));
+      }
+    }
+    st.failsafes_active(active.substr(0, 47));
+    st.setpoint_epoch(setpoint_epoch);
+    if (have_last_command) {
+      st.command_source(last_command.source());
+      st.command_epoch(last_command.epoch());
+      st.command_sequence(last_command.sequence_number());
+      st.command_kind(last_command.kind());
+      st.command_applied(last_result.applied);
+    }
+    const ops::CommandResult& lr = vops.lastRefusal();
+    st.refusal_code(lr.refusal == ops::Refusal::kNone ? "" : ops::refusalName(lr.refusal));
+    st.refusal_field(lr.field.substr(0, 23));
+    st.refusal_reason(lr.reason.substr(0, 95));
+    st.refusals(refusals);
     // A quiet or vanished operator: hold the last setpoint, keep controlling,
     // and say so (deploy/README.md).
     const double setpoint_age = setpoint_seq == 0 ? 0.0 : std::chrono::duration<double>(Clock::now() - setpoint_arrival).count();
@@ -232,6 +366,7 @@ int runController(const ControllerNodeOptions& o) {
   j.beginObject();
   j.field("processed", processed).field("skipped_states", skipped_states).field("inputs_missing", inputs_missing);
   j.field("deadline_misses", deadline_misses).field("fallbacks", fallbacks).field("setpoints_refused", setpoints_refused);
+  j.field("refusals", refusals).field("vehicle_mode_final", mode_label);
   j.key("state_in").raw(countersJson(state_in->counters()));
   j.key("actuator_in").raw(countersJson(actuator_in->counters()));
   j.key("health_in").raw(countersJson(health_in->counters()));

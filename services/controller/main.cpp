@@ -10,6 +10,9 @@ int main(int argc, char** argv) {
   CLI::App app{"holdfast-controller: LBMPC (or PD, PID, MPC, LMPC) with a PID fallback"};
   holdfast::service::ControllerNodeOptions o;
   holdfast::service::addCommonOptions(&app, &o.common);
+  app.add_option("--inject", o.injections,
+                 "Faults KIND@T[+D]; this service applies link and estop in lockstep and publishes every one's event "
+                 "(repeatable)");
   holdfast::service::parseOrExit(app, argc, argv);
   return holdfast::service::guarded("holdfast-controller", [&] { return holdfast::service::runController(o); });
 }

@@ -116,6 +116,8 @@ int runLogger(const LoggerNodeOptions& o) {
     channels.push_back(subscribe<msg::Setpoint, tel::Setpoint>(*participant, t::kSetpoint, "setpoint", &notifier, &keep));
     channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, "link", &notifier, &keep));
     channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, "link", &notifier, &keep));
+    channels.push_back(subscribe<msg::OperatorCommand, tel::OperatorCommand>(*participant, t::kOperatorCommand, "operator", &notifier, &keep));
+    channels.push_back(subscribe<msg::Event, tel::Event>(*participant, t::kEvent, "events", &notifier, &keep));
   } else {
     channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleState, qos, &notifier, &keep));
     // Best effort whatever the mode: the telemetry writer is (qos.xml).
@@ -134,6 +136,11 @@ int runLogger(const LoggerNodeOptions& o) {
     channels.push_back(subscribe<msg::Dvl, tel::Dvl>(*participant, t::kDvl, qos, &notifier, &keep));
     channels.push_back(subscribe<msg::PositionFix, tel::PositionFix>(*participant, t::kPositionFix, qos, &notifier, &keep));
     channels.push_back(subscribe<msg::SensorSync, tel::SensorSync>(*participant, t::kSensorSync, qos, &notifier, &keep));
+    // Issue #12: operator commands (volatile: a transient-local reader would
+    // not match), events, and the vehicle's health.
+    channels.push_back(subscribe<msg::OperatorCommand, tel::OperatorCommand>(*participant, t::kOperatorCommand, "operator", &notifier, &keep));
+    channels.push_back(subscribe<msg::Event, tel::Event>(*participant, t::kEvent, "logger", &notifier, &keep));
+    channels.push_back(subscribe<msg::VehicleHealth, tel::VehicleHealth>(*participant, t::kVehicleHealth, qos, &notifier, &keep));
   }
   // sil: READY only once every topic the run publishes has matched, so
   // that the plant's first step is in the log for every topic (the start

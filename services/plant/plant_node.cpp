@@ -43,6 +43,8 @@ int PlantNode::run() {
   auto state_out = participant->writer<msg::VehicleState>(transport::topic::kVehicleState, qos);
   // The decimated copy for the topside link (deploy/README.md).
   auto telemetry_out = participant->writer<msg::VehicleState>(transport::topic::kVehicleStateTelemetry, "telemetry");
+  // Issue #12: the simulated leak sensor and battery (--inject leak, battery).
+  auto health_out = participant->writer<msg::VehicleHealth>(transport::topic::kVehicleHealth, qos);
   const double telemetry_hz = config::operations(c).telemetry_rate_hz;
   auto actuator_in = participant->reader<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos, &notifier,
                                                                transport::Ordering::kStrictStep);
@@ -86,6 +88,15 @@ int PlantNode::run() {
   std::vector<double> latency_ms;
   latency_ms.reserve(static_cast<size_t>(total));
   const auto publish = [&](long long k) {
+    // The health first: the controller reads it with the state's step.
+    const sim::HealthSample hs = sim::simulatedHealth(injections, static_cast<double>(k) * dt);
+    msg::VehicleHealth h;
+    h.step(k);
+    h.sim_time_s(static_cast<double>(k) * dt);
+    h.leak(hs.leak);
+    h.battery_v(hs.battery_v);
+    h.stamp_ns(steadyNanos());
+    health_out->write(h);
     msg::VehicleState m;
     m.step(k);
     m.sim_time_s(static_cast<double>(k) * dt);

@@ -156,7 +156,7 @@ TEST(VehicleMode, LinkLossTripsOnlyAfterAHeartbeatWhileArmedAndRecoversToHoldHer
   EXPECT_EQ(ev[0].detail, "link: surface");
   EXPECT_EQ(ev[1].detail, "FAILSAFE(surface)");
   EXPECT_EQ(ev[2].detail, "link: cleared");
-  EXPECT_EQ(ev[3].detail, "ARMED (every failsafe cleared: holding here)");
+  EXPECT_EQ(ev[3].detail, "ARMED (every failsafe cleared: holding)");
 }
 
 TEST(VehicleMode, ATriggerMustHoldForItsTimeout) {
