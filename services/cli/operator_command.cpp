@@ -2,10 +2,13 @@
 //   holdfast setpoint x,y,z,phi,theta,psi   validated, then sent; waits until
 //                                           the vehicle's status echoes it
 //   holdfast monitor [--once] [--json]      live view of the vehicle's status
+//   holdfast arm | disarm | estop | reset   an operator command (issue #12);
+//                                           waits for the vehicle's echo
 // Both are DDS participants like the services, with the same --domain,
 // --dds-profile, --secure, --identity, --peer and --interface flags.
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -85,8 +88,12 @@ struct SetpointFlags {
   double timeout_s = -1.0;  // < 0: operations.setpoint_ack_timeout_s
   double linger_s = 1.0;    // after the echo, for late-matching topside readers
   long long sequence = 0;   // > 0: this sequence number, sent without waiting for a status
+  unsigned long long epoch = 0;  // > 0: this boot epoch (tests: resend an old command); 0: now
   bool json = false;
 };
+
+// A tool's boot epoch: a restarted tool is a new source (docs/operations.md).
+uint64_t bootEpoch() { return static_cast<uint64_t>(service::wallNanos()); }
 
 int runSetpoint(const SetpointFlags& f) {
   const auto ops_spec = loadOperations("setpoint", f.op.config_file);
@@ -132,16 +139,27 @@ int runSetpoint(const SetpointFlags& f) {
   sp.sequence_number(f.sequence > 0 ? static_cast<uint32_t>(f.sequence) : st.setpoint_sequence() + 1);
   service::put(sp.eta_d(), *eta);
   sp.source("operator");
+  sp.epoch(f.epoch > 0 ? f.epoch : bootEpoch());
   sp.stamp_ns(service::wallNanos());
+  const long long refusals_before = have_status && f.sequence == 0 ? st.refusals() : -1;
   const auto sent = Clock::now();
   if (!writer->write(sp)) {
     std::fprintf(stderr, "holdfast setpoint: writing %s failed\n", t::kSetpoint);
     return 1;
   }
-  bool echoed = false;
-  while (!echoed && !g_stop && Clock::now() < deadline) {
+  bool echoed = false, refused = false;
+  std::string refusal;
+  while (!echoed && !refused && !g_stop && Clock::now() < deadline) {
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(50)));
-    while (status_in->take(&st)) echoed = echoed || st.setpoint_sequence() >= sp.sequence_number();
+    while (status_in->take(&st)) {
+      echoed = echoed || (st.setpoint_epoch() == sp.epoch() && st.setpoint_sequence() >= sp.sequence_number());
+      // A refusal after ours was sent: the vehicle counts every one, and says why.
+      if (!echoed && refusals_before >= 0 && st.refusals() > refusals_before &&
+          st.refusal_field().to_string() != "vehicle_mode") {
+        refused = true;
+        refusal = st.refusal_code().to_string() + " (" + st.refusal_field().to_string() + "): " + st.refusal_reason().to_string();
+      }
+    }
   }
   const double rtt = since(sent);
   if (echoed) {
@@ -163,6 +181,10 @@ int runSetpoint(const SetpointFlags& f) {
     j.endObject();
     std::cout << j.str() << "\n";
   }
+  if (refused) {
+    std::fprintf(stderr, "holdfast setpoint: the vehicle refused setpoint #%u: %s\n", sp.sequence_number(), refusal.c_str());
+    return 2;
+  }
   if (!echoed) {
     std::fprintf(stderr, "holdfast setpoint: the vehicle did not echo setpoint #%u within %.1f s (link lost, or the "
                  "vehicle refused it: see its controller log)\n", sp.sequence_number(), timeout);
@@ -171,6 +193,110 @@ int runSetpoint(const SetpointFlags& f) {
   std::fprintf(stderr, "holdfast setpoint: #%u (%.3f, %.3f, %.3f m; %.3f, %.3f, %.3f rad) in use on the vehicle, "
                "echoed %.0f ms after sending\n", sp.sequence_number(), (*eta)(0), (*eta)(1), (*eta)(2), (*eta)(3),
                (*eta)(4), (*eta)(5), rtt * 1e3);
+  return 0;
+}
+
+// ------------------------------------------------------- arm, disarm, estop, reset
+
+struct ModeCommandFlags {
+  OperatorFlags op;
+  ops::CommandKind kind = ops::CommandKind::kArm;
+  double timeout_s = 8.0;
+  long long sequence = 0;
+  unsigned long long epoch = 0;
+  bool json = false;
+};
+
+int runModeCommand(const ModeCommandFlags& f) {
+  const std::string tool = ops::commandName(f.kind);
+  installStop();
+  auto participant = participantFor(tool, f.op, "holdfast-operator");
+  if (!participant) return 2;
+  transport::Notifier notifier;
+  std::unique_ptr<transport::Writer<msg::OperatorCommand>> writer;
+  std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
+  try {
+    writer = participant->writer<msg::OperatorCommand>(t::kOperatorCommand, "operator");
+    status_in = participant->reader<msg::ControllerStatus>(t::kControllerStatus, "link", &notifier, transport::Ordering::kAny);
+  } catch (const transport::TransportError& e) {
+    std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), e.what());
+    return 2;
+  }
+  const bool estop = f.kind == ops::CommandKind::kEstop;
+  const auto t0 = Clock::now();
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.timeout_s));
+  msg::OperatorCommand c;
+  c.kind(static_cast<uint8_t>(f.kind));
+  c.source("operator");
+  c.epoch(f.epoch > 0 ? f.epoch : bootEpoch());
+  c.step(-1);
+  uint64_t sequence = f.sequence > 0 ? static_cast<uint64_t>(f.sequence) : 1;
+  msg::ControllerStatus st;
+  std::vector<uint64_t> sent_sequences;
+  bool have_status = estop;  // an E-stop does not wait for a status first
+  bool echoed = false, applied = false, sent = false;
+  Clock::time_point sent_at = t0, next_send = t0;
+  while (!echoed && !g_stop && Clock::now() < deadline) {
+    // Written once the vehicle's status has been seen and a reader matched.
+    // The topic is volatile, and the reader that matched first may be the
+    // logger's or the allocator's, so a command not echoed is written again
+    // (an E-stop every 200 ms, anything else every second), each time with
+    // a new sequence: never a repeat the vehicle would refuse as stale.
+    if (have_status && writer->matchedReaders() > 0 && Clock::now() >= next_send) {
+      c.sequence_number(sequence);
+      c.stamp_ns(service::wallNanos());
+      if (!writer->write(c)) {
+        std::fprintf(stderr, "holdfast %s: writing %s failed\n", tool.c_str(), t::kOperatorCommand);
+        return 1;
+      }
+      if (!sent) sent_at = Clock::now();
+      sent = true;
+      sent_sequences.push_back(sequence++);
+      next_send = Clock::now() + std::chrono::milliseconds(estop ? 200 : 1000);
+    }
+    notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(20)));
+    while (status_in->take(&st)) {
+      have_status = true;
+      const bool mine = std::find(sent_sequences.begin(), sent_sequences.end(), st.command_sequence()) != sent_sequences.end();
+      if (mine && st.command_source().to_string() == "operator" && st.command_epoch() == c.epoch() &&
+          st.command_kind() == c.kind()) {
+        echoed = true;
+        applied = st.command_applied();
+      }
+    }
+  }
+  const double rtt = since(sent_at);
+  const std::string mode = st.vehicle_mode_label().to_string();
+  if (f.json) {
+    JsonWriter j;
+    j.beginObject();
+    j.field("command", tool).field("sent", sent).field("echoed", echoed).field("applied", applied);
+    j.field("vehicle_mode", echoed ? mode : std::string(""));
+    j.field("refusal", echoed && !applied ? st.refusal_code().to_string() : std::string(""));
+    j.field("field", echoed && !applied ? st.refusal_field().to_string() : std::string(""));
+    j.field("reason", echoed && !applied ? st.refusal_reason().to_string() : std::string(""));
+    j.field("ack_s", echoed ? rtt : std::nan(""));
+    j.endObject();
+    std::cout << j.str() << "\n";
+  }
+  if (!sent) {
+    std::fprintf(stderr, "holdfast %s: no vehicle matched %s within %.1f s (link down, wrong domain %d, or refused "
+                 "credentials); nothing sent\n", tool.c_str(), t::kOperatorCommand, f.timeout_s, f.op.dds.domain);
+    return 1;
+  }
+  if (!echoed) {
+    std::fprintf(stderr, "holdfast %s: the vehicle did not echo the command within %.1f s (link lost?)\n", tool.c_str(),
+                 f.timeout_s);
+    return 1;
+  }
+  if (!applied) {
+    std::fprintf(stderr, "holdfast %s: refused: %s (%s): %s; the vehicle is %s\n", tool.c_str(),
+                 st.refusal_code().to_string().c_str(), st.refusal_field().to_string().c_str(),
+                 st.refusal_reason().to_string().c_str(), mode.c_str());
+    return 2;
+  }
+  std::fprintf(stderr, "holdfast %s: applied; the vehicle is %s (echoed %.0f ms after sending)\n", tool.c_str(), mode.c_str(),
+               rtt * 1e3);
   return 0;
 }
 
@@ -183,6 +309,7 @@ struct MonitorFlags {
   double interval_s = 0.5;
   double wait_s = 5.0;       // --once: how long to wait for the vehicle
   double duration_s = 0.0;   // 0: until Ctrl-C
+  bool heartbeat = false;    // also send the operator heartbeat (1 Hz), as holdfast-operator
 };
 
 struct MonitorState {
@@ -197,7 +324,7 @@ struct MonitorState {
 };
 
 const char* lawName(int code) { return code <= 2 ? control::toString(static_cast<control::ActiveLaw>(code)) : "?"; }
-const char* statusName(int code) { return code <= 5 ? control::toString(static_cast<control::StepStatus>(code)) : "?"; }
+const char* statusName(int code) { return code <= 7 ? control::toString(static_cast<control::StepStatus>(code)) : "?"; }
 
 std::string snapshotJson(const MonitorState& m, double link_timeout_s) {
   JsonWriter j;
@@ -213,6 +340,9 @@ std::string snapshotJson(const MonitorState& m, double link_timeout_s) {
     j.field("solve_ms", s.solve_time_ms()).field("fallbacks", s.fallbacks()).field("deadline_misses", s.deadline_misses());
     j.field("setpoint_sequence", static_cast<long long>(s.setpoint_sequence())).field("setpoint_age_s", s.setpoint_age_s());
     j.field("holding_last_setpoint", s.holding_last_setpoint());
+    j.field("vehicle_mode", s.vehicle_mode_label().to_string()).field("failsafes_active", s.failsafes_active().to_string());
+    j.field("refusals", s.refusals()).field("last_refusal", s.refusal_code().to_string());
+    j.field("last_refusal_field", s.refusal_field().to_string()).field("last_refusal_reason", s.refusal_reason().to_string());
     j.key("eta_d").beginArray();
     for (double v : s.eta_d()) j.value(v);
     j.endArray();
@@ -257,6 +387,14 @@ std::string snapshotText(const MonitorState& m, double link_timeout_s) {
     std::snprintf(buf, sizeof buf, "  vehicle    t = %.2f s (step %lld)   law %s   status %s\n", s.sim_time_s(),
                   static_cast<long long>(s.step()), lawName(s.law()), statusName(s.status()));
     out += buf;
+    std::snprintf(buf, sizeof buf, "  mode       %-20s failsafes %s\n", s.vehicle_mode_label().c_str(),
+                  s.failsafes_active().size() == 0 ? "none" : s.failsafes_active().c_str());
+    out += buf;
+    if (s.refusals() > 0) {
+      std::snprintf(buf, sizeof buf, "  refused    %lld so far; last: %s (%s): %s\n", static_cast<long long>(s.refusals()),
+                    s.refusal_code().c_str(), s.refusal_field().c_str(), s.refusal_reason().c_str());
+      out += buf;
+    }
     std::snprintf(buf, sizeof buf, "  solver     %.2f ms   fallbacks %lld   deadline misses %lld\n", s.solve_time_ms(),
                   static_cast<long long>(s.fallbacks()), static_cast<long long>(s.deadline_misses()));
     out += buf;
@@ -289,9 +427,24 @@ int runMonitor(const MonitorFlags& f) {
   const auto ops_spec = loadOperations("monitor", f.op.config_file);
   if (!ops_spec) return 2;
   installStop();
-  auto participant = participantFor("monitor", f.op, "holdfast-monitor");
+  auto participant = participantFor("monitor", f.op, f.heartbeat ? "holdfast-operator" : "holdfast-monitor");
   if (!participant) return 2;
   transport::Notifier notifier;
+  // --heartbeat: the operator heartbeat of the link failsafe (docs/operations.md).
+  std::unique_ptr<transport::Writer<msg::OperatorCommand>> heartbeat_out;
+  msg::OperatorCommand hb;
+  hb.kind(static_cast<uint8_t>(ops::CommandKind::kHeartbeat));
+  hb.source("operator-heartbeat");
+  hb.epoch(bootEpoch());
+  hb.step(-1);
+  Clock::time_point next_heartbeat = Clock::now();
+  const auto heartbeat = [&] {
+    if (!heartbeat_out || Clock::now() < next_heartbeat) return;
+    next_heartbeat = Clock::now() + std::chrono::seconds(1);
+    hb.sequence_number(hb.sequence_number() + 1);
+    hb.stamp_ns(service::wallNanos());
+    heartbeat_out->write(hb);
+  };
   std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
   std::unique_ptr<transport::Reader<msg::AllocatorStatus>> alloc_in;
   std::unique_ptr<transport::Reader<msg::VehicleState>> state_in;
@@ -299,6 +452,7 @@ int runMonitor(const MonitorFlags& f) {
     status_in = participant->reader<msg::ControllerStatus>(t::kControllerStatus, "link", &notifier, transport::Ordering::kAny);
     alloc_in = participant->reader<msg::AllocatorStatus>(t::kAllocatorStatus, "link", &notifier, transport::Ordering::kAny);
     state_in = participant->reader<msg::VehicleState>(t::kVehicleStateTelemetry, "link", &notifier, transport::Ordering::kAny);
+    if (f.heartbeat) heartbeat_out = participant->writer<msg::OperatorCommand>(t::kOperatorCommand, "operator");
   } catch (const transport::TransportError& e) {
     std::fprintf(stderr, "holdfast monitor: %s\n", e.what());
     return 2;
@@ -336,8 +490,9 @@ int runMonitor(const MonitorFlags& f) {
   while (!g_stop && (f.duration_s <= 0.0 || since(t0) < f.duration_s)) {
     next += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.interval_s));
     while (!g_stop && Clock::now() < next) {
-      notifier.waitUntil(next);
+      notifier.waitUntil(std::min(next, next_heartbeat));
       drain();
+      heartbeat();
     }
     if (f.json) {
       std::cout << snapshotJson(m, ops_spec->link_timeout_s) << std::endl;
@@ -363,8 +518,28 @@ void addOperatorCommands(CLI::App& root, std::vector<Command>& out) {
                 "(a logger) get the setpoint too")->check(CLI::Range(0.0, 60.0))->capture_default_str();
   s->add_option("--sequence", sp->sequence, "Use this sequence number and send at once, without first reading the "
                 "vehicle's (tests, scripts)")->check(CLI::Range(1LL, 4294967295LL));
+  s->add_option("--epoch", sp->epoch, "Send as this boot epoch of the source (tests: an old epoch and sequence "
+                "must be refused); default: now");
   s->add_flag("--json", sp->json, "Print the outcome as one JSON object");
   out.push_back({s, [sp] { return runSetpoint(*sp); }});
+
+  for (const ops::CommandKind kind : {ops::CommandKind::kArm, ops::CommandKind::kDisarm, ops::CommandKind::kEstop,
+                                      ops::CommandKind::kReset}) {
+    auto cf = std::make_shared<ModeCommandFlags>();
+    cf->kind = kind;
+    const char* help = kind == ops::CommandKind::kArm      ? "Topside: arm the vehicle (the arming checks must pass: docs/operations.md)"
+                       : kind == ops::CommandKind::kDisarm ? "Topside: disarm the vehicle (neutral thrust)"
+                       : kind == ops::CommandKind::kEstop  ? "Topside: E-stop (neutral thrust, latched until reset; never refused, sent until echoed)"
+                                                           : "Topside: leave ESTOP (the vehicle is then DISARMED)";
+    CLI::App* c = root.add_subcommand(ops::commandName(kind), std::string(help) +
+                                      ". Waits for the vehicle's echo: exit 0 applied, 1 not echoed in time, 2 refused or bad input.");
+    addOperatorFlags(c, &cf->op);
+    c->add_option("--timeout", cf->timeout_s, "Seconds to wait for the echo")->check(CLI::Range(0.0, 600.0))->capture_default_str();
+    c->add_option("--sequence", cf->sequence, "Use this sequence number (tests, scripts)")->check(CLI::Range(1LL, 4294967295LL));
+    c->add_option("--epoch", cf->epoch, "Send as this boot epoch of the source (tests); default: now");
+    c->add_flag("--json", cf->json, "Print the outcome as one JSON object");
+    out.push_back({c, [cf] { return runModeCommand(*cf); }});
+  }
 
   auto mf = std::make_shared<MonitorFlags>();
   CLI::App* m = root.add_subcommand(
@@ -375,6 +550,8 @@ void addOperatorCommands(CLI::App& root, std::vector<Command>& out) {
   m->add_option("--interval", mf->interval_s, "Refresh period, s")->check(CLI::Range(0.05, 60.0))->capture_default_str();
   m->add_option("--wait", mf->wait_s, "--once: seconds to wait for the vehicle")->check(CLI::Range(0.0, 600.0))->capture_default_str();
   m->add_option("--duration", mf->duration_s, "Stop after this many seconds (0: until Ctrl-C)")->check(CLI::Range(0.0, 1e6));
+  m->add_flag("--heartbeat", mf->heartbeat, "Also send the operator heartbeat (1 Hz) that the vehicle's link failsafe "
+              "watches; identity holdfast-operator under --secure");
   out.push_back({m, [mf] { return runMonitor(*mf); }});
 }
 

@@ -274,7 +274,10 @@ int runController(const ControllerNodeOptions& o) {
     }
     const control::ControlOutput out = controller.step(in, newest_arrived);
     if (out.status == control::StepStatus::kDeadlineMissed) ++deadline_misses;
-    if (out.status != control::StepStatus::kOk) ++fallbacks;
+    if (out.status != control::StepStatus::kOk && out.status != control::StepStatus::kNeutral &&
+        out.status != control::StepStatus::kNoNavigation) {
+      ++fallbacks;
+    }
 
     msg::ThrustCommand cmd;
     cmd.step(k);
