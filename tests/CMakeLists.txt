@@ -17,7 +17,7 @@ endfunction()
 holdfast_test(holdfast_model_test LABEL unit
   SOURCES model/dynamics_test.cpp model/allocation_test.cpp model/plant_test.cpp
           model/integrator_test.cpp model/bounds_test.cpp
-          model/jacobian_test.cpp
+          model/jacobian_test.cpp model/free_surface_test.cpp
   LIBS holdfast_model)
 
 holdfast_test(holdfast_config_test LABEL unit
@@ -52,11 +52,17 @@ holdfast_test(holdfast_station_keeping_test LABEL unit
   LIBS holdfast_sim)
 
 holdfast_test(holdfast_ops_test LABEL unit
-  SOURCES ops/setpoint_test.cpp ops/vehicle_mode_test.cpp
+  SOURCES ops/setpoint_test.cpp ops/vehicle_mode_test.cpp ops/reference_model_test.cpp
+          ops/vehicle_ops_test.cpp
   LIBS holdfast_control)
 
 holdfast_test(holdfast_closed_loop_test LABEL unit
   SOURCES control/closed_loop_test.cpp sim/metrics_test.cpp
+  LIBS holdfast_sim)
+
+# Modes, failsafes and guidance (issue #12) on closed loops in process.
+holdfast_test(holdfast_ops_closed_loop_test LABEL unit
+  SOURCES sim/ops_closed_loop_test.cpp
   LIBS holdfast_sim)
 
 holdfast_test(holdfast_sim_cli_test LABEL integration
@@ -104,7 +110,7 @@ add_dependencies(holdfast_sil_test holdfast_cli holdfast_plant holdfast_disturba
 
 # holdfast setpoint / monitor against a real-time SIL on this machine.
 holdfast_test(holdfast_operator_test LABEL integration
-  SOURCES sil/operator_test.cpp
+  SOURCES sil/operator_test.cpp sil/modes_test.cpp
   LIBS holdfast_config holdfast_transport)
 add_dependencies(holdfast_operator_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
                  holdfast_allocator holdfast_navigator holdfast_logger)

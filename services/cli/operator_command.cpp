@@ -120,15 +120,18 @@ int runSetpoint(const SetpointFlags& f) {
   }
   const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
-  // The vehicle's current setpoint sequence, so that ours is newer (unless
-  // given: then it is sent at once, whoever is listening).
+  // The vehicle's current setpoint sequence, so that ours is newer, and its
+  // refusal count, so that a refusal of ours can be told. With --sequence
+  // the status is waited for 1 s at most, then the setpoint is sent anyway
+  // (a tool without permission to read the status still publishes).
   msg::ControllerStatus st;
-  bool have_status = f.sequence > 0;
-  while (!have_status && !g_stop && Clock::now() < deadline) {
-    notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(50)));
+  bool have_status = false;
+  const auto status_deadline = f.sequence > 0 ? std::min(deadline, t0 + std::chrono::seconds(1)) : deadline;
+  while (!have_status && !g_stop && Clock::now() < status_deadline) {
+    notifier.waitUntil(std::min(status_deadline, Clock::now() + std::chrono::milliseconds(50)));
     while (status_in->take(&st)) have_status = true;
   }
-  if (!have_status) {
+  if (!have_status && f.sequence == 0) {
     std::fprintf(stderr, "holdfast setpoint: no status from the vehicle on %s within %.1f s (link down, wrong domain %d, "
                  "or refused credentials); nothing sent\n", t::kControllerStatus, timeout, f.op.dds.domain);
     return 1;
@@ -141,7 +144,7 @@ int runSetpoint(const SetpointFlags& f) {
   sp.source("operator");
   sp.epoch(f.epoch > 0 ? f.epoch : bootEpoch());
   sp.stamp_ns(service::wallNanos());
-  const long long refusals_before = have_status && f.sequence == 0 ? st.refusals() : -1;
+  const long long refusals_before = have_status ? st.refusals() : -1;
   const auto sent = Clock::now();
   if (!writer->write(sp)) {
     std::fprintf(stderr, "holdfast setpoint: writing %s failed\n", t::kSetpoint);
@@ -149,10 +152,13 @@ int runSetpoint(const SetpointFlags& f) {
   }
   bool echoed = false, refused = false;
   std::string refusal;
+  // The vehicle already uses this (epoch, sequence) or a newer one: only a
+  // refusal can answer (a repeat is never applied).
+  const bool repeat = have_status && st.setpoint_epoch() == sp.epoch() && st.setpoint_sequence() >= sp.sequence_number();
   while (!echoed && !refused && !g_stop && Clock::now() < deadline) {
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(50)));
     while (status_in->take(&st)) {
-      echoed = echoed || (st.setpoint_epoch() == sp.epoch() && st.setpoint_sequence() >= sp.sequence_number());
+      echoed = echoed || (!repeat && st.setpoint_epoch() == sp.epoch() && st.setpoint_sequence() >= sp.sequence_number());
       // A refusal after ours was sent: the vehicle counts every one, and says why.
       if (!echoed && refusals_before >= 0 && st.refusals() > refusals_before &&
           st.refusal_field().to_string() != "vehicle_mode") {
@@ -516,8 +522,7 @@ void addOperatorCommands(CLI::App& root, std::vector<Command>& out) {
       ->check(CLI::Range(0.0, 600.0));
   s->add_option("--linger", sp->linger_s, "Seconds to stay after the echo, so that topside readers matching late "
                 "(a logger) get the setpoint too")->check(CLI::Range(0.0, 60.0))->capture_default_str();
-  s->add_option("--sequence", sp->sequence, "Use this sequence number and send at once, without first reading the "
-                "vehicle's (tests, scripts)")->check(CLI::Range(1LL, 4294967295LL));
+  s->add_option("--sequence", sp->sequence, "Use this sequence number instead of the vehicle's + 1 (tests, scripts)")->check(CLI::Range(1LL, 4294967295LL));
   s->add_option("--epoch", sp->epoch, "Send as this boot epoch of the source (tests: an old epoch and sequence "
                 "must be refused); default: now");
   s->add_flag("--json", sp->json, "Print the outcome as one JSON object");

@@ -35,49 +35,81 @@ Vec6 pose(double x, double psi = 0.0) {
   return p;
 }
 
-TEST(ReferenceModel, ALongStepRespectsTheLimitsArrivesAndDoesNotOvershoot) {
-  const ReferenceLimits l = limits();
+// The 20 m step, one period at a time, from rest at 0.
+struct StepRun {
+  std::vector<double> x, v, a;
+};
+StepRun step20(const ReferenceLimits& l, double seconds) {
   ReferenceModel ref(l, kDt);
   ref.reset(Vec6::Zero());
   const Vec6 target = pose(20.0);
+  StepRun r;
+  r.x.push_back(0.0);
+  r.v.push_back(0.0);
+  r.a.push_back(0.0);
+  const int steps = static_cast<int>(std::lround(seconds / kDt));
+  for (int k = 1; k <= steps; ++k) {
+    const Vec6& p = ref.step(target);
+    // The other axes have nothing to do.
+    for (int i = 1; i < 6; ++i) EXPECT_EQ(p(i), 0.0) << "axis " << i << " step " << k;
+    r.x.push_back(p(0));
+    r.v.push_back(ref.velocity()(0));
+    r.a.push_back(ref.acceleration()(0));
+  }
+  return r;
+}
+
+TEST(ReferenceModel, ALongStepRespectsTheLimitsArrivesAndDoesNotOvershoot) {
+  const ReferenceLimits l = limits();
+  const StepRun r = step20(l, 200.0);
   constexpr double kSlack = 1e-6;
   const double vmax = l.max_speed(0), amax = l.max_accel(0);
-  double max_v = 0.0, max_a = 0.0, max_dv = 0.0, max_da = 0.0, max_rate = 0.0, max_x = 0.0;
-  double prev_x = 0.0, prev_v = 0.0, prev_a = 0.0;
-  double arrived_t = -1.0;
-  const int steps = static_cast<int>(std::lround(200.0 / kDt));
-  for (int k = 1; k <= steps; ++k) {
-    const Vec6& r = ref.step(target);
-    const double x = r(0), v = ref.velocity()(0), a = ref.acceleration()(0);
-    max_v = std::max(max_v, std::abs(v));
-    max_a = std::max(max_a, std::abs(a));
-    max_dv = std::max(max_dv, std::abs(v - prev_v));
-    max_da = std::max(max_da, std::abs(a - prev_a));
-    max_rate = std::max(max_rate, std::abs(x - prev_x) / kDt);
-    max_x = std::max(max_x, x);
-    // The other axes have nothing to do.
-    for (int i = 1; i < 6; ++i) ASSERT_EQ(r(i), 0.0) << "axis " << i << " step " << k;
-    if (arrived_t < 0.0 && std::abs(x - 20.0) <= 0.01) arrived_t = k * kDt;
-    prev_x = x;
-    prev_v = v;
-    prev_a = a;
+  double max_v = 0.0, max_a = 0.0, max_rate = 0.0, max_x = 0.0, arrived_t = -1.0;
+  for (size_t k = 1; k < r.x.size(); ++k) {
+    max_v = std::max(max_v, std::abs(r.v[k]));
+    max_a = std::max(max_a, std::abs(r.a[k]));
+    max_rate = std::max(max_rate, std::abs(r.x[k] - r.x[k - 1]) / kDt);
+    max_x = std::max(max_x, r.x[k]);
+    if (arrived_t < 0.0 && std::abs(r.x[k] - 20.0) <= 0.01) arrived_t = static_cast<double>(k) * kDt;
   }
-  std::printf("20 m step: max speed %.6f m/s, max accel %.6f m/s^2, max |dv| per period %.6f m/s "
-              "(a_max dt %.6f), max |da| per period %.6f, max x %.6f m, within 0.01 m at %.2f s\n",
-              max_v, max_a, max_dv, amax * kDt, max_da, max_x, arrived_t);
+  std::printf("20 m step: max speed %.6f m/s, max |pose rate| %.6f m/s, max reported accel %.6f m/s^2, "
+              "max x %.6f m, within 0.01 m at %.2f s\n", max_v, max_rate, max_a, max_x, arrived_t);
   EXPECT_LE(max_v, vmax + kSlack) << "reported velocity above the speed limit";
   EXPECT_LE(max_rate, vmax + kSlack) << "the pose moved faster than the speed limit";
   EXPECT_LE(max_a, amax + kSlack) << "reported acceleration above the limit";
-  // Continuous velocity: it changes by at most a_max per period.
-  EXPECT_LE(max_dv, amax * kDt + kSlack) << "the reference velocity jumps";
-  // Continuous acceleration: no jump of more than the whole limit range in a period.
-  EXPECT_LE(max_da, amax) << "the reference acceleration jumps";
   EXPECT_LE(max_x, 20.0 + 0.01) << "overshoot";
-  ASSERT_GT(arrived_t, 0.0) << "never within 0.01 m of 20 m; final " << ref.pose()(0);
+  ASSERT_GT(arrived_t, 0.0) << "never within 0.01 m of 20 m; final " << r.x.back();
   // At 0.4 m/s and 0.05 m/s^2 the move takes 20/0.4 + 0.4/0.05 = 58 s; allow for the tail.
   EXPECT_LE(arrived_t, 90.0);
-  EXPECT_NEAR(ref.pose()(0), 20.0, 0.01);
-  EXPECT_NEAR(ref.velocity()(0), 0.0, 1e-3);
+  EXPECT_NEAR(r.x.back(), 20.0, 0.01);
+  EXPECT_NEAR(r.v.back(), 0.0, 1e-3);
+}
+
+TEST(ReferenceModel, ALongStepHasAContinuousVelocityAndAcceleration) {
+  // The velocity changes by at most a_max per period (its actual
+  // acceleration is within the limit, not only the reported one), and the
+  // acceleration never jumps by more than the limit in one period.
+  const ReferenceLimits l = limits();
+  const StepRun r = step20(l, 120.0);
+  constexpr double kSlack = 1e-6;
+  const double amax = l.max_accel(0);
+  double max_dv = 0.0, max_da = 0.0;
+  size_t worst = 0;
+  for (size_t k = 1; k < r.x.size(); ++k) {
+    const double dv = std::abs(r.v[k] - r.v[k - 1]);
+    if (dv > max_dv) {
+      max_dv = dv;
+      worst = k;
+    }
+    max_da = std::max(max_da, std::abs(r.a[k] - r.a[k - 1]));
+  }
+  std::printf("20 m step: max |dv| per period %.9f m/s (a_max dt %.9f) at t %.2f s (x %.6f m, v %.6f m/s, "
+              "reported a %.6f m/s^2), i.e. an acceleration of %.5f m/s^2; max |da| per period %.6f m/s^2\n",
+              max_dv, amax * kDt, static_cast<double>(worst) * kDt, r.x[worst], r.v[worst], r.a[worst],
+              max_dv / kDt, max_da);
+  EXPECT_LE(max_dv, amax * kDt + kSlack) << "the reference velocity jumps at t " << static_cast<double>(worst) * kDt
+                                         << " s: its acceleration exceeds the limit there";
+  EXPECT_LE(max_da, amax + kSlack) << "the reference acceleration jumps";
 }
 
 TEST(ReferenceModel, YawTurnsTheShortWayThroughPi) {

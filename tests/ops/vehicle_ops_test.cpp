@@ -118,8 +118,9 @@ TEST(VehicleOps, AutoArmWaitsForTheChecksArmsOnceAndNeverAfterAnEstop) {
 TEST(VehicleOps, AutoArmDoesNotArmAfterADisarmEither) {
   const Vec6 sp = vec(0, 0, 2);
   VehicleOps ops(spec(), sp, kDt);
-  EXPECT_TRUE(ops.command(cmd(CommandKind::kDisarm, 1), good(0.0, sp)).applied);
-  for (long long k = 0; k < 200; ++k) ASSERT_EQ(ops.step(good(timeOf(k), sp)).mode, VehicleMode::kDisarmed) << k;
+  ASSERT_EQ(ops.step(good(0.0, sp)).mode, VehicleMode::kArmed);
+  EXPECT_TRUE(ops.command(cmd(CommandKind::kDisarm, 1), good(kDt, sp)).applied);
+  for (long long k = 1; k < 200; ++k) ASSERT_EQ(ops.step(good(timeOf(k), sp)).mode, VehicleMode::kDisarmed) << k;
 }
 
 TEST(VehicleOps, AnArmCommandIsRefusedWhileNavigationIsUnhealthy) {
@@ -170,14 +171,14 @@ TEST(VehicleOps, ArmingStartsTheReferenceAtTheEstimateNotTheSetpoint) {
   EXPECT_EQ(o.target, sp);
   // From there it goes to the setpoint within its limits, not in a step.
   Vec6 prev = o.eta_ref;
-  for (const long long end = k + 250; k < end; ++k) {
+  for (const long long end = k + 500; k < end; ++k) {
     const OpsOutput s = ops.step(good(timeOf(k), here));
     for (int i = 0; i < 3; ++i) {
       ASSERT_LE(std::abs(s.eta_ref(i) - prev(i)), 0.4 * kDt + 1e-9) << "axis " << i << " step " << k;
     }
     prev = s.eta_ref;
   }
-  EXPECT_GT(prev(0), here(0) + 0.5) << "the reference does not move towards the setpoint";
+  EXPECT_GT(prev(0), here(0) + 1.0) << "the reference does not move towards the setpoint";
   EXPECT_LT(prev(0), sp(0));
 }
 
@@ -412,7 +413,7 @@ TEST(VehicleOps, SetpointSequenceAndBoxChecksAndTheEstopIsNeverRefused) {
   auto ev = ops.takeEvents();
   EXPECT_EQ(countEvents(ev, "refusal", "setpoint #5 from holdfast-operator: stale_sequence (sequence)"), 1) << dump(ev);
   EXPECT_EQ(countEvents(ev, "refusal", "setpoint #6 from holdfast-operator: out_of_box (setpoint)"), 1) << dump(ev);
-  // The box check does not burn a sequence number: a good one after it goes through.
+  // A newer, good one after the refusals goes through.
   EXPECT_TRUE(ops.setpoint(b, cmd(CommandKind::kSetpoint, 8), 0.5).applied);
 
   // E-stop, reset, and the same E-stop again (an old sequence): still applied.
