@@ -34,9 +34,9 @@ void ReferenceModel::advance(State* s, const model::Vec6& target) const {
       const double vstop = std::sqrt(2.0 * amax * std::abs(e));
       const double lim = std::min(vmax, vstop);
       if (std::abs(v) > lim && v * e >= 0.0) {
-        v = std::copysign(lim, v);
+        // Brake along the stopping curve, never harder than the limit.
+        v = std::clamp(std::copysign(lim, v), s->v(i) - amax * h, s->v(i) + amax * h);
         a = (v - s->v(i)) / h;
-        a = std::clamp(a, -amax, amax);
       } else if (std::abs(v) > vmax) {
         v = std::copysign(vmax, v);
       }

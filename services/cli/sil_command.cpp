@@ -86,6 +86,7 @@ struct SilFlags {
   bool restart = false;
   std::string dds_profile;
   std::string secure_dir;
+  bool no_operator = false;  // real time: the supervisor sends no heartbeat (the topside's operator does)
   double stall_timeout_s = 20.0;
   int rt_priority = 0;
 };
@@ -187,7 +188,7 @@ int runSil(const SilFlags& f) {
   // operator's identity under --secure (only it may publish commands). In
   // lockstep the controller simulates the link itself (common/sim/operator.h).
   std::unique_ptr<SilOperator> sil_operator;
-  if (f.realtime) {
+  if (f.realtime && !f.no_operator) {
     transport::ParticipantOptions oo = po;
     oo.name = "holdfast-operator";
     try {
@@ -469,6 +470,9 @@ void addSilCommand(CLI::App& root, std::vector<Command>& out) {
   s->add_option("--domain", f->domain, "DDS domain id (default: a free one, chosen at random)")->check(CLI::Range(0, 232));
   s->add_flag("--restart", f->restart, "Restart a service that dies (not the plant), as systemd would");
   s->add_option("--dds-profile", f->dds_profile, "Fast DDS QoS XML (default deploy/dds/sil.xml)");
+  s->add_flag("--no-operator", f->no_operator,
+              "Real time: the supervisor is not the operator (no heartbeat, no estop injection): a topside "
+              "operator sends them (split deployment, deploy/netns/split-test)");
   s->add_option("--secure", f->secure_dir, "DDS Security directory from deploy/security/make-pki");
   s->add_option("--rt-priority", f->rt_priority,
                 "SCHED_FIFO priority for plant, disturbance, controller and allocator (needs root or CAP_SYS_NICE)")

@@ -75,6 +75,7 @@ TEST(OpsClosedLoop, AnEstopCutsEveryThrusterToZeroForGood) {
   }
   EXPECT_TRUE(thrust_before) << "the vehicle never drove before the E-stop: the test proves nothing";
   ASSERT_GE(first_zero_after, 0);
+  EXPECT_LE(first_zero_after * kDt, 10.0 + 2 * kDt + 1e-9);
   std::printf("estop@10: zero thrust from t %.2f s\n", first_zero_after * kDt);
   EXPECT_EQ(r.vehicle_mode_final, "ESTOP");
   const ops::Event* e = findEvent(r, "failsafe", "estop");
@@ -103,7 +104,7 @@ TEST(OpsClosedLoop, ALeakSurfacesAtTheRateAndFloatsAtZeroThrust) {
     const sim::StepRecord& s = r.steps[k];
     if (s.t < 20.0) continue;
     const double z = s.x(2), z_prev = r.steps[k - 1].x(2);
-    if (t_left < 0.0 && z < 3.0) t_left = s.t;
+    if (t_left < 0.0 && z < 3.0 - 0.05) t_left = s.t;
     if (t_left >= 0.0 && t_half < 0.0) {
       max_climb = std::max(max_climb, (z_prev - z) / kDt);
       if (z <= 0.5) t_half = s.t;
@@ -124,6 +125,7 @@ TEST(OpsClosedLoop, ALeakSurfacesAtTheRateAndFloatsAtZeroThrust) {
               t_left, t_half, max_climb, rate, top->t_s, at(r, top->t_s).x(2), z_min, z_max, r.final_state(2));
   ASSERT_GT(t_half, 0.0) << "never climbed to 0.5 m";
   EXPECT_LE(max_climb, rate + 0.05);
+  EXPECT_LT(t_half - 20.0, 2.5 / rate + 2.0) << "climbs much slower than the surface rate";
   EXPECT_GE(r.final_state(2), -0.1);
   EXPECT_LE(r.final_state(2), 0.15);
   EXPECT_GE(z_min, -0.1);
@@ -220,33 +222,60 @@ TEST(OpsClosedLoop, ARunWithALinkFailsafeIsDeterministic) {
   EXPECT_NE(findEvent(a, "failsafe", "link: surface"), nullptr) << dump(a);
 }
 
-TEST(OpsClosedLoop, GuidanceTurnsA20mJumpIntoAMoveWithoutSaturationOrOvershoot) {
-  config::RunOverrides o = run(120.0, "0,0,0,0,0,0", "20,0,0,0,0,0");
+// A 20 m jump in x on the vehicle profile (guidance on), ideal sensors and
+// thrusters. At 3 m depth: at z = 0 the free surface leaves the vehicle half
+// out of the water, 23 N heavier than the 16 N its two vertical thrusters can
+// lift, so it cannot hold z = 0 whatever guidance does (it sits at z = 0.02 m
+// with both vertical thrusters at their limit).
+struct Jump {
+  sim::RunResult r;
+  double u_sat = 0.0;        // a thruster at its limit (the MPC stops 0.01 N short of u_max)
+  long long all_saturated = 0, any_saturated = 0;
+  double tolerance_m = 0.0;
+};
+Jump jump(bool guidance, double duration) {
+  config::RunOverrides o = run(duration, "0,0,3,0,0,0", "20,0,3,0,0,0");
   o.sensors = "ideal";
   o.thrusters = "ideal";
   sim::RunSetup setup = testing::setupFor(o, "vehicle");
-  ASSERT_TRUE(setup.vehicle_ops.reference.enabled) << "vehicle.pbtxt enables guidance";
+  EXPECT_TRUE(setup.vehicle_ops.reference.enabled) << "vehicle.pbtxt enables guidance";
   setup.vehicle_ops.auto_arm = true;
-  const double tol = setup.tolerances.position_m;
-  const sim::RunResult r = sim::runClosedLoop(setup);
+  setup.vehicle_ops.reference.enabled = guidance;
+  Jump j;
+  j.tolerance_m = setup.tolerances.position_m;
+  j.u_sat = setup.u_max - setup.controller.mpc.bound_backoff_n - 1e-6;
+  j.r = sim::runClosedLoop(setup);
+  for (const sim::StepRecord& s : j.r.steps) {
+    const auto sat = s.u_applied.array().abs() >= j.u_sat;
+    j.all_saturated += s.u_applied.size() > 0 && sat.all();
+    j.any_saturated += sat.any();
+  }
+  return j;
+}
+
+TEST(OpsClosedLoop, GuidanceTurnsA20mJumpIntoAMoveWithoutSaturationOrOvershoot) {
+  const Jump j = jump(true, 120.0);
+  const sim::RunResult& r = j.r;
   ASSERT_FALSE(r.plant_failed) << r.plant_error;
-  long long all_saturated = 0, any_saturated = 0;
+  const double tol = j.tolerance_m;  // sensors "ideal": settling.position_tolerance_m
+  const Vec6 sp = (Vec6() << 20, 0, 3, 0, 0, 0).finished();
   double max_x = -1e9, first_within = -1.0;
   for (const sim::StepRecord& s : r.steps) {
-    const bool all = s.u_applied.size() > 0 && (s.u_applied.array().abs() >= setup.u_max - 1e-6).all();
-    const bool any = (s.u_applied.array().abs() >= setup.u_max - 1e-6).any();
-    all_saturated += all;
-    any_saturated += any;
     max_x = std::max(max_x, s.x(0));
-    const double err = (s.x.head<3>() - setup.scenario.setpoint_eta.head<3>()).norm();
-    if (first_within < 0.0 && err < tol) first_within = s.t;
+    if (first_within < 0.0 && (s.x.head<3>() - sp.head<3>()).norm() < tol) first_within = s.t;
   }
-  const double final_err = (r.final_state.head<3>() - setup.scenario.setpoint_eta.head<3>()).norm();
+  const double final_err = (r.final_state.head<3>() - sp.head<3>()).norm();
   const double n = static_cast<double>(r.steps.size());
+  // The same jump as a step (guidance off), to show the count can tell.
+  const Jump step = jump(false, 30.0);
   std::printf("20 m jump with guidance: max overshoot %.4f m (tolerance %.3f m), all-saturated fraction %.4f, "
-              "any-saturated fraction %.4f, first within tolerance at %.2f s, final error %.4f m (z %.4f m)\n",
-              max_x - 20.0, tol, all_saturated / n, any_saturated / n, first_within, final_err, r.final_state(2));
-  EXPECT_EQ(all_saturated, 0);
+              "any-saturated fraction %.4f (as a step, guidance off: %lld of %zu steps any-saturated, %lld all), "
+              "first within tolerance at %.2f s, final error %.4f m\n",
+              max_x - 20.0, tol, j.all_saturated / n, j.any_saturated / n, step.any_saturated, step.r.steps.size(),
+              step.all_saturated, first_within, final_err);
+  EXPECT_EQ(j.all_saturated, 0);
+  EXPECT_EQ(j.any_saturated, 0) << "guidance should keep every thruster off its limit on this move";
+  EXPECT_GT(step.any_saturated, 0) << "the step does not saturate: the count proves nothing";
   EXPECT_LT(max_x - 20.0, tol);
   EXPECT_GT(first_within, 0.0) << "never within the position tolerance";
   EXPECT_LT(final_err, tol);
