@@ -238,6 +238,7 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
       MpcInput input;
       input.x0 = in.x;
       input.eta_d = in.eta_d;
+      input.eta_ref = in.eta_preview;
       input.tau_e_body = tau_e_body;
       if (options_.mpc_integral_disturbance) input.tau_e_body += law_.integralForce(eta);
       input.u_omega = out.u_secondary;

@@ -94,6 +94,9 @@ struct ControlInput {
   // back the integral, observer and warm start begin again (arming never
   // carries over what an earlier dive integrated).
   bool thrust_allowed = true;
+  // Guidance: the reference over the MPC's horizon (MpcInput::eta_ref);
+  // empty: eta_d held. The secondary law uses eta_d (the reference now).
+  std::vector<Vec6> eta_preview;
 };
 
 struct ControlOutput {

@@ -103,9 +103,15 @@ struct Mpc::Shared {
     }
   }
 
-  State errorOf(const State& x) const {
+  // The reference for the state after stage k (x_{k+1}).
+  const Vec6& refAfter(int k) const {
+    if (in.eta_ref.empty()) return in.eta_d;
+    const size_t j = std::min(static_cast<size_t>(k + 1), in.eta_ref.size() - 1);
+    return in.eta_ref[j];
+  }
+  State errorOf(const State& x, int k) const {
     State e = x;
-    e.head<6>() = model::poseError(x.head<6>(), in.eta_d);
+    e.head<6>() = model::poseError(x.head<6>(), refAfter(k));
     return e;
   }
 };
@@ -153,7 +159,7 @@ class RolloutCost final : public ceres::CostFunction {
         }
       }
       if (!x.allFinite()) return false;  // a wild trial step: Ceres shrinks the region
-      const State e = s.errorOf(x);
+      const State e = s.errorOf(x, k);
       Eigen::Map<State>(residuals + 12 * k) = s.sqrt_q.cwiseProduct(e);
       if (k + 1 == nh) {
         if (!s.cost_to_go) {
@@ -224,7 +230,8 @@ struct RolloutFunctor {
         x = x + (h / T(6)) * (k1 + T(2) * k2 + T(2) * k3 + k4);
       }
       model::StateT<T> e = x;
-      for (int i = 0; i < 6; ++i) e(i) = x(i) - T(s.in.eta_d(i));
+      const Vec6& ref = s.refAfter(k);
+      for (int i = 0; i < 6; ++i) e(i) = x(i) - T(ref(i));
       for (int i = 3; i < 6; ++i) e(i) = wrapped(e(i));
       for (int i = 0; i < 12; ++i) {
         if (!std::isfinite(scalarPart(e(i)))) return false;

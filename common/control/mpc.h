@@ -85,6 +85,10 @@ struct MpcOptions {
 struct MpcInput {
   State x0 = State::Zero();
   Vec6 eta_d = Vec6::Zero();
+  // Issue #12, guidance: the reference over the horizon, stage j = j periods
+  // ahead (0: now); stage k's state error uses eta_ref[k + 1]. Empty: eta_d
+  // held; shorter than N + 1: its last entry held.
+  std::vector<Vec6> eta_ref;
   Vec6 tau_e_body = Vec6::Zero();   // disturbance estimate, held in the body frame
   ThrustVec u_omega;                // thrust of the secondary law (18)
   ThrustVec lower, upper;           // per-thruster bounds (a failed thruster: 0, 0)

@@ -25,24 +25,18 @@ void ReferenceModel::advance(State* s, const model::Vec6& target) const {
       const double w = limits_.natural_frequency(i), vmax = limits_.max_speed(i), amax = limits_.max_accel(i);
       double e = target(i) - s->r(i);
       if (i >= 3) e = model::wrapAngle(e);
-      const double c = 3.0;  // 2 zeta + 1, zeta = 1
-      const double jerk = w * w * w * e - c * w * w * s->v(i) - c * w * s->a(i);
-      double a = std::clamp(s->a(i) + h * jerk, -amax, amax);
-      double v = s->v(i) + h * a;
-      // Speed limit, and the speed from which the acceleration limit still
-      // stops at the target.
-      const double vstop = std::sqrt(2.0 * amax * std::abs(e));
-      const double lim = std::min(vmax, vstop);
-      if (std::abs(v) > lim && v * e >= 0.0) {
-        // Brake along the stopping curve, never harder than the limit.
-        v = std::clamp(std::copysign(lim, v), s->v(i) - amax * h, s->v(i) + amax * h);
-        a = (v - s->v(i)) / h;
-      } else if (std::abs(v) > vmax) {
-        v = std::copysign(vmax, v);
-      }
-      s->a(i) = a;
-      s->v(i) = v;
-      s->r(i) += h * v;
+      // The speed wanted here: the limit, the speed from which 60 % of the
+      // acceleration limit still stops at the target (the rest is for the
+      // jerk limit's lag), and w |e| near it.
+      const double want = std::copysign(std::min({vmax, std::sqrt(2.0 * 0.6 * amax * std::abs(e)), w * std::abs(e)}), e);
+      // A critically damped velocity loop (poles at -2w with the w |e| tail)...
+      const double a_want = std::clamp(4.0 * w * (want - s->v(i)), -amax, amax);
+      // ...whose acceleration moves at most 4 amax w per second (the jerk
+      // limit). Tuned on 0.02-100 m moves and w 0.3-2 rad/s: no overshoot.
+      const double jmax = 4.0 * amax * w;
+      s->a(i) += std::clamp(a_want - s->a(i), -jmax * h, jmax * h);
+      s->v(i) = std::clamp(s->v(i) + h * s->a(i), -vmax, vmax);
+      s->r(i) += h * s->v(i);
       if (i >= 3) s->r(i) = model::wrapAngle(s->r(i));
     }
   }

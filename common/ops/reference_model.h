@@ -1,16 +1,16 @@
 // Guidance (issue #12): a third-order reference model per degree of
-// freedom, as DP systems use (Fossen 2011, section 12.1.1), turning a new
-// setpoint into a smooth reference with speed and acceleration limits
-// instead of a step:
-//
-//   r''' = w^3 (eta_d - r) - (2 zeta + 1) w^2 r' - (2 zeta + 1) w r'',
-//
-// with zeta = 1 (critically damped: no overshoot in the linear range), r'
-// clamped to the speed limit and r'' to the acceleration limit, and a
-// braking bound on r' (|r'| <= sqrt(2 a_max |e|)) so that a long move that
-// rides on its speed limit stops without overshooting either. Angles: the
-// error is wrapped, so the reference turns the short way. Pure (no clocks):
-// the caller steps it once per control period.
+// freedom (pose r, velocity r', acceleration r''), as DP systems use, turning
+// a new setpoint into a smooth reference with speed, acceleration and jerk
+// limits instead of a step. The velocity follows the speed wanted at the
+// current distance e to the target,
+//   min(v_max, sqrt(2 * 0.6 a_max |e|), w |e|),
+// through a critically damped loop (poles at -2w near the target) whose
+// acceleration is clamped to a_max and moves at most 4 a_max w per second:
+// no overshoot, no speed above v_max, continuous acceleration. (Fossen's
+// linear third-order filter with saturations on r' and r'' was tried first:
+// clamping r' onto a braking curve made r'' jump and a 20 m step overshoot
+// by 1 cm.) Angles: the error is wrapped, so the reference turns the short
+// way. Pure (no clocks): the caller steps it once per control period.
 #pragma once
 
 #include <vector>

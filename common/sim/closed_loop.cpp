@@ -122,6 +122,9 @@ RunResult runClosedLoop(const RunSetup& setup, const RunHooks& hooks) {
     in.state_valid = rec.nav_valid;
     in.eta_d = oo.eta_ref;
     in.thrust_allowed = oo.thrust_allowed;
+    if (setup.vehicle_ops.reference.enabled && optimizer && oo.thrust_allowed) {
+      vops.preview(setup.controller.mpc.horizon + 1, &in.eta_preview);
+    }
     in.tau_e_inertial = tau_e;
     in.has_applied = have_applied;
     in.u_applied = applied;

@@ -168,6 +168,15 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
     in.state_valid = st.valid;
     const auto s = statuses.find(k);
     in.eta_d = s != statuses.end() ? service::vec6(s->second.eta_d()) : sc.setpoint_eta;
+    if (s != statuses.end()) {
+      // Guidance: the reference over the horizon, as recorded.
+      const auto& p = s->second.reference_preview();
+      for (size_t j = 0; j + 6 <= static_cast<size_t>(p.size()); j += 6) {
+        model::Vec6 r;
+        for (int q = 0; q < 6; ++q) r(q) = p[static_cast<int>(j) + q];
+        in.eta_preview.push_back(r);
+      }
+    }
     if (const auto dist = disturbances.find(k); dist != disturbances.end()) in.tau_e_inertial = service::vec6(dist->second.tau_e());
     if (const auto a = actuators.find(k - 1); continuing && a != actuators.end()) {
       in.has_applied = true;

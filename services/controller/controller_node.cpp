@@ -267,6 +267,10 @@ int runController(const ControllerNodeOptions& o) {
     in.state_valid = newest.initialised();
     in.eta_d = oo.eta_ref;
     in.thrust_allowed = oo.thrust_allowed;
+    in.eta_preview.clear();
+    if (vspec.reference.enabled && control::usesOptimizer(co.kind) && oo.thrust_allowed) {
+      vops.preview(co.mpc.horizon + 1, &in.eta_preview);
+    }
     if (const auto* d = truth ? disturbance.find(k) : disturbance.latest(); d != nullptr) in.tau_e_inertial = *d;
     if (const auto* u = continuing ? applied.find(k - 1) : nullptr; u != nullptr) {
       in.has_applied = true;
@@ -341,6 +345,11 @@ int runController(const ControllerNodeOptions& o) {
     st.refusal_field(lr.field.substr(0, 23));
     st.refusal_reason(lr.reason.substr(0, 95));
     st.refusals(refusals);
+    // For replay: the reference over the horizon the MPC was given (guidance).
+    st.reference_preview().clear();
+    if (in.eta_preview.size() * 6 <= 1536) {
+      for (const Vec6& r : in.eta_preview) st.reference_preview().insert(st.reference_preview().end(), r.data(), r.data() + 6);
+    }
     // A quiet or vanished operator: hold the last setpoint, keep controlling,
     // and say so (deploy/README.md).
     const double setpoint_age = setpoint_seq == 0 ? 0.0 : std::chrono::duration<double>(Clock::now() - setpoint_arrival).count();
