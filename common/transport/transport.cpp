@@ -28,6 +28,7 @@
 #include <deque>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "common/transport/security.h"
@@ -345,8 +346,11 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
                          options_.participant_profile + "'");
   }
   qos.name(options_.name);
-  const ParticipantIdLock id_lock(options_.domain);
+  // Held from picking the id to creating the participant, and only when the
+  // id is picked here (a profile's explicit id needs no lock).
+  std::optional<ParticipantIdLock> id_lock;
   if (qos.wire_protocol().participant_id < 0) {
+    id_lock.emplace(options_.domain);
     // Never a dead participant's ports (common/transport/domain.h).
     const auto& pp = qos.wire_protocol().port;
     RtpsPorts ports;
