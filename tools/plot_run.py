@@ -206,6 +206,19 @@ def main():
         hd.legend(fontsize=7)
         hd.set_title("heading: estimate against truth")
 
+    # Issue #12: the vehicle's events (mode changes, failsafes, refusals,
+    # injections) as vertical lines on the time plots, labelled on the pose.
+    colours = {"failsafe": "red", "mode": "dimgray", "refusal": "purple", "inject": "orange"}
+    for e in info.get("events", []):
+        c = colours.get(e.get("kind"), "black")
+        for ax in (pos, thr, law):
+            ax.axvline(e["t_s"], color=c, lw=0.8, ls=":", alpha=0.8)
+        if e.get("kind") in ("failsafe", "mode", "refusal"):
+            pos.annotate(e.get("detail", "")[:28], (e["t_s"], 1.0), xycoords=("data", "axes fraction"),
+                         rotation=90, fontsize=6, color=c, va="top", ha="right")
+    if info.get("vehicle_mode_final"):
+        law.set_title(law.get_title() + "; vehicle mode at the end: " + info["vehicle_mode_final"], fontsize=8)
+
     fig.tight_layout(rect=(0, 0, 1, 0.97))
     fig.savefig(sys.argv[3], dpi=90)
 

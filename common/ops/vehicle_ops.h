@@ -77,6 +77,8 @@ class VehicleOps {
   // A restarted controller resumes the mode and setpoint that were in force
   // (from the allocator's status, and the setpoint topic's last sample).
   void restore(VehicleMode mode, FailsafeAction action, const model::Vec6& eta_now);
+  // ...and the setpoint that was in use (already checked against the box).
+  void restoreSetpoint(const model::Vec6& eta_d) { setpoint_ = eta_d; }
 
   std::vector<Event> takeEvents();
   const model::Vec6& activeSetpoint() const { return setpoint_; }

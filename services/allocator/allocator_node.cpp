@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -63,6 +64,8 @@ int runAllocator(const AllocatorNodeOptions& o) {
   std::string lost;
   uint8_t heard_mode = 0, heard_action = 0;  // ops::VehicleMode, FailsafeAction of the last command
   bool estop_latched = false;
+  bool have_setpoint = false;
+  std::array<double, 6> active_setpoint{};
   long long neutral = 0;
   const auto publish = [&](long long step, const control::ActuatorOutput& out, long long stamp) {
     // Failures scheduled up to this step take effect now; the controller hears
@@ -94,6 +97,8 @@ int runAllocator(const AllocatorNodeOptions& o) {
     st.vehicle_mode(heard_mode);
     st.failsafe_action(heard_action);
     st.estop_latched(estop_latched);
+    st.have_setpoint(have_setpoint);
+    st.active_setpoint(active_setpoint);
     status_out->write(st);
     watchdog.answered(step);
   };
@@ -153,6 +158,8 @@ int runAllocator(const AllocatorNodeOptions& o) {
       // allows it (ARMED, or a failsafe that needs thrust) and no E-stop is latched.
       heard_mode = cmd.vehicle_mode();
       heard_action = cmd.failsafe_action();
+      have_setpoint = true;
+      active_setpoint = cmd.active_setpoint();
       const bool allowed = cmd.thrust_allowed() && !estop_latched &&
                            (heard_mode == static_cast<uint8_t>(ops::VehicleMode::kArmed) ||
                             heard_mode == static_cast<uint8_t>(ops::VehicleMode::kFailsafe));

@@ -306,7 +306,12 @@ int runPlot(const LogFlags& f) {
   info.u_max = u_max;
   info.feedforward = feedforward;
   const double dt = recs.size() > 1 ? recs[1].t - recs[0].t : 0.02;
-  const sim::Metrics m = sim::computeMetrics(recs, fin, dt, sim::Tolerances{}, 0.0);
+  sim::Metrics m = sim::computeMetrics(recs, fin, dt, sim::Tolerances{}, 0.0);
+  m.events = d.vehicle_events;  // marked on the plot
+  if (!recs.empty()) {
+    m.vehicle_mode_final = ops::modeLabel(static_cast<ops::VehicleMode>(recs.back().vehicle_mode),
+                                          static_cast<ops::FailsafeAction>(recs.back().failsafe_action));
+  }
   writeText(summary, sim::summaryJson(info, m) + "\n");
   if (!plotRun(csv, summary, png)) return 1;
   std::printf("%s\n", png.c_str());

@@ -109,6 +109,10 @@ LogData readLog(const std::string& path) {
           msg::Setpoint m;
           ok = decodeInto<telemetry::Setpoint>(ev.data, &m);
           if (ok) d.setpoints.emplace_back(ev.timestamp_us, m);
+        } else if (ev.channel == t::kEvent) {
+          msg::Event m;
+          ok = decodeInto<telemetry::Event>(ev.data, &m);
+          if (ok) d.vehicle_events.push_back({m.t_s(), m.kind().to_string(), m.detail().to_string()});
         } else if (ev.channel == t::kNavigationState) {
           msg::NavigationState m;
           ok = decodeInto<telemetry::NavigationState>(ev.data, &m);

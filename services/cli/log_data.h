@@ -33,6 +33,8 @@ struct LogData {
   std::map<std::string, ChannelInfo> channels;
   std::unique_ptr<service::StepAssembler> steps;  // sized from the run's config, else 16
   std::vector<std::pair<int64_t, msg::Setpoint>> setpoints;
+  // Issue #12: the vehicle's events (rt/holdfast/event), in log order.
+  std::vector<ops::Event> vehicle_events;
   // Issue #11: the sensor samples by the step they were delivered in, and
   // the plant's count of them (for replay --into-navigator).
   std::map<long long, service::SensorMessages> sensors;

@@ -352,6 +352,9 @@ std::string snapshotJson(const MonitorState& m, double link_timeout_s) {
     j.key("eta_d").beginArray();
     for (double v : s.eta_d()) j.value(v);
     j.endArray();
+    j.key("target").beginArray();  // where the reference goes: the setpoint, a failsafe's goto or surface
+    for (double v : s.target()) j.value(v);
+    j.endArray();
   }
   if (m.state) {
     const model::State x = service::stateOf(*m.state);

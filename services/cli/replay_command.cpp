@@ -104,6 +104,10 @@ std::optional<control::Controller::Snapshot> recordedSnapshot(const LogData& d, 
   const auto x_prev = controllerState(d, k - 1);
   if (now == st.end() || before == st.end() || !x_prev || !x_prev->valid) return std::nullopt;
   if (d.steps->commands().count(k - 1) == 0) return std::nullopt;
+  // Not at or right after a neutral step (DISARMED, ESTOP, ...): the
+  // controller restarts its state there, which the status does not record.
+  const int neutral = static_cast<int>(control::StepStatus::kNeutral);
+  if (now->second.status() == neutral || before->second.status() == neutral) return std::nullopt;
   control::Controller::Snapshot s;
   s.integral = service::vec6(now->second.integral());
   s.disturbance_estimate = service::vec6(before->second.disturbance_estimate());

@@ -54,10 +54,17 @@ void addRunFlags(CLI::App* app, RunFlags* f) {
   optionalString(app, "--thrusters", &o.thrusters, "ideal | t200 (default: the profile's)");
 }
 
-std::vector<sim::Injection> parseInjections(const RunFlags& f, int thrusters) {
+std::vector<sim::Injection> parseInjections(const RunFlags& f, const sim::RunSetup& setup) {
+  const int thrusters = static_cast<int>(setup.allocator.s.cols());
   std::vector<sim::Injection> out;
   for (const auto& t : f.failures) out.push_back(sim::parseThrusterFailureFlag(t, thrusters));
-  for (const auto& t : f.injections) out.push_back(sim::parseInjection(t, thrusters));
+  for (const auto& t : f.injections) {
+    out.push_back(sim::parseInjection(t, thrusters));
+    if (out.back().sensorFault() && !setup.realistic_sensors) {
+      throw config::ConfigError("command line --inject = '" + t + "': a sensor fault needs --sensors realistic (the "
+                                "ideal suite gives the controller the true state: there is no sensor to silence)");
+    }
+  }
   return out;
 }
 

@@ -25,7 +25,9 @@ struct RunFlags {
 };
 
 // The run's faults from --fail-thruster and --inject; throws ConfigError.
-std::vector<sim::Injection> parseInjections(const RunFlags& f, int thrusters);
+// --fail-thruster and --inject for this run; a sensor fault (dvl, fix,
+// depth, imu, fix_outliers, nav) needs the realistic sensor suite.
+std::vector<sim::Injection> parseInjections(const RunFlags& f, const sim::RunSetup& setup);
 
 // --config --profile --controller --scenario --initial --setpoint --disturbance
 // --mass-scale --damping-scale --duration --feedforward --deadline-ms --seed

@@ -128,7 +128,7 @@ int runSil(const SilFlags& f) {
   }
   const config::Config& c = lc.merged;
   try {
-    setup.injections = parseInjections(f.run, static_cast<int>(setup.allocator.s.cols()));
+    setup.injections = parseInjections(f.run, setup);
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "holdfast sil: %s\n", e.what());
     return 2;

@@ -20,7 +20,7 @@ int runSim(const RunFlags& f) {
   try {
     lc = config::loadForRun(f.config_file, f.profile, f.overrides);
     setup = sim::makeRunSetup(lc.merged);
-    setup.injections = parseInjections(f, static_cast<int>(setup.allocator.s.cols()));
+    setup.injections = parseInjections(f, setup);
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "holdfast sim: %s\n", e.what());
     return 2;

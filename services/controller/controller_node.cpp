@@ -91,7 +91,13 @@ int runController(const ControllerNodeOptions& o) {
   ByStep<std::vector<bool>> health;
   ByStep<Vec6> disturbance;
   ByStep<sim::HealthSample> vhealth;
-  ByStep<std::pair<ops::VehicleMode, ops::FailsafeAction>> heard_mode;
+  struct Heard {
+    ops::VehicleMode mode = ops::VehicleMode::kDisarmed;
+    ops::FailsafeAction action = ops::FailsafeAction::kNone;
+    bool have_setpoint = false;
+    Vec6 setpoint = Vec6::Zero();
+  };
+  ByStep<Heard> heard_mode;
   Vec6 eta_d = sc.setpoint_eta;
   unsigned setpoint_seq = 0;
   uint64_t setpoint_epoch = 0;
@@ -127,7 +133,8 @@ int runController(const ControllerNodeOptions& o) {
       for (int i = 0; i < n && i < 16; ++i) mask[static_cast<size_t>(i)] = h.healthy()[static_cast<size_t>(i)];
       health.put(h.step(), std::move(mask));
       const auto mode = h.estop_latched() ? ops::VehicleMode::kEstop : static_cast<ops::VehicleMode>(h.vehicle_mode());
-      heard_mode.put(h.step(), {mode, static_cast<ops::FailsafeAction>(h.failsafe_action())});
+      heard_mode.put(h.step(), {mode, static_cast<ops::FailsafeAction>(h.failsafe_action()), h.have_setpoint(),
+                                vec6(h.active_setpoint())});
     }
     msg::Disturbance d;
     while (disturbance_in->take(&d)) disturbance.put(d.step(), vec6(d.tau_e()));
@@ -215,11 +222,30 @@ int runController(const ControllerNodeOptions& o) {
     }
     if (!restored) {
       restored = true;
+      // The allocator's last status, if it has one (a restart): its
+      // transient-local history may arrive a moment after the match. At a
+      // first start there is none and nothing is resumed.
+      const auto until = Clock::now() + std::chrono::milliseconds(500);
+      while (heard_mode.latest() == nullptr && health_in->matchedWriters() > 0 && Clock::now() < until && !stopRequested()) {
+        notifier.waitUntil(std::min(until, Clock::now() + std::chrono::milliseconds(20)));
+        drainInputs();
+      }
       // A restarted controller resumes the mode the allocator last heard
       // (an E-stop stays latched across a restart), not the configured one.
-      if (const auto* m = heard_mode.latest(); m != nullptr && m->first != ops::VehicleMode::kDisarmed) {
-        vops.restore(m->first, m->second, oi.eta);
-        spdlog::warn("{}: resuming vehicle mode {} from the allocator's status", name, ops::modeLabel(m->first, m->second));
+      if (const auto* m = heard_mode.latest(); m != nullptr && m->mode != ops::VehicleMode::kDisarmed) {
+        vops.restore(m->mode, m->action, oi.eta);
+        spdlog::warn("{}: resuming vehicle mode {} from the allocator's status", name, ops::modeLabel(m->mode, m->action));
+      }
+      // ...and the setpoint that was in use, unless the setpoint topic's
+      // history (a live publisher) has already given one.
+      if (const auto* m = heard_mode.latest(); m != nullptr && m->have_setpoint && pending_setpoints.empty()) {
+        Vec6 sp = m->setpoint;
+        std::string why;
+        if (ops::checkSetpoint(&sp, ops_spec, &why)) {
+          vops.restoreSetpoint(sp);
+          spdlog::warn("{}: resuming the setpoint in use ({:.2f}, {:.2f}, {:.2f} m) from the allocator's status", name, sp(0),
+                       sp(1), sp(2));
+        }
       }
     }
     std::vector<ops::Event> events;
@@ -297,6 +323,7 @@ int runController(const ControllerNodeOptions& o) {
     cmd.vehicle_mode(static_cast<uint8_t>(oo.mode));
     cmd.failsafe_action(static_cast<uint8_t>(oo.action));
     cmd.thrust_allowed(oo.thrust_allowed);
+    put(cmd.active_setpoint(), vops.activeSetpoint());
     command_out->write(cmd);
     last_commanded = k;
     ++processed;

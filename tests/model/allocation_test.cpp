@@ -2,20 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/sasuv6_model.h"
+
 #include <random>
 
 namespace holdfast::model {
 namespace {
-
-AllocMatrix sasuv6() {
-  const double l = 0.211;
-  return allocationFromGeometry({{"x_starboard", {0, l, 0}, {1, 0, 0}},
-                                 {"x_port", {0, -l, 0}, {1, 0, 0}},
-                                 {"y_bottom", {0, 0, l}, {0, 1, 0}},
-                                 {"y_top", {0, 0, -l}, {0, 1, 0}},
-                                 {"z_fore", {l, 0, 0}, {0, 0, 1}},
-                                 {"z_aft", {-l, 0, 0}, {0, 0, 1}}});
-}
 
 AllocMatrix printed() {
   AllocMatrix s(6, 6);
@@ -29,7 +21,7 @@ AllocMatrix printed() {
 }
 
 TEST(Allocation, GeometryColumnsAreForceAndMoment) {  // paper E4
-  const AllocMatrix s = sasuv6();
+  const AllocMatrix s = testing::sasuv6Allocation();
   // Body frame x forward, y starboard, z down. The starboard x thruster
   // pushing forward turns the bow to port: r x d = (0, l, 0) x (1, 0, 0) = (0, 0, -l).
   EXPECT_NEAR(s(0, 0), 1.0, 1e-15);
@@ -39,7 +31,7 @@ TEST(Allocation, GeometryColumnsAreForceAndMoment) {  // paper E4
 }
 
 TEST(Allocation, PseudoInverseRoundTripsOnSasuv6) {
-  const AllocMatrix s = sasuv6();
+  const AllocMatrix s = testing::sasuv6Allocation();
   const AllocationAnalysis a = analyseAllocation(s, 1e-9);
   EXPECT_EQ(a.rank, 6);
   EXPECT_EQ(a.rank_sst, 6);
@@ -84,21 +76,21 @@ TEST(Allocation, PrintedMatrixIsNotMadeOfThrusters) {  // docs/paper-errata.md E
     EXPECT_GT(s.col(i).tail<3>().norm(), 0.05) << i;
   }
   // Every geometric column has a unit force part.
-  const AllocMatrix g = sasuv6();
+  const AllocMatrix g = testing::sasuv6Allocation();
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(g.col(i).head<3>().norm(), 1.0, 1e-15);
 }
 
 TEST(Allocation, FailedThrusterColumnIsRemoved) {
   std::vector<bool> healthy(6, true);
   healthy[4] = false;
-  const AllocMatrix s = withHealth(sasuv6(), healthy);
+  const AllocMatrix s = withHealth(testing::sasuv6Allocation(), healthy);
   EXPECT_EQ(s.col(4).norm(), 0.0);
   // One of a pair lost: heave and pitch are now tied together, rank 5.
   EXPECT_EQ(analyseAllocation(s, 1e-9).rank, 5);
 }
 
 TEST(Allocation, MaxNormOverBoxFindsTheCorner) {
-  const AllocMatrix s = sasuv6();
+  const AllocMatrix s = testing::sasuv6Allocation();
   // All six thrusters contribute to three orthogonal axes: |(16, 16, 16)|.
   EXPECT_NEAR(maxNormOverBox(s.topRows<3>(), 8.0), 16.0 * std::sqrt(3.0), 1e-12);
 }
@@ -112,7 +104,7 @@ namespace {
 ThrustVec box(int n, double v) { return ThrustVec::Constant(n, v); }
 
 TEST(BoundedAllocation, InsideTheBoxItIsThePseudoInverse) {
-  const AllocMatrix s = sasuv6();
+  const AllocMatrix s = testing::sasuv6Allocation();
   const AllocationAnalysis a = analyseAllocation(s, 1e-9);
   Vec6 tau;
   tau << 3, -2, 1, 0.2, -0.3, 0.1;
@@ -123,7 +115,7 @@ TEST(BoundedAllocation, InsideTheBoxItIsThePseudoInverse) {
 }
 
 TEST(BoundedAllocation, NeverExceedsTheLimitsAndIsOptimalOnTheBox) {
-  const AllocMatrix s = sasuv6();
+  const AllocMatrix s = testing::sasuv6Allocation();
   std::mt19937_64 rng(9);
   std::uniform_real_distribution<double> d(-40, 40), t(-1, 1);
   for (int k = 0; k < 500; ++k) {
@@ -144,7 +136,7 @@ TEST(BoundedAllocation, NeverExceedsTheLimitsAndIsOptimalOnTheBox) {
 }
 
 TEST(BoundedAllocation, FailedThrusterStaysAtZeroAndTheOthersCarryOn) {
-  const AllocMatrix s = sasuv6();
+  const AllocMatrix s = testing::sasuv6Allocation();
   ThrustVec lo = box(6, -8), hi = box(6, 8);
   lo(0) = hi(0) = 0.0;  // x_starboard failed
   Vec6 tau = Vec6::Zero();

@@ -2,23 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/sasuv6_model.h"
+
 #include <cmath>
 #include <numbers>
 #include <random>
 
 namespace holdfast::model {
 namespace {
-
-VehicleParams paperVehicle() {
-  VehicleParams p;
-  p.inertia << 3.0003, 3.0003, 1.8563, 0.087, 0.087, 0.01553;
-  p.linear_drag << 0.7318, 0.7318, 0.3747, 0.001359, 0.001359, 0.006736;
-  p.quadratic_drag << 3.006, 3.006, 36.35, 1.2e-5, 1.2e-5, 0.008206;
-  p.weight_n = 48.902;
-  p.buoyancy_n = 50.406;
-  p.cg_m << 0, 0, 0.01115;
-  return p;
-}
 
 Vec6 randomVec6(std::mt19937_64& rng, double scale) {
   std::uniform_real_distribution<double> u(-scale, scale);
@@ -28,7 +19,7 @@ Vec6 randomVec6(std::mt19937_64& rng, double scale) {
 }
 
 TEST(Coriolis, MatrixIsSkewSymmetricAndDoesNoWork) {  // paper E3, P-2
-  const VehicleParams p = paperVehicle();
+  const VehicleParams p = testing::sasuv6Vehicle();
   std::mt19937_64 rng(7);
   for (int k = 0; k < 1000; ++k) {
     const Vec6 nu = randomVec6(rng, 3.0);
@@ -42,7 +33,7 @@ TEST(Coriolis, MatrixIsSkewSymmetricAndDoesNoWork) {  // paper E3, P-2
 
 TEST(Coriolis, PrintedMatrixIsNotSkewSymmetric) {
   // The paper's (10), transcribed, so the erratum stays demonstrated.
-  const VehicleParams p = paperVehicle();
+  const VehicleParams p = testing::sasuv6Vehicle();
   const double mu = p.inertia(0), mv = p.inertia(1), mw = p.inertia(2);
   const double u = 0.3, v = -0.2, w = 0.1;
   Mat6 c;
@@ -56,7 +47,7 @@ TEST(Coriolis, PrintedMatrixIsNotSkewSymmetric) {
 }
 
 TEST(Damping, DissipatesForAnyNonZeroVelocity) {  // P-4, paper E1
-  const VehicleParams p = paperVehicle();
+  const VehicleParams p = testing::sasuv6Vehicle();
   std::mt19937_64 rng(11);
   for (int k = 0; k < 1000; ++k) {
     const Vec6 nu = randomVec6(rng, 2.0);
@@ -117,7 +108,7 @@ TEST(Kinematics, SimplifiedUsesIdentityForAngles) {  // (12)
 }
 
 TEST(Restoring, NetBuoyancyPushesUpAndCgBelowRightsRoll) {  // paper E10
-  const VehicleParams p = paperVehicle();
+  const VehicleParams p = testing::sasuv6Vehicle();
   const Vec6 g0 = restoringForce<double>(p, Vec6::Zero());
   // g is on the left of (11): M V_dot = -g, so g_z > 0 accelerates up (-z).
   EXPECT_NEAR(g0(2), 50.406 - 48.902, 1e-12);

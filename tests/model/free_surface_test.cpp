@@ -3,6 +3,8 @@
 // rises and floats at z ~ 0 instead of flying out of the water.
 #include <gtest/gtest.h>
 
+#include "tests/support/sasuv6_model.h"
+
 #include <cmath>
 #include <cstdio>
 
@@ -53,30 +55,9 @@ TEST(SubmergedFraction, ScalesTheBuoyancyInTheRestoringForce) {
   EXPECT_NEAR(restoringForce(p, eta)(2), -(p.weight_n - p.buoyancy_n), 1e-12);
 }
 
-VehicleParams vehicle() {  // sasuv6, as in plant_test.cpp
-  VehicleParams p;
-  p.inertia << 3.0003, 3.0003, 1.8563, 0.087, 0.087, 0.01553;
-  p.linear_drag << 0.7318, 0.7318, 0.3747, 0.001359, 0.001359, 0.006736;
-  p.quadratic_drag << 3.006, 3.006, 36.35, 1.2e-5, 1.2e-5, 0.008206;
-  p.weight_n = 48.902;
-  p.buoyancy_n = 50.406;
-  p.cg_m << 0, 0, 0.01115;
-  return p;
-}
-
-AllocMatrix sasuv6() {
-  const double l = 0.211;
-  return allocationFromGeometry({{"a", {0, l, 0}, {1, 0, 0}},
-                                 {"b", {0, -l, 0}, {1, 0, 0}},
-                                 {"c", {0, 0, l}, {0, 1, 0}},
-                                 {"d", {0, 0, -l}, {0, 1, 0}},
-                                 {"e", {l, 0, 0}, {0, 0, 1}},
-                                 {"f", {-l, 0, 0}, {0, 0, 1}}});
-}
-
 // Neutral thrust from 2 m deep for `seconds`.
 State drift(const VehicleParams& p, double seconds, double* min_z) {
-  const Plant plant(p, sasuv6(), {});
+  const Plant plant(p, testing::sasuv6Allocation(), {});
   State x = State::Zero();
   x(2) = 2.0;
   *min_z = x(2);
@@ -91,7 +72,7 @@ State drift(const VehicleParams& p, double seconds, double* min_z) {
 }
 
 TEST(FreeSurface, APositivelyBuoyantVehicleRisesAndFloats) {
-  VehicleParams p = vehicle();
+  VehicleParams p = testing::sasuv6Vehicle();
   ASSERT_GT(p.buoyancy_n, p.weight_n);
   p.free_surface_radius_m = kRadius;
   double min_z = 0.0;
@@ -115,7 +96,7 @@ TEST(FreeSurface, APositivelyBuoyantVehicleRisesAndFloats) {
 }
 
 TEST(FreeSurface, WithoutItTheVehicleKeepsRising) {
-  VehicleParams p = vehicle();
+  VehicleParams p = testing::sasuv6Vehicle();
   p.free_surface_radius_m = 0.0;
   double min_z = 0.0;
   const State x = drift(p, 120.0, &min_z);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/sasuv6_model.h"
+
 #include <random>
 
 #include "common/model/allocation.h"
@@ -10,12 +12,7 @@ namespace holdfast::model {
 namespace {
 
 VehicleParams vehicle(Kinematics k) {
-  VehicleParams p;
-  p.inertia << 3.0003, 3.0003, 1.8563, 0.087, 0.087, 0.01553;
-  p.linear_drag << 0.7318, 0.7318, 0.3747, 0.001359, 0.001359, 0.006736;
-  p.quadratic_drag << 3.006, 3.006, 36.35, 1.2e-5, 1.2e-5, 0.008206;
-  p.weight_n = 48.902;
-  p.buoyancy_n = 50.406;
+  VehicleParams p = testing::sasuv6Vehicle();
   p.cg_m << 0.003, -0.002, 0.01115;
   p.cb_m << 0.001, 0.0, -0.002;
   p.kinematics = k;

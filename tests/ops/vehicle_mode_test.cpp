@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/ops_command.h"
+
 namespace holdfast::ops {
 namespace {
 
@@ -12,15 +14,6 @@ ArmingInputs allGood() {
   ArmingInputs a;
   a.nav_healthy = a.nav_fresh = a.allocation_ok = a.config_ok = a.setpoint_in_box = true;
   return a;
-}
-
-Command cmd(CommandKind k, uint64_t seq, const std::string& src = "holdfast-operator", uint64_t epoch = 1) {
-  Command c;
-  c.kind = k;
-  c.source = src;
-  c.epoch = epoch;
-  c.sequence = seq;
-  return c;
 }
 
 Conditions none() { return Conditions{}; }

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/ops_command.h"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -39,15 +41,6 @@ OpsInput good(double t, const Vec6& eta) {
   in.leak = false;
   in.battery_v = 16.0;
   return in;
-}
-
-Command cmd(CommandKind k, uint64_t seq, const std::string& src = "holdfast-operator", uint64_t epoch = 1) {
-  Command c;
-  c.kind = k;
-  c.source = src;
-  c.epoch = epoch;
-  c.sequence = seq;
-  return c;
 }
 
 bool startsWith(const std::string& s, const std::string& prefix) { return s.rfind(prefix, 0) == 0; }

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <regex>
 #include <thread>
@@ -113,9 +114,14 @@ TEST(Modes, EstopOverDdsIsNeutralWithinTwoPeriodsAndStaysLatchedAcrossAControlle
   EXPECT_NE(estop.output.find("\"vehicle_mode\":\"ESTOP\""), std::string::npos) << estop.output;
   EXPECT_EQ(arm_in_estop.exit_code, 2) << arm_in_estop.output;
   EXPECT_NE(arm_in_estop.output.find("estop_latched"), std::string::npos) << arm_in_estop.output;
-  // The restarted controller took the E-stop up again from the allocator.
+  // The restarted controller took the E-stop up again from the allocator,
+  // and the setpoint in use (the first 0.5,0,0; its tool is long gone, so
+  // the setpoint topic has no history to give).
   EXPECT_EQ(monitor.exit_code, 0) << monitor.output;
   EXPECT_EQ(stringField(monitor.output, "vehicle_mode"), "ESTOP") << monitor.output;
+  const size_t tp = monitor.output.find("\"target\":[");
+  ASSERT_NE(tp, std::string::npos) << monitor.output;
+  EXPECT_EQ(std::strtod(monitor.output.c_str() + tp + 10, nullptr), 0.5) << monitor.output;
   // Neutral from at most 2 periods after the controller had it, to the end.
   const std::vector<Ev> ev = eventsOf(r.json);
   const Ev* e = find(ev, "failsafe", "estop");

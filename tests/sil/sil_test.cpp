@@ -172,7 +172,10 @@ TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
   testing::TempDir runs;
   std::string injected;
   const int domain = testing::freeDomain();
-  const SilRun r = sil(runs, "--realtime --duration 5 --domain " + std::to_string(domain) + kIdeal, [&](const std::string&) {
+  // 8 s, not 5: a new participant's discovery (the injector) can stall the
+  // control loop for up to 0.6 s on a 2-core machine (states skipped), and
+  // at 5 s the vehicle is only just settling (ideal: 4.9 s).
+  const SilRun r = sil(runs, "--realtime --duration 8 --domain " + std::to_string(domain) + kIdeal, [&](const std::string&) {
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     injected = runCommand(binary("holdfast_test_inject") + " " + std::to_string(domain) + " " +
                           testing::sourcePath("deploy/dds/sil.xml") + " 10").output;
@@ -186,7 +189,7 @@ TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
   EXPECT_GE(number(ctl, "dropped_out_of_order", st), 10) << ctl;
   EXPECT_GE(number(ctl, "dropped_out_of_range", st), 10) << ctl;
   // No command came from them: the controller answered only the plant's states.
-  EXPECT_LE(number(ctl, "processed"), 251) << ctl;
+  EXPECT_LE(number(ctl, "processed"), 401) << ctl;  // 8 s: states 0..400
   EXPECT_GT(number(r.json, "dropped_messages"), 0);
   EXPECT_LT(number(r.json, "final_pos_err_m"), 0.05);
 }
