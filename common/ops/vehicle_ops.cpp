@@ -123,7 +123,8 @@ OpsOutput VehicleOps::step(const OpsInput& in) {
       surfacing_ = true;
       surfaced_ = false;
       surface_t0_ = in.t_s;
-      surface_from_ = reference_.pose();
+      // From where the vehicle is (not where a goto's reference was going).
+      surface_from_ = in.nav_valid ? in.eta : reference_.pose();
     }
     target_ = surface_from_;
     target_(2) = std::max(0.0, surface_from_(2) - spec_.surface_rate_m_s * (in.t_s - surface_t0_));

@@ -439,3 +439,33 @@ TEST(VehicleOps, ARepeatedHeartbeatIsDroppedWithoutARefusal) {
 
 }  // namespace
 }  // namespace holdfast::ops
+
+namespace holdfast::ops {
+namespace {
+
+TEST(VehicleOps, TheGeofenceWithGotoSteersToTheSafePoseAndStacksUnderALeak) {
+  VehicleOpsSpec s = spec();
+  s.geofence_min_m = model::Vec3(-10, -10, -1);
+  s.geofence_max_m = model::Vec3(10, 10, 50);
+  s.failsafe.rules[static_cast<size_t>(Trigger::kGeofence)].action = FailsafeAction::kGoto;
+  s.goto_pose = vec(1, 2, 3);
+  VehicleOps ops(s, vec(0, 0, 2), kDt);
+  long long k = 0;
+  OpsOutput out = ops.step(good(timeOf(k++), vec(0, 0, 2)));
+  ASSERT_EQ(out.mode, VehicleMode::kArmed);
+  // Outside the fence (x = 12 m): goto, the reference steered to the safe pose.
+  out = ops.step(good(timeOf(k++), vec(12, 0, 2)));
+  EXPECT_EQ(out.label, "FAILSAFE(goto)");
+  EXPECT_TRUE(out.thrust_allowed);
+  EXPECT_EQ(out.target, s.goto_pose);
+  // A leak on top: surface is more severe than goto, and wins.
+  OpsInput wet = good(timeOf(k++), vec(12, 0, 2));
+  wet.leak = true;
+  out = ops.step(wet);
+  EXPECT_EQ(out.label, "FAILSAFE(surface)");
+  EXPECT_LT(out.target(2), 2.0 + 1e-12);
+  EXPECT_EQ(out.target(0), out.eta_ref(0));
+}
+
+}  // namespace
+}  // namespace holdfast::ops
