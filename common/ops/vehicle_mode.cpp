@@ -63,6 +63,7 @@ const char* refusalName(Refusal r) {
     case Refusal::kNotInEstop: return "not_in_estop";
     case Refusal::kFailsafeActive: return "failsafe_active";
     case Refusal::kOutOfBox: return "out_of_box";
+    case Refusal::kUnknownCommand: return "unknown_command";
   }
   return "?";
 }

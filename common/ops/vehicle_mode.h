@@ -88,6 +88,7 @@ enum class Refusal {
   kNotInEstop,      // field "vehicle_mode": reset outside ESTOP
   kFailsafeActive,  // field "failsafe": cannot arm while a latched one is active
   kOutOfBox,        // field "setpoint": outside the operations box or tilt limit
+  kUnknownCommand,  // field "kind": not arm, disarm, estop, reset or heartbeat
 };
 const char* refusalName(Refusal r);
 

@@ -55,6 +55,19 @@ Conditions VehicleOps::conditions(const OpsInput& in) const {
 }
 
 CommandResult VehicleOps::command(const Command& c, const OpsInput& in) {
+  // Over the wire the kind is a number: anything but the five commands is
+  // refused, naming it (a setpoint has its own topic).
+  const int kind = static_cast<int>(c.kind);
+  if (kind < 0 || kind > static_cast<int>(CommandKind::kHeartbeat)) {
+    CommandResult r;
+    r.refusal = Refusal::kUnknownCommand;
+    r.field = "kind";
+    r.reason = "kind " + std::to_string(kind) + " is not one of 0 arm, 1 disarm, 2 estop, 3 reset, 4 heartbeat";
+    events_.push_back({in.t_s, "refusal", "command #" + std::to_string(c.sequence) + " from " + c.source + ": " +
+                                              refusalName(r.refusal) + " (kind): " + r.reason});
+    last_refusal_ = r;
+    return r;
+  }
   if (c.kind == CommandKind::kDisarm || c.kind == CommandKind::kEstop) auto_arm_pending_ = false;
   const CommandResult r = machine_.command(c, armingInputs(in), in.t_s);
   if (!r.applied && c.kind != CommandKind::kHeartbeat) last_refusal_ = r;

@@ -469,3 +469,24 @@ TEST(VehicleOps, TheGeofenceWithGotoSteersToTheSafePoseAndStacksUnderALeak) {
 
 }  // namespace
 }  // namespace holdfast::ops
+
+namespace holdfast::ops {
+namespace {
+
+TEST(VehicleOps, ACommandOfUnknownKindIsRefusedNamingIt) {
+  VehicleOps ops(spec(), vec(0, 0, 2), kDt);
+  ops.step(good(0.0, vec(0, 0, 2)));
+  ops.takeEvents();
+  const CommandResult r = ops.command(cmd(static_cast<CommandKind>(200), 1), good(0.02, vec(0, 0, 2)));
+  EXPECT_FALSE(r.applied);
+  EXPECT_EQ(r.refusal, Refusal::kUnknownCommand);
+  EXPECT_EQ(r.field, "kind");
+  EXPECT_NE(r.reason.find("kind 200"), std::string::npos) << r.reason;
+  const auto ev = ops.takeEvents();
+  ASSERT_EQ(ev.size(), 1u);
+  EXPECT_EQ(ev[0].kind, "refusal");
+  EXPECT_EQ(ops.machine().mode(), VehicleMode::kArmed);
+}
+
+}  // namespace
+}  // namespace holdfast::ops
