@@ -177,6 +177,9 @@ void VehicleOps::preview(int stages, std::vector<model::Vec6>* out) const { refe
 
 void VehicleOps::restore(VehicleMode mode, FailsafeAction action, const model::Vec6& eta_now) {
   machine_.restore(mode, action);
+  // As if the restored action had been running: after "hold" the setpoint
+  // is kept when the re-evaluated triggers clear, as without the restart.
+  prev_action_ = mode == VehicleMode::kFailsafe ? action : FailsafeAction::kNone;
   auto_arm_pending_ = false;
   reference_.reset(eta_now);
 }

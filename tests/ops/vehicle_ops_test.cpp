@@ -490,3 +490,19 @@ TEST(VehicleOps, ACommandOfUnknownKindIsRefusedNamingIt) {
 
 }  // namespace
 }  // namespace holdfast::ops
+
+namespace holdfast::ops {
+namespace {
+
+TEST(VehicleOps, ARestartDuringAHoldFailsafeKeepsTheRestoredSetpoint) {
+  VehicleOps ops(spec(), vec(0, 0, 2), kDt);
+  ops.restore(VehicleMode::kFailsafe, FailsafeAction::kHold, vec(0.3, 0, 2));
+  ops.restoreSetpoint(vec(4, 5, 6));
+  // Its trigger is not active in the new process: back to ARMED, on the setpoint that was in use.
+  const OpsOutput out = ops.step(good(0.0, vec(0.3, 0, 2)));
+  EXPECT_EQ(out.mode, VehicleMode::kArmed);
+  EXPECT_EQ(ops.activeSetpoint(), vec(4, 5, 6));
+}
+
+}  // namespace
+}  // namespace holdfast::ops
