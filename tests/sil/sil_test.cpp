@@ -71,10 +71,16 @@ INSTANTIATE_TEST_SUITE_P(Controllers, Equality, ::testing::Values("pd", "pid", "
 
 TEST(Faults, ControllerKilledMeansZeroThrustWithinThreePeriods) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--realtime --duration 6" + kIdeal, [](const std::string& dir) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+  // Killed about 1 s (50 periods) after the controller armed: counted from
+  // its arming, not from start-up, which took over 2.5 s on a loaded CI
+  // machine (the controller had answered only step 0 when it was killed).
+  bool armed = false;
+  const SilRun r = sil(runs, "--realtime --duration 8" + kIdeal, [&](const std::string& dir) {
+    armed = testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
   });
+  ASSERT_TRUE(armed) << "the controller never logged its arming: " << r.report();
   EXPECT_EQ(r.exit_code, 1) << r.report();  // a process died
   const std::string ctl = processJson(r.json, "holdfast-controller");
   EXPECT_NE(ctl.find("\"signal\":9"), std::string::npos) << ctl;
@@ -110,13 +116,16 @@ TEST(Faults, ControllerKilledMeansZeroThrustWithinThreePeriods) {
 
 TEST(Faults, FrozenControllerGivesZeroThrustAndResumesWithinTheSlewLimit) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--realtime --duration 7" + kIdeal, [](const std::string& dir) {
+  bool armed = false;
+  const SilRun r = sil(runs, "--realtime --duration 8" + kIdeal, [&](const std::string& dir) {
     const pid_t pid = static_cast<pid_t>(pidOf(dir, "holdfast-controller"));
-    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    armed = testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     ::kill(pid, SIGSTOP);
     std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     ::kill(pid, SIGCONT);
   });
+  ASSERT_TRUE(armed) << "the controller never logged its arming: " << r.report();
   EXPECT_EQ(r.exit_code, 0) << r.report();  // frozen, not dead
   const Csv c = readCsv(r.csv);
   // Somewhere in the run: a stretch of zero thrust, and commands after it.
@@ -151,7 +160,8 @@ TEST(Faults, FrozenControllerGivesZeroThrustAndResumesWithinTheSlewLimit) {
 TEST(Faults, RestartedControllerResynchronisesAndTheVehicleSettles) {
   testing::TempDir runs;
   const SilRun r = sil(runs, "--realtime --duration 9 --restart" + kIdeal, [](const std::string& dir) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+    testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
   });
   EXPECT_EQ(r.exit_code, 1) << "a process died, even if it came back";
