@@ -22,6 +22,8 @@ target_compile_definitions(holdfast_cli PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_S
 find_package(spdlog REQUIRED)
 add_library(holdfast_service STATIC
   common/messages.cpp
+  common/operator_link.cpp
+  common/vehicle_view.cpp
   common/nav_messages.cpp
   common/service.cpp
   common/step_assembler.cpp)
@@ -40,11 +42,39 @@ foreach(svc plant disturbance controller allocator logger navigator)
   set_target_properties(holdfast_${svc} PROPERTIES OUTPUT_NAME holdfast-${svc})
   target_link_libraries(holdfast_${svc} PRIVATE holdfast_service holdfast_sim holdfast_util holdfast_warnings)
 endforeach()
-target_link_libraries(holdfast_logger PRIVATE holdfast_telemetry)
+# A topic drained as Protobuf into a sink: the logger's and the station's.
+add_library(holdfast_channels STATIC common/log_channel.cpp)
+target_link_libraries(holdfast_channels PUBLIC holdfast_service holdfast_telemetry PRIVATE holdfast_warnings)
+target_link_libraries(holdfast_logger PRIVATE holdfast_channels holdfast_telemetry)
 # The version recorded in every log.
 execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty
                 OUTPUT_VARIABLE HOLDFAST_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
 if(NOT HOLDFAST_GIT)
   set(HOLDFAST_GIT "unknown")
 endif()
-target_compile_definitions(holdfast_logger PRIVATE HOLDFAST_VERSION="${PROJECT_VERSION}+${HOLDFAST_GIT}")
+target_compile_definitions(holdfast_channels PRIVATE HOLDFAST_VERSION="${PROJECT_VERSION}+${HOLDFAST_GIT}")
+
+# holdfast-station (issue #13): web console and Foxglove bridge, Boost.Beast
+# (header-only, Debian's libboost-dev). Beast is heavy to compile: it is in
+# web_server.cpp only.
+find_package(Boost 1.74 REQUIRED)
+set(HOLDFAST_STATION_GEN ${HOLDFAST_GEN_DIR}/services/station)
+add_custom_command(
+  OUTPUT ${HOLDFAST_STATION_GEN}/station_api.pb.h ${HOLDFAST_STATION_GEN}/station_api.pb.cc
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${HOLDFAST_STATION_GEN}
+  COMMAND protobuf::protoc --cpp_out=${HOLDFAST_GEN_DIR} -I ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/station/station_api.proto
+  DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/station/station_api.proto protobuf::protoc
+  COMMENT "protoc station_api.proto"
+  VERBATIM)
+add_library(holdfast_station_lib STATIC
+  station/station_file.cpp
+  station/station_node.cpp
+  station/web_server.cpp
+  ${HOLDFAST_STATION_GEN}/station_api.pb.cc)
+target_include_directories(holdfast_station_lib SYSTEM PUBLIC ${HOLDFAST_GEN_DIR})
+target_link_libraries(holdfast_station_lib PUBLIC holdfast_channels holdfast_service holdfast_telemetry Boost::headers protobuf::libprotobuf
+  PRIVATE holdfast_util holdfast_warnings)
+target_compile_definitions(holdfast_station_lib PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(holdfast_station station/main.cpp)
+set_target_properties(holdfast_station PROPERTIES OUTPUT_NAME holdfast-station)
+target_link_libraries(holdfast_station PRIVATE holdfast_station_lib holdfast_warnings)

@@ -24,6 +24,8 @@
 #include "services/cli/commands.h"
 #include "services/cli/run_common.h"
 #include "services/common/messages.h"
+#include "services/common/operator_link.h"
+#include "services/common/vehicle_view.h"
 #include "services/common/service.h"
 
 namespace holdfast::cli {
@@ -92,9 +94,6 @@ struct SetpointFlags {
   bool json = false;
 };
 
-// A tool's boot epoch: a restarted tool is a new source (docs/operations.md).
-uint64_t bootEpoch() { return static_cast<uint64_t>(service::wallNanos()); }
-
 int runSetpoint(const SetpointFlags& f) {
   const auto ops_spec = loadOperations("setpoint", f.op.config_file);
   if (!ops_spec) return 2;
@@ -136,37 +135,22 @@ int runSetpoint(const SetpointFlags& f) {
                  "or refused credentials); nothing sent\n", t::kControllerStatus, timeout, f.op.dds.domain);
     return 1;
   }
-  msg::Setpoint sp;
-  sp.step(st.step());
-  sp.sim_time_s(st.sim_time_s());
-  sp.sequence_number(f.sequence > 0 ? static_cast<uint32_t>(f.sequence) : st.setpoint_sequence() + 1);
-  service::put(sp.eta_d(), *eta);
-  sp.source("operator");
-  sp.epoch(f.epoch > 0 ? f.epoch : bootEpoch());
-  sp.stamp_ns(service::wallNanos());
-  const long long refusals_before = have_status ? st.refusals() : -1;
+  const std::optional<msg::ControllerStatus> before = have_status ? std::optional<msg::ControllerStatus>(st) : std::nullopt;
+  const msg::Setpoint sp = service::makeSetpoint(
+      *eta, "operator", f.epoch > 0 ? f.epoch : service::bootEpoch(),
+      f.sequence > 0 ? static_cast<uint32_t>(f.sequence) : st.setpoint_sequence() + 1, before);
   const auto sent = Clock::now();
   if (!writer->write(sp)) {
     std::fprintf(stderr, "holdfast setpoint: writing %s failed\n", t::kSetpoint);
     return 1;
   }
-  bool echoed = false, refused = false;
-  std::string refusal;
-  // The vehicle already uses this (epoch, sequence) or a newer one: only a
-  // refusal can answer (a repeat is never applied).
-  const bool repeat = have_status && st.setpoint_epoch() == sp.epoch() && st.setpoint_sequence() >= sp.sequence_number();
-  while (!echoed && !refused && !g_stop && Clock::now() < deadline) {
+  service::SetpointEcho echo(sp, before);
+  while (!echo.echoed() && !echo.refused() && !g_stop && Clock::now() < deadline) {
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(50)));
-    while (status_in->take(&st)) {
-      echoed = echoed || (!repeat && st.setpoint_epoch() == sp.epoch() && st.setpoint_sequence() >= sp.sequence_number());
-      // A refusal after ours was sent: the vehicle counts every one, and says why.
-      if (!echoed && refusals_before >= 0 && st.refusals() > refusals_before &&
-          st.refusal_field().to_string() != "vehicle_mode") {
-        refused = true;
-        refusal = st.refusal_code().to_string() + " (" + st.refusal_field().to_string() + "): " + st.refusal_reason().to_string();
-      }
-    }
+    while (status_in->take(&st)) echo.observe(st);
   }
+  const bool echoed = echo.echoed(), refused = echo.refused();
+  const std::string& refusal = echo.refusal();
   const double rtt = since(sent);
   if (echoed) {
     // Readers that match a moment later (a topside logger discovering this
@@ -228,49 +212,24 @@ int runModeCommand(const ModeCommandFlags& f) {
     std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), e.what());
     return 2;
   }
-  const bool estop = f.kind == ops::CommandKind::kEstop;
   const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.timeout_s));
-  msg::OperatorCommand c;
-  c.kind(static_cast<uint8_t>(f.kind));
-  c.source("operator");
-  c.epoch(f.epoch > 0 ? f.epoch : bootEpoch());
-  c.step(-1);
+  service::CommandEcho echo(f.kind, "operator", f.epoch > 0 ? f.epoch : service::bootEpoch());
   uint64_t sequence = f.sequence > 0 ? static_cast<uint64_t>(f.sequence) : 1;
   msg::ControllerStatus st;
-  std::vector<uint64_t> sent_sequences;
-  bool have_status = estop;  // an E-stop does not wait for a status first
-  bool echoed = false, applied = false, sent = false;
-  Clock::time_point sent_at = t0, next_send = t0;
-  while (!echoed && !g_stop && Clock::now() < deadline) {
-    // Written once the vehicle's status has been seen and a reader matched.
-    // The topic is volatile, and the reader that matched first may be the
-    // logger's or the allocator's, so a command not echoed is written again
-    // (an E-stop every 200 ms, anything else every second), each time with
-    // a new sequence: never a repeat the vehicle would refuse as stale.
-    if (have_status && writer->matchedReaders() > 0 && Clock::now() >= next_send) {
-      c.sequence_number(sequence);
-      c.stamp_ns(service::wallNanos());
-      if (!writer->write(c)) {
+  while (!echo.echoed() && !g_stop && Clock::now() < deadline) {
+    if (const auto c = echo.due(Clock::now(), writer->matchedReaders() > 0, &sequence)) {
+      if (!writer->write(*c)) {
         std::fprintf(stderr, "holdfast %s: writing %s failed\n", tool.c_str(), t::kOperatorCommand);
         return 1;
       }
-      if (!sent) sent_at = Clock::now();
-      sent = true;
-      sent_sequences.push_back(sequence++);
-      next_send = Clock::now() + std::chrono::milliseconds(estop ? 200 : 1000);
     }
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(20)));
-    while (status_in->take(&st)) {
-      have_status = true;
-      const bool mine = std::find(sent_sequences.begin(), sent_sequences.end(), st.command_sequence()) != sent_sequences.end();
-      if (mine && st.command_source().to_string() == "operator" && st.command_epoch() == c.epoch() &&
-          st.command_kind() == c.kind()) {
-        echoed = true;
-        applied = st.command_applied();
-      }
-    }
+    while (status_in->take(&st)) echo.observe(st);
   }
+  const bool sent = echo.sent(), echoed = echo.echoed(), applied = echo.applied();
+  const Clock::time_point sent_at = echo.firstSentAt();
+  st = echo.status();
   const double rtt = since(sent_at);
   const std::string mode = st.vehicle_mode_label().to_string();
   if (f.json) {
@@ -318,76 +277,15 @@ struct MonitorFlags {
   bool heartbeat = false;    // also send the operator heartbeat (1 Hz), as holdfast-operator
 };
 
-struct MonitorState {
-  std::optional<msg::ControllerStatus> status;
-  std::optional<msg::AllocatorStatus> alloc;
-  std::optional<msg::VehicleState> state;
-  std::optional<Clock::time_point> last_rx;  // anything from the vehicle
-  long long status_rx = 0, alloc_rx = 0, state_rx = 0;
-  long long outages = 0;
-  bool link_up = false;
-  double longest_gap_s = 0.0;
-};
+using service::VehicleView;
+using service::lawName;
+using service::statusName;
 
-const char* lawName(int code) { return code <= 2 ? control::toString(static_cast<control::ActiveLaw>(code)) : "?"; }
-const char* statusName(int code) { return code <= 7 ? control::toString(static_cast<control::StepStatus>(code)) : "?"; }
-
-std::string snapshotJson(const MonitorState& m, double link_timeout_s) {
-  JsonWriter j;
-  j.beginObject();
-  const double age = m.last_rx ? since(*m.last_rx) : std::nan("");
-  j.field("link", !m.last_rx ? "no data" : (age > link_timeout_s ? "lost" : "ok"));
-  j.field("link_age_s", age).field("link_outages", m.outages).field("longest_gap_s", m.longest_gap_s);
-  j.field("status_received", m.status_rx).field("telemetry_received", m.state_rx).field("allocator_received", m.alloc_rx);
-  if (m.status) {
-    const auto& s = *m.status;
-    j.field("step", s.step()).field("sim_time_s", s.sim_time_s());
-    j.field("law", lawName(s.law())).field("status", statusName(s.status()));
-    j.field("solve_ms", s.solve_time_ms()).field("fallbacks", s.fallbacks()).field("deadline_misses", s.deadline_misses());
-    j.field("setpoint_sequence", static_cast<long long>(s.setpoint_sequence())).field("setpoint_age_s", s.setpoint_age_s());
-    j.field("holding_last_setpoint", s.holding_last_setpoint());
-    j.field("vehicle_mode", s.vehicle_mode_label().to_string()).field("failsafes_active", s.failsafes_active().to_string());
-    j.field("refusals", s.refusals()).field("last_refusal", s.refusal_code().to_string());
-    j.field("last_refusal_field", s.refusal_field().to_string()).field("last_refusal_reason", s.refusal_reason().to_string());
-    j.key("eta_d").beginArray();
-    for (double v : s.eta_d()) j.value(v);
-    j.endArray();
-    j.key("target").beginArray();  // where the reference goes: the setpoint, a failsafe's goto or surface
-    for (double v : s.target()) j.value(v);
-    j.endArray();
-  }
-  if (m.state) {
-    const model::State x = service::stateOf(*m.state);
-    j.key("eta").beginArray();
-    for (int i = 0; i < 6; ++i) j.value(x(i));
-    j.endArray();
-    if (m.status) {
-      const model::Vec6 e = model::poseError(x.head<6>(), service::vec6(m.status->eta_d()));
-      j.field("position_error_m", e.head<3>().norm()).field("attitude_error_rad", e.tail<3>().norm());
-    }
-  }
-  if (m.alloc) {
-    const auto& a = *m.alloc;
-    const int n = std::min<int>(a.thruster_count(), 16);
-    int saturated = 0, failed = 0;
-    j.key("thrust_n").beginArray();
-    for (int i = 0; i < n; ++i) j.value(a.thrust()[static_cast<size_t>(i)]);
-    j.endArray();
-    for (int i = 0; i < n; ++i) {
-      saturated += a.saturated()[static_cast<size_t>(i)] ? 1 : 0;
-      failed += a.healthy()[static_cast<size_t>(i)] ? 0 : 1;
-    }
-    j.field("thrusters", n).field("saturated", saturated).field("failed", failed).field("allocation_rank", a.rank());
-  }
-  j.endObject();
-  return j.str();
-}
-
-std::string snapshotText(const MonitorState& m, double link_timeout_s) {
+std::string snapshotText(const VehicleView& m) {
   char buf[512];
   std::string out = "Holdfast monitor\n";
-  const double age = m.last_rx ? since(*m.last_rx) : std::nan("");
-  const char* link = !m.last_rx ? "NO DATA" : (age > link_timeout_s ? "LOST" : "ok");
+  const double age = m.linkAge(Clock::now());
+  const char* link = !m.last_rx ? "NO DATA" : (age > m.link_timeout_s ? "LOST" : "ok");
   std::snprintf(buf, sizeof buf, "  link       %-8s age %6.2f s   outages %lld (longest %.1f s)\n", link, age, m.outages,
                 m.longest_gap_s);
   out += buf;
@@ -441,18 +339,13 @@ int runMonitor(const MonitorFlags& f) {
   transport::Notifier notifier;
   // --heartbeat: the operator heartbeat of the link failsafe (docs/operations.md).
   std::unique_ptr<transport::Writer<msg::OperatorCommand>> heartbeat_out;
-  msg::OperatorCommand hb;
-  hb.kind(static_cast<uint8_t>(ops::CommandKind::kHeartbeat));
-  hb.source("operator-heartbeat");
-  hb.epoch(bootEpoch());
-  hb.step(-1);
+  const uint64_t hb_epoch = service::bootEpoch();
+  uint64_t hb_sequence = 0;
   Clock::time_point next_heartbeat = Clock::now();
   const auto heartbeat = [&] {
     if (!heartbeat_out || Clock::now() < next_heartbeat) return;
     next_heartbeat = Clock::now() + std::chrono::seconds(1);
-    hb.sequence_number(hb.sequence_number() + 1);
-    hb.stamp_ns(service::wallNanos());
-    heartbeat_out->write(hb);
+    heartbeat_out->write(service::makeHeartbeat("operator-heartbeat", hb_epoch, ++hb_sequence));
   };
   std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
   std::unique_ptr<transport::Reader<msg::AllocatorStatus>> alloc_in;
@@ -466,23 +359,16 @@ int runMonitor(const MonitorFlags& f) {
     std::fprintf(stderr, "holdfast monitor: %s\n", e.what());
     return 2;
   }
-  MonitorState m;
-  const auto received = [&](Clock::time_point at) {
-    if (m.last_rx) {
-      const double gap = std::chrono::duration<double>(at - *m.last_rx).count();
-      m.longest_gap_s = std::max(m.longest_gap_s, gap);
-      if (gap > ops_spec->link_timeout_s) ++m.outages;
-    }
-    m.last_rx = at;
-  };
+  VehicleView m;
+  m.link_timeout_s = ops_spec->link_timeout_s;
   const auto drain = [&] {
     msg::ControllerStatus s;
     msg::AllocatorStatus a;
     msg::VehicleState v;
     Clock::time_point at;
-    while (status_in->take(&s, &at)) { m.status = s; ++m.status_rx; received(at); }
-    while (alloc_in->take(&a, &at)) { m.alloc = a; ++m.alloc_rx; received(at); }
-    while (state_in->take(&v, &at)) { m.state = v; ++m.state_rx; received(at); }
+    while (status_in->take(&s, &at)) m.add(s, at);
+    while (alloc_in->take(&a, &at)) m.add(a, at);
+    while (state_in->take(&v, &at)) m.add(v, at);
   };
   const bool tty = isatty(STDOUT_FILENO) != 0 && !f.json;
   const auto t0 = Clock::now();
@@ -492,7 +378,7 @@ int runMonitor(const MonitorFlags& f) {
       notifier.waitUntil(std::min(until, Clock::now() + std::chrono::milliseconds(50)));
       drain();
     }
-    std::cout << (f.json ? snapshotJson(m, ops_spec->link_timeout_s) + "\n" : snapshotText(m, ops_spec->link_timeout_s));
+    std::cout << (f.json ? service::snapshotJson(m, Clock::now()) + "\n" : snapshotText(m));
     return m.last_rx ? 0 : 1;
   }
   auto next = Clock::now();
@@ -504,9 +390,9 @@ int runMonitor(const MonitorFlags& f) {
       heartbeat();
     }
     if (f.json) {
-      std::cout << snapshotJson(m, ops_spec->link_timeout_s) << std::endl;
+      std::cout << service::snapshotJson(m, Clock::now()) << std::endl;
     } else {
-      std::cout << (tty ? "\033[H\033[2J" : "") << snapshotText(m, ops_spec->link_timeout_s) << std::flush;
+      std::cout << (tty ? "\033[H\033[2J" : "") << snapshotText(m) << std::flush;
     }
   }
   return 0;

@@ -13,6 +13,7 @@
 #include "common/telemetry/schema.h"
 #include "common/util/json.h"
 #include "idl/telemetry_convert.h"
+#include "services/common/log_channel.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
 
@@ -20,79 +21,15 @@ namespace holdfast::service {
 
 namespace {
 
-// One subscribed topic: drains its reader into the log, never blocking the
-// publisher (the reader's queue is bounded; overflow is counted as dropped).
-struct Channel {
-  std::string topic;
-  std::function<long long(telemetry::LogWriter&)> drain;  // events written
-  std::function<transport::ReaderCounters()> counters;
-  std::function<int()> matched_writers;
-  long long written = 0;
-};
-
-int64_t toWallMicros(Clock::time_point arrived) {
-  const auto age = Clock::now() - arrived;
-  return telemetry::nowMicros() - std::chrono::duration_cast<std::chrono::microseconds>(age).count();
-}
-
-template <typename T, typename P>
-Channel subscribe(transport::Participant& p, const char* topic, const std::string& qos, transport::Notifier* n,
-                  std::vector<std::shared_ptr<void>>* keep) {
-  auto reader = std::shared_ptr<transport::Reader<T>>(p.reader<T>(topic, qos, n, transport::Ordering::kAny, 1 << 17));
-  keep->push_back(reader);
-  Channel c;
-  c.topic = topic;
-  const std::string name = topic;
-  c.drain = [reader, name](telemetry::LogWriter& w) {
-    T sample;
-    P proto;
-    std::string bytes;
-    Clock::time_point arrived;
-    long long k = 0;
-    while (reader->take(&sample, &arrived)) {
-      telemetry::toProto(sample, &proto);
-      proto.SerializeToString(&bytes);
-      if (w.write(name, toWallMicros(arrived), bytes)) ++k;
-    }
-    return k;
-  };
-  c.counters = [reader] { return reader->counters(); };
-  c.matched_writers = [reader] { return reader->matchedWriters(); };
-  return c;
-}
-
-std::string readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 int runLogger(const LoggerNodeOptions& o) {
   const std::string name = "holdfast-logger";
   const config::LoadedConfig lc = loadConfigOrExit(name, o.common.config_file);
-  const config::ScenarioSpec sc = config::scenario(lc.merged, "");
 
-  telemetry::RunInfo run;
-  run.set_run_id(o.common.run_id);
-  run.set_version(HOLDFAST_VERSION);
-  run.set_start_time_us(telemetry::nowMicros());
-  {
-    const std::time_t t = std::time(nullptr);
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char buf[32];
-    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    run.set_start_time_utc(buf);
-  }
-  run.set_seed(sc.disturbance.seed);
-  run.set_profile(o.profile_name.empty() ? lc.merged.description() : o.profile_name);
-  run.set_scenario(sc.name);
-  run.set_controller(lc.merged.control().controller());
-  run.set_mode(o.mode.empty() ? (o.common.realtime ? "sil-realtime" : "sil") : o.mode);
-  run.set_config_text(readAll(o.common.config_file));
+  const telemetry::RunInfo run =
+      runInfo(o.common.run_id, lc, o.common.config_file, o.mode.empty() ? (o.common.realtime ? "sil-realtime" : "sil") : o.mode,
+              o.profile_name);
 
   std::unique_ptr<telemetry::LogWriter> writer;
   try {
@@ -174,27 +111,19 @@ int runLogger(const LoggerNodeOptions& o) {
   announceReady(name);
 
   const auto stats = [&](const char* reason) {
-    telemetry::LoggerStats s;
-    long long written = 0, dropped = 0;
-    for (const auto& c : channels) {
-      const transport::ReaderCounters k = c.counters();
-      written += c.written;
-      dropped += k.dropped() + k.lost;
-      (*s.mutable_written_by_channel())[c.topic] = c.written;
-      (*s.mutable_dropped_by_channel())[c.topic] = k.dropped() + k.lost;
-    }
-    s.set_written(written);
-    s.set_dropped(dropped);
-    s.set_reason(reason);
+    const telemetry::LoggerStats s = channelStats(channels, reason);
     writer->writeStats(s, telemetry::nowMicros());
-    return std::make_pair(written, dropped);
+    return std::make_pair(static_cast<long long>(s.written()), static_cast<long long>(s.dropped()));
+  };
+  const SampleSink to_log = [&](const std::string& topic, Clock::time_point arrived, const std::string& bytes) {
+    return writer->write(topic, toWallMicros(arrived), bytes);
   };
 
   const auto flush_every = std::chrono::milliseconds(o.flush_ms);
   auto last_flush = Clock::now(), last_stats = Clock::now();
   while (!stopRequested()) {
     notifier.waitUntil(std::min(Clock::now() + std::chrono::milliseconds(20), last_flush + flush_every));
-    for (auto& c : channels) c.written += c.drain(*writer);
+    for (auto& c : channels) c.written += c.drain(to_log);
     const auto now = Clock::now();
     if (now - last_stats >= std::chrono::seconds(1)) {
       stats("periodic");
@@ -205,7 +134,7 @@ int runLogger(const LoggerNodeOptions& o) {
       last_flush = now;
     }
   }
-  for (auto& c : channels) c.written += c.drain(*writer);
+  for (auto& c : channels) c.written += c.drain(to_log);
   const auto [written, dropped] = stats("close");
   writer->close();
 
