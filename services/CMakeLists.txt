@@ -15,7 +15,7 @@ add_executable(holdfast_cli
   cli/sim_command.cpp
   cli/supervisor.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
-target_link_libraries(holdfast_cli PRIVATE holdfast_logdata holdfast_sim holdfast_service holdfast_telemetry holdfast_config holdfast_util CLI11::CLI11 holdfast_warnings)
+target_link_libraries(holdfast_cli PRIVATE holdfast_station_lib holdfast_logdata holdfast_sim holdfast_service holdfast_telemetry holdfast_config holdfast_util CLI11::CLI11 holdfast_warnings)
 target_compile_definitions(holdfast_cli PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Shared by the service mains: flags, config, participant, signals, READY/STATS.
@@ -67,6 +67,7 @@ add_custom_command(
   COMMENT "protoc station_api.proto"
   VERBATIM)
 add_library(holdfast_station_lib STATIC
+  station/station_client.cpp
   station/station_file.cpp
   station/station_node.cpp
   station/web_server.cpp

@@ -115,6 +115,19 @@ holdfast_test(holdfast_operator_test LABEL integration
 add_dependencies(holdfast_operator_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
                  holdfast_allocator holdfast_navigator holdfast_logger)
 
+# The station's pure parts: the Foxglove frames, the token, the echo rules.
+holdfast_test(holdfast_station_unit_test LABEL unit
+  SOURCES station/station_unit_test.cpp
+  LIBS holdfast_station_lib)
+
+# The station with real clients: its API, headless Chromium (puppeteer-core)
+# and Foxglove's own protocol client (tests/web, from npm).
+holdfast_test(holdfast_station_test LABEL integration
+  SOURCES station/station_test.cpp
+  LIBS holdfast_station_lib holdfast_config holdfast_transport)
+add_dependencies(holdfast_station_test holdfast_cli holdfast_station holdfast_plant holdfast_disturbance holdfast_controller
+                 holdfast_allocator holdfast_navigator holdfast_logger)
+
 # The two-host rig: vehicle and topside in two network namespaces over a
 # degraded veth link (deploy/netns/split-test; label netns). Exit 77, when
 # namespaces cannot be made (not root), is reported as skipped.

@@ -17,6 +17,9 @@
 #include <optional>
 #include <thread>
 
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
 #include "common/config/loader.h"
 #include "common/config/setup.h"
 #include "common/model/dynamics.h"
@@ -26,6 +29,8 @@
 #include "services/common/messages.h"
 #include "services/common/operator_link.h"
 #include "services/common/vehicle_view.h"
+#include "services/station/station_client.h"
+#include "services/station/station_file.h"
 #include "services/common/service.h"
 
 namespace holdfast::cli {
@@ -41,11 +46,98 @@ extern "C" void onStopSignal(int) { g_stop = true; }
 struct OperatorFlags {
   std::string config_file;
   service::DdsOptions dds;
+  bool no_station = false;
 };
 
 void addOperatorFlags(CLI::App* app, OperatorFlags* f) {
   app->add_option("--config", f->config_file, "Configuration (operations {} limits; default deploy/config/sasuv6.pbtxt)");
   service::addDdsOptions(app, &f->dds);
+  app->add_flag("--no-station", f->no_station, "Talk DDS directly even when a station (holdfast station) runs for this domain");
+}
+
+// ------------------------------------------------------------ via the station
+
+// The station running for this domain (issue #13), unless --no-station, or a
+// test flag (--sequence, --epoch) asks for this tool's own DDS source.
+std::optional<station::StationInfo> stationFor(const OperatorFlags& f, bool direct) {
+  if (f.no_station || direct) return std::nullopt;
+  return station::findStation(f.dds.domain);
+}
+
+// A field of the station's flat JSON reply ("" when absent).
+std::string replyField(const std::string& body, const std::string& key) {
+  google::protobuf::Struct s;
+  if (!google::protobuf::util::JsonStringToMessage(body, &s).ok()) return "";
+  const auto it = s.fields().find(key);
+  if (it == s.fields().end()) return "";
+  const auto& v = it->second;
+  if (v.has_string_value()) return v.string_value();
+  if (v.has_bool_value()) return v.bool_value() ? "true" : "false";
+  if (v.has_number_value()) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.10g", v.number_value());
+    return buf;
+  }
+  return "";
+}
+
+// The station's answer as this tool's own: stdout (--json), a message, the
+// exit status (0 applied, 1 not echoed or no vehicle, 2 refused).
+int stationOutcome(const std::string& tool, const station::StationInfo& s, const station::HttpResult& r, bool json) {
+  if (json && r.status != 403) std::cout << r.body << (r.body.empty() || r.body.back() != '\n' ? "\n" : "");
+  const std::string via = "through the station (pid " + std::to_string(s.pid) + ", http://" + s.host + ":" + std::to_string(s.port) + ")";
+  const std::string ack = replyField(r.body, "ack_s");
+  const std::string ms = ack.empty() ? "?" : std::to_string(static_cast<long long>(std::atof(ack.c_str()) * 1e3 + 0.5));
+  switch (r.status) {
+    case 200:
+      if (tool == "setpoint") {
+        std::fprintf(stderr, "holdfast setpoint: #%s in use on the vehicle, echoed %s ms after sending, %s\n",
+                     replyField(r.body, "sequence").c_str(), ms.c_str(), via.c_str());
+      } else {
+        std::fprintf(stderr, "holdfast %s: applied; the vehicle is %s (echoed %s ms after sending, %s)\n", tool.c_str(),
+                     replyField(r.body, "vehicle_mode").c_str(), ms.c_str(), via.c_str());
+      }
+      return 0;
+    case 409:
+      if (tool == "setpoint") {
+        std::fprintf(stderr, "holdfast setpoint: the vehicle refused setpoint #%s: %s\n", replyField(r.body, "sequence").c_str(),
+                     replyField(r.body, "refusal").c_str());
+      } else {
+        std::fprintf(stderr, "holdfast %s: refused: %s (%s): %s; the vehicle is %s\n", tool.c_str(),
+                     replyField(r.body, "refusal").c_str(), replyField(r.body, "field").c_str(),
+                     replyField(r.body, "reason").c_str(), replyField(r.body, "vehicle_mode").c_str());
+      }
+      return 2;
+    case 400:
+      std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), replyField(r.body, "error").c_str());
+      return 2;
+    case 403:
+      std::fprintf(stderr, "holdfast %s: the station refused the token of %s (a station restarted with a new one?); "
+                   "try --no-station\n", tool.c_str(), station::stationFile(s.domain).c_str());
+      return 2;
+    case 504:
+      std::fprintf(stderr, "holdfast %s: the vehicle did not echo it in time (link lost?), %s\n", tool.c_str(), via.c_str());
+      return 1;
+    default:
+      std::fprintf(stderr, "holdfast %s: the station answered HTTP %d: %s\n", tool.c_str(), r.status,
+                   replyField(r.body, "error").c_str());
+      return 1;
+  }
+}
+
+// Sends it through the station; nullopt when the station did not answer
+// (then the tool goes over DDS itself).
+std::optional<int> viaStation(const std::string& tool, const OperatorFlags& f, bool direct, const std::string& body,
+                              double timeout_s, bool json) {
+  const auto s = stationFor(f, direct);
+  if (!s) return std::nullopt;
+  const station::HttpResult r = station::httpRequest(s->host, s->port, "POST", "/api/" + tool, s->token, body, timeout_s + 5.0);
+  if (r.status == 0) {
+    std::fprintf(stderr, "holdfast %s: the station (pid %lld, %s:%d) did not answer (%s); sending over DDS\n", tool.c_str(),
+                 s->pid, s->host.c_str(), s->port, r.error.c_str());
+    return std::nullopt;
+  }
+  return stationOutcome(tool, *s, r, json);
 }
 
 // The configuration's operations {}, or a message and exit status 2.
@@ -104,6 +196,13 @@ int runSetpoint(const SetpointFlags& f) {
     return 2;
   }
   const double timeout = f.timeout_s >= 0.0 ? f.timeout_s : ops_spec->setpoint_ack_timeout_s;
+  {
+    JsonWriter body;
+    body.beginObject().key("pose").beginArray();
+    for (int i = 0; i < 6; ++i) body.value((*eta)(i));
+    body.endArray().field("timeout_s", std::max(timeout, 0.001)).endObject();
+    if (const auto rc = viaStation("setpoint", f.op, f.sequence > 0 || f.epoch > 0, body.str(), timeout, f.json)) return *rc;
+  }
   installStop();
   auto participant = participantFor("setpoint", f.op, "holdfast-operator");
   if (!participant) return 2;
@@ -199,6 +298,8 @@ struct ModeCommandFlags {
 
 int runModeCommand(const ModeCommandFlags& f) {
   const std::string tool = ops::commandName(f.kind);
+  const std::string body = JsonWriter().beginObject().field("timeout_s", std::max(f.timeout_s, 0.001)).endObject().str();
+  if (const auto rc = viaStation(tool, f.op, f.sequence > 0 || f.epoch > 0, body, f.timeout_s, f.json)) return *rc;
   installStop();
   auto participant = participantFor(tool, f.op, "holdfast-operator");
   if (!participant) return 2;
@@ -330,10 +431,48 @@ std::string snapshotText(const VehicleView& m) {
   return out;
 }
 
+// The monitor through the station: its snapshot, polled (--heartbeat is the
+// station's own job, so it is not sent twice).
+std::optional<int> monitorViaStation(const MonitorFlags& f) {
+  const auto s = stationFor(f.op, false);
+  if (!s) return std::nullopt;
+  const auto t0 = Clock::now();
+  const bool tty = isatty(STDOUT_FILENO) != 0 && !f.json;
+  for (bool first = true; !g_stop; first = false) {
+    const station::HttpResult r = station::httpRequest(s->host, s->port, "GET", "/api/snapshot", s->token, "", 5.0);
+    if (r.status != 200) {
+      if (first && r.status == 0) {
+        std::fprintf(stderr, "holdfast monitor: the station (pid %lld) did not answer (%s); listening over DDS\n", s->pid,
+                     r.error.c_str());
+        return std::nullopt;
+      }
+      std::fprintf(stderr, "holdfast monitor: the station answered HTTP %d %s\n", r.status, r.body.c_str());
+      return 1;
+    }
+    if (f.json) {
+      std::cout << r.body << std::flush;
+    } else {
+      const auto fld = [&](const char* k) { return replyField(r.body, k); };
+      std::cout << (tty ? "\033[H\033[2J" : "") << "Holdfast monitor (through the station, pid " << s->pid << ")\n"
+                << "  link       " << fld("link") << "  age " << fld("link_age_s") << " s   outages " << fld("link_outages") << "\n"
+                << "  vehicle    t = " << fld("sim_time_s") << " s (step " << fld("step") << ")   law " << fld("law")
+                << "   status " << fld("status") << "\n"
+                << "  mode       " << fld("vehicle_mode") << "   failsafes " << (fld("failsafes_active").empty() ? "none" : fld("failsafes_active")) << "\n"
+                << "  solver     " << fld("solve_ms") << " ms   fallbacks " << fld("fallbacks") << "\n"
+                << "  error      " << fld("position_error_m") << " m, " << fld("attitude_error_rad") << " rad\n" << std::flush;
+    }
+    if (f.once) return replyField(r.body, "link") == "no data" ? 1 : 0;
+    if (f.duration_s > 0.0 && since(t0) >= f.duration_s) return 0;
+    std::this_thread::sleep_for(std::chrono::duration<double>(f.interval_s));
+  }
+  return 0;
+}
+
 int runMonitor(const MonitorFlags& f) {
   const auto ops_spec = loadOperations("monitor", f.op.config_file);
   if (!ops_spec) return 2;
   installStop();
+  if (const auto rc = monitorViaStation(f)) return *rc;
   auto participant = participantFor("monitor", f.op, f.heartbeat ? "holdfast-operator" : "holdfast-monitor");
   if (!participant) return 2;
   transport::Notifier notifier;

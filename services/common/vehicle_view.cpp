@@ -31,6 +31,7 @@ void VehicleView::add(const msg::AllocatorStatus& a, Clock::time_point at) {
 
 void VehicleView::add(const msg::VehicleState& v, Clock::time_point at) {
   state = v;
+  state_arrived = at;
   ++state_rx;
   received(at);
 }
@@ -96,7 +97,16 @@ std::string snapshotJson(const VehicleView& m, Clock::time_point now, bool full)
     j.key("eta").beginArray();
     for (int i = 0; i < 6; ++i) j.value(x(i));
     j.endArray();
-    if (full) j.field("state_step", m.state->step()).field("state_sim_time_s", m.state->sim_time_s());
+    if (full) {
+      j.field("state_step", m.state->step()).field("state_sim_time_s", m.state->sim_time_s());
+      // How old the newest state is: since it arrived here, and since the
+      // plant stamped it (its steady clock: meaningful on one host only, as
+      // in SIL; omitted when implausible).
+      const double rx_ms = std::chrono::duration<double, std::milli>(now - m.state_arrived).count();
+      const double stamp_ms = static_cast<double>(steadyNanos() - m.state->stamp_ns()) / 1e6;
+      j.field("state_rx_age_ms", rx_ms);
+      if (stamp_ms >= rx_ms && stamp_ms < rx_ms + 1000.0) j.field("state_stamp_age_ms", stamp_ms);
+    }
     if (m.status) {
       const model::Vec6 e = model::poseError(x.head<6>(), vec6(m.status->eta_d()));
       j.field("position_error_m", e.head<3>().norm()).field("attitude_error_rad", e.tail<3>().norm());

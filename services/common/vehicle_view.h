@@ -19,6 +19,7 @@ struct VehicleView {
   std::optional<msg::VehicleState> state;
   std::deque<msg::Event> events;  // the newest kMaxEvents
   std::optional<Clock::time_point> last_rx;  // anything from the vehicle
+  Clock::time_point state_arrived{};         // when the newest state arrived
   long long status_rx = 0, alloc_rx = 0, state_rx = 0, events_rx = 0;
   long long outages = 0;
   double longest_gap_s = 0.0;

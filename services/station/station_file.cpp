@@ -47,10 +47,17 @@ void writeStationFile(const StationInfo& s) {
   if (mkdir(dir.c_str(), 0700) != 0 && errno != EEXIST) {
     throw std::runtime_error("cannot create " + dir + ": " + std::strerror(errno));
   }
+  // It holds the token: a directory someone else made (in /tmp, say) or that
+  // others can read or write is not used.
+  struct stat st {};
+  if (lstat(dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode) || st.st_uid != getuid() || (st.st_mode & 077) != 0) {
+    throw std::runtime_error(dir + " is not a directory of this user's that only it can use (mode 0700)");
+  }
   JsonWriter j;
   j.beginObject().field("pid", s.pid).field("host", s.host).field("port", static_cast<long long>(s.port));
   j.field("token", s.token).field("domain", static_cast<long long>(s.domain)).endObject();
   const std::string path = stationFile(s.domain), tmp = path + ".tmp";
+  std::remove(tmp.c_str());  // a new file, so that the umask applies
   const mode_t old = umask(077);
   {
     std::ofstream out(tmp, std::ios::trunc);

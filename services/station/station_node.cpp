@@ -96,6 +96,8 @@ std::string utcStamp() {
 // One command of the console or a CLI tool, until the vehicle answers it.
 struct Pending {
   std::string name;
+  std::optional<model::Vec6> eta;  // a setpoint not sent yet (no vehicle status so far)
+  double timeout_s = 0.0;
   std::optional<service::CommandEcho> command;
   std::optional<service::SetpointEcho> setpoint;
   msg::Setpoint sample;
@@ -137,6 +139,12 @@ std::string setpointReply(const Pending& p) {
   j.field("vehicle_step", e.status().step()).field("refusal", e.refusal());
   j.endObject();
   return j.str();
+}
+
+std::string seconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.1f", s);
+  return buf;
 }
 
 std::string error(const std::string& what) { return JsonWriter().beginObject().field("error", what).endObject().str(); }
@@ -354,22 +362,12 @@ int runStation(const StationOptions& o) {
         p.reply({400, error("refused: " + bad)});
         return;
       }
-      if (!last) {
-        p.reply({503, error("no status from the vehicle on " + std::string(t::kControllerStatus) + " yet (link down, wrong domain " +
-                            std::to_string(o.common.domain) + ", or refused credentials); nothing sent")});
-        return;
-      }
-      p.sample = service::makeSetpoint(*eta, "station", epoch, static_cast<uint32_t>(command_sequence++), last);
-      if (!setpoint_out->write(p.sample)) {
-        p.reply({500, error("writing " + std::string(t::kSetpoint) + " failed")});
-        return;
-      }
-      ++setpoints;
-      p.sent_at = Clock::now();
-      p.setpoint.emplace(p.sample, last);
+      // Sent once the vehicle's status has been seen (as `holdfast setpoint`
+      // does): its refusal count tells a refusal of this one.
+      p.eta = *eta;
       const double timeout = r.timeout_s() > 0 ? std::min(r.timeout_s(), 60.0) : ops_spec.setpoint_ack_timeout_s;
-      p.deadline = p.sent_at + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
-      spdlog::info("{}: setpoint #{} sent ({})", name, p.sample.sequence_number(), body);
+      p.deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
+      p.timeout_s = timeout;
     } else {
       station::CommandRequest r;
       const auto st = google::protobuf::util::JsonStringToMessage(body.empty() ? "{}" : body, &r, opt);
@@ -419,6 +417,29 @@ int runStation(const StationOptions& o) {
           done = true;
         } else if (now > p.deadline) {
           p.reply({504, commandReply(*p.command, p.name)});
+          done = true;
+        }
+      } else if (!p.setpoint) {
+        std::optional<msg::ControllerStatus> last;
+        {
+          std::lock_guard<std::mutex> l(view_mu);
+          last = view.status;
+        }
+        if (last) {
+          p.sample = service::makeSetpoint(*p.eta, "station", epoch, static_cast<uint32_t>(command_sequence++), last);
+          if (!setpoint_out->write(p.sample)) {
+            p.reply({500, error("writing " + std::string(t::kSetpoint) + " failed")});
+            done = true;
+          } else {
+            ++setpoints;
+            p.sent_at = now;
+            p.setpoint.emplace(p.sample, last);
+            spdlog::info("{}: setpoint #{} sent", name, p.sample.sequence_number());
+          }
+        } else if (now > p.deadline) {
+          p.reply({503, error("no status from the vehicle on " + std::string(t::kControllerStatus) + " within " +
+                              seconds(p.timeout_s) + " s (link down, wrong domain " + std::to_string(o.common.domain) +
+                              ", or refused credentials); nothing sent")});
           done = true;
         }
       } else {
