@@ -21,6 +21,7 @@ target_compile_definitions(holdfast_cli PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_S
 # Shared by the service mains: flags, config, participant, signals, READY/STATS.
 find_package(spdlog REQUIRED)
 add_library(holdfast_service STATIC
+  common/link_messages.cpp
   common/messages.cpp
   common/operator_link.cpp
   common/vehicle_view.cpp

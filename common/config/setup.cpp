@@ -323,6 +323,7 @@ ops::OperationsSpec operations(const Config& c) {
   const Operations& o = c.operations();
   ops::OperationsSpec s;
   s.telemetry_rate_hz = o.telemetry_rate_hz();
+  s.link_status_rate_hz = o.link_status_rate_hz();
   s.setpoint_lifetime_s = o.setpoint_lifetime_s();
   for (int i = 0; i < 3; ++i) {
     s.setpoint_min_m(i) = o.setpoint_min_m(i);

@@ -12,6 +12,7 @@ namespace holdfast::ops {
 
 struct OperationsSpec {
   double telemetry_rate_hz = 10.0;
+  double link_status_rate_hz = 2.0;  // issue #13: the link's status topics
   double setpoint_lifetime_s = 5.0;
   model::Vec3 setpoint_min_m = model::Vec3::Constant(-50.0);
   model::Vec3 setpoint_max_m = model::Vec3::Constant(50.0);

@@ -53,6 +53,8 @@ const std::map<std::string, std::string>& channelTypes() {
       {t::kOperatorCommand, OperatorCommand::descriptor()->full_name()},
       {t::kEvent, Event::descriptor()->full_name()},
       {t::kVehicleHealth, VehicleHealth::descriptor()->full_name()},
+      {t::kControllerStatusLink, LinkControllerStatus::descriptor()->full_name()},
+      {t::kAllocatorStatusLink, LinkAllocatorStatus::descriptor()->full_name()},
       {kRunChannel, RunInfo::descriptor()->full_name()},
       {kLoggerChannel, LoggerStats::descriptor()->full_name()},
   };

@@ -48,6 +48,8 @@
 #include "idl/EventPubSubTypes.h"
 #include "idl/OperatorCommandPubSubTypes.h"
 #include "idl/VehicleHealthPubSubTypes.h"
+#include "idl/LinkAllocatorStatusPubSubTypes.h"
+#include "idl/LinkControllerStatusPubSubTypes.h"
 #include "idl/VehicleStatePubSubTypes.h"
 
 namespace holdfast::transport {
@@ -91,6 +93,8 @@ HOLDFAST_TOPIC_TYPE(NavigationState)
 HOLDFAST_TOPIC_TYPE(OperatorCommand)
 HOLDFAST_TOPIC_TYPE(Event)
 HOLDFAST_TOPIC_TYPE(VehicleHealth)
+HOLDFAST_TOPIC_TYPE(LinkControllerStatus)
+HOLDFAST_TOPIC_TYPE(LinkAllocatorStatus)
 #undef HOLDFAST_TOPIC_TYPE
 
 }  // namespace
@@ -166,6 +170,18 @@ bool allFinite(const Event& s) {
 template <>
 bool allFinite(const VehicleHealth& s) {
   return std::isfinite(s.sim_time_s()) && std::isfinite(s.battery_v());
+}
+template <>
+bool allFinite(const LinkControllerStatus& s) {
+  return std::isfinite(s.sim_time_s()) && std::isfinite(s.solve_time_ms()) && finite(s.eta_d()) && finite(s.target()) &&
+         std::isfinite(s.setpoint_age_s());
+}
+template <>
+bool allFinite(const LinkAllocatorStatus& s) {
+  for (float u : s.thrust()) {
+    if (!std::isfinite(u)) return false;
+  }
+  return true;
 }
 template <>
 bool allFinite(const AllocatorStatus& s) {
@@ -303,17 +319,45 @@ void applyAddresses(dds::DomainParticipantQos* qos, ParticipantOptions o) {
   // addresses (or loopback when all interfaces are allowed). Loopback is
   // not mixed with an allow-list: a socket bound to the link address
   // cannot send to 127.0.0.1 (EINVAL on every send).
+  //
+  // HOLDFAST_DDS_PEER_IDS=N (issue #13, a thin link): the other computer is
+  // probed at its first N participant ids only, by explicit port, instead of
+  // the transport's maxInitialPeersRange (16). Every participant announces
+  // itself to every initial peer locator once a second, so the vehicle's
+  // processes probing 16 ports of a topside that runs one station cost 16
+  // times the discovery traffic the link needs. This computer's own
+  // addresses keep the full range (its own processes; that traffic stays
+  // off the link).
+  int peer_ids = 0;
+  if (const char* v = std::getenv("HOLDFAST_DDS_PEER_IDS"); v != nullptr && *v) {
+    char* end = nullptr;
+    const long n = std::strtol(v, &end, 10);
+    if (end == v || *end != '\0' || n < 1 || n > 120) {
+      throw TransportError(std::string("HOLDFAST_DDS_PEER_IDS='") + v + "' is not a participant count 1..120");
+    }
+    peer_ids = static_cast<int>(n);
+  }
+  const size_t remote = o.peers.size();
   if (o.interfaces.empty()) {
     o.peers.push_back("127.0.0.1");
   } else {
     o.peers.insert(o.peers.end(), o.interfaces.begin(), o.interfaces.end());
   }
-  for (const std::string& a : o.peers) {
+  for (size_t i = 0; i < o.peers.size(); ++i) {
+    const std::string& a = o.peers[i];
     if (!isIPv4(a)) throw TransportError("DDS initial peer '" + a + "' is not an IPv4 address");
     eprosima::fastrtps::rtps::Locator_t l;
     l.kind = LOCATOR_KIND_UDPv4;
     eprosima::fastrtps::rtps::IPLocator::setIPv4(l, a);
-    qos->wire_protocol().builtin.initialPeersList.push_back(l);
+    if (i < remote && peer_ids > 0) {
+      // RTPS' well-known metatraffic unicast port: PB + DG * domain + d1 + PG * id.
+      for (int id = 0; id < peer_ids; ++id) {
+        l.port = static_cast<uint32_t>(7400 + 250 * o.domain + 10 + 2 * id);
+        qos->wire_protocol().builtin.initialPeersList.push_back(l);
+      }
+    } else {
+      qos->wire_protocol().builtin.initialPeersList.push_back(l);
+    }
   }
   if (o.interfaces.empty()) return;
   bool found = false;
@@ -596,6 +640,8 @@ HOLDFAST_INSTANTIATE(NavigationState)
 HOLDFAST_INSTANTIATE(OperatorCommand)
 HOLDFAST_INSTANTIATE(Event)
 HOLDFAST_INSTANTIATE(VehicleHealth)
+HOLDFAST_INSTANTIATE(LinkControllerStatus)
+HOLDFAST_INSTANTIATE(LinkAllocatorStatus)
 #undef HOLDFAST_INSTANTIATE
 
 }  // namespace holdfast::transport

@@ -47,6 +47,9 @@ inline constexpr const char* kNavigationState = "rt/holdfast/navigation_state";
 inline constexpr const char* kOperatorCommand = "rt/holdfast/operator_command";
 inline constexpr const char* kEvent = "rt/holdfast/event";
 inline constexpr const char* kVehicleHealth = "rt/holdfast/vehicle_health";
+// Issue #13: the status topics sized for a thin link to the topside.
+inline constexpr const char* kControllerStatusLink = "rt/holdfast/controller_status_link";
+inline constexpr const char* kAllocatorStatusLink = "rt/holdfast/allocator_status_link";
 }  // namespace topic
 
 // Wakes a service's loop when any of its readers has a sample.

@@ -83,6 +83,47 @@
       </times>
     </data_reader>
 
+    <!-- Issue #13, real time: liveliness is not used in real time (the
+         allocator's watchdog, the navigator and the controller use it in
+         lockstep only), but every participant with an AUTOMATIC-liveliness
+         writer sends a liveliness message (WLP) to every remote participant
+         at the shortest announcement period among its writers. At 250 ms
+         that was 4 messages a second from each vehicle process to the
+         topside, about 4 kB/s of a 64 kbit/s link. The real-time profiles
+         announce every 2 s (lease 5 s); the status topics, reliable like in
+         lockstep, get the same in status_realtime. Lockstep keeps 1 s / 250 ms. -->
+    <data_writer profile_name="status_realtime">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+      <times>
+        <initialHeartbeatDelay><nanosec>1000000</nanosec></initialHeartbeatDelay>
+        <heartbeatPeriod><sec>0</sec><nanosec>10000000</nanosec></heartbeatPeriod>
+        <nackResponseDelay><nanosec>0</nanosec></nackResponseDelay>
+      </times>
+    </data_writer>
+    <data_reader profile_name="status_realtime">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+      </topic>
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>RELIABLE</kind></reliability>
+        <durability><kind>TRANSIENT_LOCAL</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
+      </qos>
+      <times>
+        <heartbeatResponseDelay><nanosec>0</nanosec></heartbeatResponseDelay>
+      </times>
+    </data_reader>
+
     <!-- Real-time control topics: the newest sample only. -->
     <data_writer profile_name="realtime">
       <topic>
@@ -91,7 +132,7 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -104,7 +145,7 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
       </qos>
     </data_reader>
 
@@ -122,7 +163,7 @@
         <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
       </qos>
     </data_reader>
 
@@ -137,7 +178,7 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>500000000</nanosec></heartbeatPeriod>
       </times>
     </data_writer>
     <data_reader profile_name="setpoint">
@@ -165,7 +206,7 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>500000000</nanosec></heartbeatPeriod>
       </times>
     </data_writer>
     <data_reader profile_name="operator">
@@ -191,7 +232,7 @@
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
-        <heartbeatPeriod><sec>0</sec><nanosec>100000000</nanosec></heartbeatPeriod>
+        <heartbeatPeriod><sec>0</sec><nanosec>500000000</nanosec></heartbeatPeriod>
       </times>
     </data_writer>
     <data_reader profile_name="events">
@@ -233,7 +274,7 @@
       <qos>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
-        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
         <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
@@ -243,6 +284,24 @@
          effort, so a lost sample is never repaired over a link that has no
          bandwidth to spare, and the vehicle's reliable writers send no
          heartbeats to the topside. A queue of 256 rides out a burst. -->
+    <!-- Issue #13: the status topics sized for a thin link (controller_status_link,
+         allocator_status_link). Best effort, newest only, and no liveliness QoS:
+         AUTOMATIC liveliness makes every participant that has such a writer send
+         liveliness messages (WLP) to every remote participant, which on a thin
+         link costs more than the samples; the topside judges the link by the age
+         of the newest sample instead. -->
+    <data_writer profile_name="link">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
+      </topic>
+      <qos>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <publishMode><kind>SYNCHRONOUS</kind></publishMode>
+        <data_sharing><kind>OFF</kind></data_sharing>
+      </qos>
+    </data_writer>
+
     <data_reader profile_name="link">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>

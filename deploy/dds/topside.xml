@@ -24,9 +24,15 @@
   * maxInitialPeersRange 16: each initial peer address is probed for
     participant ids 0..15 (the default 4 is fewer than the processes a
     computer may run).
-  * Participant lease 5 s, announced every 1 s: a vehicle that vanishes is
-    dropped after 5 s and rediscovered within about 1 s of the link
-    returning (periodic announcements go to the initial peers).
+  * Participant lease 15 s, announced every 3 s (issue #13: it was 5 s and
+    1 s; every announcement goes from every participant to every peer locator,
+    and on a 64 kbit/s link those announcements were most of the traffic). A
+    vehicle that vanishes is dropped after 15 s, so a link outage shorter than
+    that loses no match and the data flows again as soon as the link returns;
+    a longer one is rediscovered at the next announcement (3 s).
+  * HOLDFAST_DDS_PEER_IDS (the environment file) limits how many participant
+    ids of the other computer are probed (common/transport), instead of the
+    16 above.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -46,8 +52,8 @@
         <useBuiltinTransports>false</useBuiltinTransports>
         <builtin>
           <discovery_config>
-            <leaseDuration><sec>5</sec></leaseDuration>
-            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <leaseDuration><sec>15</sec></leaseDuration>
+            <leaseAnnouncement><sec>3</sec></leaseAnnouncement>
           </discovery_config>
           <metatrafficUnicastLocatorList>
             <locator><udpv4/></locator>

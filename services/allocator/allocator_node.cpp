@@ -12,6 +12,7 @@
 #include "common/model/allocation.h"
 #include "common/ops/vehicle_mode.h"
 #include "common/util/json.h"
+#include "services/common/link_messages.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
 
@@ -45,7 +46,12 @@ int runAllocator(const AllocatorNodeOptions& o) {
   // output does not depend on the controller being alive.
   auto operator_in = participant->reader<msg::OperatorCommand>(transport::topic::kOperatorCommand, "operator", &notifier, Ordering::kAny);
   auto actuator_out = participant->writer<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos);
-  auto status_out = participant->writer<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, "lockstep");
+  auto status_out = participant->writer<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, statusProfile(o.common));
+  // Issue #13: the link's copy, at the telemetry rate and when the mode or
+  // the E-stop latch changes.
+  auto link_out = participant->writer<msg::LinkAllocatorStatus>(transport::topic::kAllocatorStatusLink, "link");
+  const double telemetry_hz = config::operations(lc.merged).link_status_rate_hz;
+  std::pair<uint8_t, bool> link_mode{255, false};
   if (!waitFor(notifier, o.common.ready_timeout_s, [&] {
         return command_in->matchedWriters() >= 1 && state_in->matchedWriters() >= 1 && actuator_out->matchedReaders() >= 1;
       })) {
@@ -100,6 +106,10 @@ int runAllocator(const AllocatorNodeOptions& o) {
     st.have_setpoint(have_setpoint);
     st.active_setpoint(active_setpoint);
     status_out->write(st);
+    if (ops::isTelemetryStep(step, dt, telemetry_hz) || link_mode != std::make_pair(heard_mode, estop_latched)) {
+      link_out->write(linkStatusOf(st));
+      link_mode = {heard_mode, estop_latched};
+    }
     watchdog.answered(step);
   };
   const auto applyFailures = [&](long long step) {

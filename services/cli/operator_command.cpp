@@ -26,6 +26,7 @@
 #include "common/util/json.h"
 #include "services/cli/commands.h"
 #include "services/cli/run_common.h"
+#include "services/common/link_messages.h"
 #include "services/common/messages.h"
 #include "services/common/operator_link.h"
 #include "services/common/vehicle_view.h"
@@ -172,6 +173,22 @@ void installStop() {
   sigaction(SIGTERM, &sa, nullptr);
 }
 
+// The next status from the link topics (issue #13), as the full type.
+bool takeStatus(transport::Reader<msg::LinkControllerStatus>& r, msg::ControllerStatus* out,
+                Clock::time_point* at = nullptr) {
+  msg::LinkControllerStatus l;
+  if (!r.take(&l, at)) return false;
+  *out = service::controllerStatusOf(l);
+  return true;
+}
+
+bool takeStatus(transport::Reader<msg::LinkAllocatorStatus>& r, msg::AllocatorStatus* out, Clock::time_point* at = nullptr) {
+  msg::LinkAllocatorStatus l;
+  if (!r.take(&l, at)) return false;
+  *out = service::allocatorStatusOf(l);
+  return true;
+}
+
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // ------------------------------------------------------------------ setpoint
@@ -208,10 +225,10 @@ int runSetpoint(const SetpointFlags& f) {
   if (!participant) return 2;
   transport::Notifier notifier;
   std::unique_ptr<transport::Writer<msg::Setpoint>> writer;
-  std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
+  std::unique_ptr<transport::Reader<msg::LinkControllerStatus>> status_in;
   try {
     writer = participant->writer<msg::Setpoint>(t::kSetpoint, "setpoint");
-    status_in = participant->reader<msg::ControllerStatus>(t::kControllerStatus, "link", &notifier, transport::Ordering::kAny);
+    status_in = participant->reader<msg::LinkControllerStatus>(t::kControllerStatusLink, "link", &notifier, transport::Ordering::kAny);
   } catch (const transport::TransportError& e) {
     std::fprintf(stderr, "holdfast setpoint: %s\n", e.what());
     return 2;
@@ -227,11 +244,11 @@ int runSetpoint(const SetpointFlags& f) {
   const auto status_deadline = f.sequence > 0 ? std::min(deadline, t0 + std::chrono::seconds(1)) : deadline;
   while (!have_status && !g_stop && Clock::now() < status_deadline) {
     notifier.waitUntil(std::min(status_deadline, Clock::now() + std::chrono::milliseconds(50)));
-    while (status_in->take(&st)) have_status = true;
+    while (takeStatus(*status_in, &st)) have_status = true;
   }
   if (!have_status && f.sequence == 0) {
     std::fprintf(stderr, "holdfast setpoint: no status from the vehicle on %s within %.1f s (link down, wrong domain %d, "
-                 "or refused credentials); nothing sent\n", t::kControllerStatus, timeout, f.op.dds.domain);
+                 "or refused credentials); nothing sent\n", t::kControllerStatusLink, timeout, f.op.dds.domain);
     return 1;
   }
   const std::optional<msg::ControllerStatus> before = have_status ? std::optional<msg::ControllerStatus>(st) : std::nullopt;
@@ -246,7 +263,7 @@ int runSetpoint(const SetpointFlags& f) {
   service::SetpointEcho echo(sp, before);
   while (!echo.echoed() && !echo.refused() && !g_stop && Clock::now() < deadline) {
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(50)));
-    while (status_in->take(&st)) echo.observe(st);
+    while (takeStatus(*status_in, &st)) echo.observe(st);
   }
   const bool echoed = echo.echoed(), refused = echo.refused();
   const std::string& refusal = echo.refusal();
@@ -305,10 +322,10 @@ int runModeCommand(const ModeCommandFlags& f) {
   if (!participant) return 2;
   transport::Notifier notifier;
   std::unique_ptr<transport::Writer<msg::OperatorCommand>> writer;
-  std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
+  std::unique_ptr<transport::Reader<msg::LinkControllerStatus>> status_in;
   try {
     writer = participant->writer<msg::OperatorCommand>(t::kOperatorCommand, "operator");
-    status_in = participant->reader<msg::ControllerStatus>(t::kControllerStatus, "link", &notifier, transport::Ordering::kAny);
+    status_in = participant->reader<msg::LinkControllerStatus>(t::kControllerStatusLink, "link", &notifier, transport::Ordering::kAny);
   } catch (const transport::TransportError& e) {
     std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), e.what());
     return 2;
@@ -326,7 +343,7 @@ int runModeCommand(const ModeCommandFlags& f) {
       }
     }
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(20)));
-    while (status_in->take(&st)) echo.observe(st);
+    while (takeStatus(*status_in, &st)) echo.observe(st);
   }
   const bool sent = echo.sent(), echoed = echo.echoed(), applied = echo.applied();
   const Clock::time_point sent_at = echo.firstSentAt();
@@ -486,12 +503,12 @@ int runMonitor(const MonitorFlags& f) {
     next_heartbeat = Clock::now() + std::chrono::seconds(1);
     heartbeat_out->write(service::makeHeartbeat("operator-heartbeat", hb_epoch, ++hb_sequence));
   };
-  std::unique_ptr<transport::Reader<msg::ControllerStatus>> status_in;
-  std::unique_ptr<transport::Reader<msg::AllocatorStatus>> alloc_in;
+  std::unique_ptr<transport::Reader<msg::LinkControllerStatus>> status_in;
+  std::unique_ptr<transport::Reader<msg::LinkAllocatorStatus>> alloc_in;
   std::unique_ptr<transport::Reader<msg::VehicleState>> state_in;
   try {
-    status_in = participant->reader<msg::ControllerStatus>(t::kControllerStatus, "link", &notifier, transport::Ordering::kAny);
-    alloc_in = participant->reader<msg::AllocatorStatus>(t::kAllocatorStatus, "link", &notifier, transport::Ordering::kAny);
+    status_in = participant->reader<msg::LinkControllerStatus>(t::kControllerStatusLink, "link", &notifier, transport::Ordering::kAny);
+    alloc_in = participant->reader<msg::LinkAllocatorStatus>(t::kAllocatorStatusLink, "link", &notifier, transport::Ordering::kAny);
     state_in = participant->reader<msg::VehicleState>(t::kVehicleStateTelemetry, "link", &notifier, transport::Ordering::kAny);
     if (f.heartbeat) heartbeat_out = participant->writer<msg::OperatorCommand>(t::kOperatorCommand, "operator");
   } catch (const transport::TransportError& e) {
@@ -505,8 +522,8 @@ int runMonitor(const MonitorFlags& f) {
     msg::AllocatorStatus a;
     msg::VehicleState v;
     Clock::time_point at;
-    while (status_in->take(&s, &at)) m.add(s, at);
-    while (alloc_in->take(&a, &at)) m.add(a, at);
+    while (takeStatus(*status_in, &s, &at)) m.add(s, at);
+    while (takeStatus(*alloc_in, &a, &at)) m.add(a, at);
     while (state_in->take(&v, &at)) m.add(v, at);
   };
   const bool tty = isatty(STDOUT_FILENO) != 0 && !f.json;

@@ -69,6 +69,9 @@ std::unique_ptr<transport::Participant> makeParticipant(const std::string& servi
 // QoS profile names for the control topics in this mode.
 std::string controlProfile(const CommonOptions& o);
 std::string loggerProfile(const CommonOptions& o);
+// The controller's and allocator's status: reliable in both modes; in real
+// time with the relaxed liveliness of deploy/dds/qos.xml (issue #13).
+std::string statusProfile(const CommonOptions& o);
 
 void announceReady(const std::string& service);
 void announceStats(const std::string& service, const std::string& json);

@@ -3,10 +3,12 @@
 #include <spdlog/spdlog.h>
 
 #include <map>
+#include <tuple>
 
 #include "common/config/setup.h"
 #include "common/sim/operator.h"
 #include "common/util/json.h"
+#include "services/common/link_messages.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
 
@@ -69,13 +71,15 @@ int runController(const ControllerNodeOptions& o) {
   // under sensors "ideal" the truth, passed through by the navigator).
   auto state_in = participant->reader<msg::NavigationState>(transport::topic::kNavigationState, qos, &notifier, Ordering::kStrictStep);
   auto actuator_in = participant->reader<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos, &notifier, Ordering::kStrictStep);
-  auto health_in = participant->reader<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, "lockstep", &notifier, Ordering::kStrictStep);
+  const std::string status_qos = statusProfile(o.common);
+  auto health_in = participant->reader<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, status_qos, &notifier, Ordering::kStrictStep);
   auto disturbance_in = participant->reader<msg::Disturbance>(transport::topic::kDisturbance, qos, &notifier, Ordering::kStrictStep);
   auto setpoint_in = participant->reader<msg::Setpoint>(transport::topic::kSetpoint, "setpoint", &notifier, Ordering::kAny);
   auto operator_in = participant->reader<msg::OperatorCommand>(transport::topic::kOperatorCommand, "operator", &notifier, Ordering::kAny);
   auto vhealth_in = participant->reader<msg::VehicleHealth>(transport::topic::kVehicleHealth, qos, &notifier, Ordering::kStrictStep);
   auto command_out = participant->writer<msg::ThrustCommand>(transport::topic::kThrustCommand, qos);
-  auto status_out = participant->writer<msg::ControllerStatus>(transport::topic::kControllerStatus, "lockstep");
+  auto status_out = participant->writer<msg::ControllerStatus>(transport::topic::kControllerStatus, status_qos);
+  auto link_out = participant->writer<msg::LinkControllerStatus>(transport::topic::kControllerStatusLink, "link");
   auto event_out = participant->writer<msg::Event>(transport::topic::kEvent, "events");
 
   if (!waitFor(notifier, o.common.ready_timeout_s, [&] {
@@ -98,6 +102,7 @@ int runController(const ControllerNodeOptions& o) {
     Vec6 setpoint = Vec6::Zero();
   };
   ByStep<Heard> heard_mode;
+  std::tuple<uint64_t, uint64_t, long long, uint32_t, uint64_t, uint8_t, uint8_t> link_answer{};
   Vec6 eta_d = sc.setpoint_eta;
   unsigned setpoint_seq = 0;
   uint64_t setpoint_epoch = 0;
@@ -399,6 +404,15 @@ int runController(const ControllerNodeOptions& o) {
     // a longer plan is not recorded and replay cannot start mid-run).
     if (const auto& w = controller.lastWarmStart(); w.size() <= 3200) st.warm_start().assign(w.begin(), w.end());
     status_out->write(st);
+    // The link's copy (issue #13): at the telemetry rate, and at once when a
+    // command or a setpoint has been answered or the mode changed, so that
+    // an echo does not wait for the next telemetry period.
+    const auto answer = std::make_tuple(st.command_sequence(), st.command_epoch(), st.refusals(), st.setpoint_sequence(),
+                                        st.setpoint_epoch(), st.vehicle_mode(), st.failsafe_action());
+    if (ops::isTelemetryStep(k, dt, ops_spec.link_status_rate_hz) || answer != link_answer) {
+      link_out->write(linkStatusOf(st));
+      link_answer = answer;
+    }
   }
 
   JsonWriter j;

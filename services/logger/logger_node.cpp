@@ -13,6 +13,7 @@
 #include "common/telemetry/schema.h"
 #include "common/util/json.h"
 #include "idl/telemetry_convert.h"
+#include "services/common/link_messages.h"
 #include "services/common/log_channel.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
@@ -51,8 +52,8 @@ int runLogger(const LoggerNodeOptions& o) {
     // Topside: what crosses the link, with the link's QoS (deploy/dds/qos.xml).
     channels.push_back(subscribe<msg::VehicleState, tel::VehicleState>(*participant, t::kVehicleStateTelemetry, "link", &notifier, &keep));
     channels.push_back(subscribe<msg::Setpoint, tel::Setpoint>(*participant, t::kSetpoint, "setpoint", &notifier, &keep));
-    channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, "link", &notifier, &keep));
-    channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, "link", &notifier, &keep));
+    channels.push_back(subscribe<msg::LinkControllerStatus, tel::LinkControllerStatus>(*participant, t::kControllerStatusLink, "link", &notifier, &keep));
+    channels.push_back(subscribe<msg::LinkAllocatorStatus, tel::LinkAllocatorStatus>(*participant, t::kAllocatorStatusLink, "link", &notifier, &keep));
     channels.push_back(subscribe<msg::OperatorCommand, tel::OperatorCommand>(*participant, t::kOperatorCommand, "operator", &notifier, &keep));
     channels.push_back(subscribe<msg::Event, tel::Event>(*participant, t::kEvent, "events", &notifier, &keep));
   } else {
@@ -78,6 +79,9 @@ int runLogger(const LoggerNodeOptions& o) {
     channels.push_back(subscribe<msg::OperatorCommand, tel::OperatorCommand>(*participant, t::kOperatorCommand, "operator", &notifier, &keep));
     channels.push_back(subscribe<msg::Event, tel::Event>(*participant, t::kEvent, "logger", &notifier, &keep));
     channels.push_back(subscribe<msg::VehicleHealth, tel::VehicleHealth>(*participant, t::kVehicleHealth, qos, &notifier, &keep));
+    // Issue #13: what the vehicle sends the topside, as it sent it.
+    channels.push_back(subscribe<msg::LinkControllerStatus, tel::LinkControllerStatus>(*participant, t::kControllerStatusLink, "link", &notifier, &keep));
+    channels.push_back(subscribe<msg::LinkAllocatorStatus, tel::LinkAllocatorStatus>(*participant, t::kAllocatorStatusLink, "link", &notifier, &keep));
   }
   // sil: READY only once every topic the run publishes has matched, so
   // that the plant's first step is in the log for every topic (the start

@@ -21,8 +21,12 @@ int main(int argc, char** argv) {
   app.add_option("--max-mb", o.max_mb, "Start a new log file after this many MiB (0: never)")->check(CLI::Range(0.0, 1e6))->capture_default_str();
   app.add_option("--assets", o.assets_dir, "The console's page and scripts (default: services/station/web of the source tree)");
   app.add_option("--heartbeat-hz", o.heartbeat_hz, "Operator heartbeat rate")->check(CLI::Range(0.5, 50.0))->capture_default_str();
+  bool no_heartbeat = false;
+  app.add_flag("--no-heartbeat", no_heartbeat, "Send no operator heartbeat: a station that only watches (the vehicle's "
+               "link failsafe then ignores this topside)");
   app.add_option("--duration", o.duration_s, "Stop after this many seconds (0: until SIGINT / SIGTERM)")->check(CLI::Range(0.0, 1e7));
   app.add_option("--run-id", o.common.run_id, "Run id of the topside log");
   holdfast::service::parseOrExit(app, argc, argv);
+  if (no_heartbeat) o.heartbeat_hz = 0.0;
   return holdfast::service::guarded("holdfast-station", [&] { return holdfast::station::runStation(o); });
 }

@@ -17,6 +17,7 @@
 #include "common/telemetry/log_writer.h"
 #include "common/telemetry/schema.h"
 #include "common/util/json.h"
+#include "services/common/link_messages.h"
 #include "services/common/log_channel.h"
 #include "services/common/operator_link.h"
 #include "services/common/vehicle_view.h"
@@ -217,15 +218,18 @@ int runStation(const StationOptions& o) {
   channels.push_back(service::subscribe<msg::VehicleState, tel::VehicleState>(
       *participant, t::kVehicleStateTelemetry, "link", &notifier, &keep,
       locked([&](const msg::VehicleState& v, Clock::time_point at) { view.add(v, at); })));
-  channels.push_back(service::subscribe<msg::ControllerStatus, tel::ControllerStatus>(
-      *participant, t::kControllerStatus, "link", &notifier, &keep,
-      locked([&](const msg::ControllerStatus& s, Clock::time_point at) {
+  // The status topics sized for the link (issue #13), read back as the full
+  // types (the fields the link does not carry are zero).
+  channels.push_back(service::subscribe<msg::LinkControllerStatus, tel::LinkControllerStatus>(
+      *participant, t::kControllerStatusLink, "link", &notifier, &keep,
+      locked([&](const msg::LinkControllerStatus& l, Clock::time_point at) {
+        const msg::ControllerStatus s = service::controllerStatusOf(l);
         view.add(s, at);
         fresh_statuses.push_back(s);
       })));
-  channels.push_back(service::subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(
-      *participant, t::kAllocatorStatus, "link", &notifier, &keep,
-      locked([&](const msg::AllocatorStatus& a, Clock::time_point at) { view.add(a, at); })));
+  channels.push_back(service::subscribe<msg::LinkAllocatorStatus, tel::LinkAllocatorStatus>(
+      *participant, t::kAllocatorStatusLink, "link", &notifier, &keep,
+      locked([&](const msg::LinkAllocatorStatus& a, Clock::time_point at) { view.add(service::allocatorStatusOf(a), at); })));
   channels.push_back(service::subscribe<msg::Event, tel::Event>(
       *participant, t::kEvent, "events", &notifier, &keep,
       locked([&](const msg::Event& e, Clock::time_point at) { view.add(e, at); })));
@@ -327,8 +331,11 @@ int runStation(const StationOptions& o) {
   uint64_t command_sequence = 1, heartbeat_sequence = 0;
   long long heartbeats = 0, commands = 0, setpoints = 0;
   const auto t0 = Clock::now();
-  const auto heartbeat_period = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.heartbeat_hz));
-  auto next_heartbeat = t0, next_view = t0, next_flush = t0, next_stats = t0 + std::chrono::seconds(1);
+  const bool heartbeat = o.heartbeat_hz > 0.0;
+  const auto heartbeat_period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(heartbeat ? 1.0 / o.heartbeat_hz : 3600.0));
+  auto next_heartbeat = heartbeat ? t0 : Clock::time_point::max(), next_view = t0, next_flush = t0,
+       next_stats = t0 + std::chrono::seconds(1);
 
   const auto accept = [&](const std::string& cmd, const std::string& body, ReplyFn reply) {
     std::optional<msg::ControllerStatus> last;
@@ -451,7 +458,7 @@ int runStation(const StationOptions& o) {
       }
       it = done ? pending.erase(it) : std::next(it);
     }
-    if (now >= next_heartbeat) {
+    if (heartbeat && now >= next_heartbeat) {
       command_out->write(service::makeHeartbeat("station-heartbeat", epoch, ++heartbeat_sequence));
       ++heartbeats;
       next_heartbeat += heartbeat_period;

@@ -252,7 +252,7 @@ TEST(Station, FoxgloveClientDecodesTheVehicleStateWithTheAdvertisedSchema) {
     EXPECT_EQ(at(c.struct_value(), "encoding").string_value(), "protobuf");
     topics.insert(at(c.struct_value(), "topic").string_value());
   }
-  for (const char* t : {"rt/holdfast/vehicle_state_telemetry", "rt/holdfast/controller_status", "rt/holdfast/allocator_status",
+  for (const char* t : {"rt/holdfast/vehicle_state_telemetry", "rt/holdfast/controller_status_link", "rt/holdfast/allocator_status_link",
                         "rt/holdfast/event", "rt/holdfast/setpoint", "rt/holdfast/operator_command"}) {
     EXPECT_EQ(topics.count(t), 1u) << t << " not advertised: " << fox.output.substr(0, 800);
   }

@@ -571,3 +571,110 @@ TEST_F(StationFile, RemovedByItsOwnPidOnly) {
 
 }  // namespace
 }  // namespace holdfast
+
+// ------------------------------------------------------------- link types
+
+#include "services/common/link_messages.h"
+
+namespace {
+
+TEST(LinkStatus, TheControllersLinkCopyCarriesWhatTheTopsideReadsBackUnchanged) {
+  holdfast::msg::ControllerStatus s;
+  s.step(1234);
+  s.sim_time_s(24.68);
+  s.law(1);
+  s.status(2);
+  s.vehicle_mode(3);
+  s.failsafe_action(1);
+  s.solve_time_ms(0.75);
+  s.fallbacks(17);
+  s.deadline_misses(4);
+  s.eta_d({0.6, -0.4, 0.3, 0.0, 0.0, 0.3});
+  s.target({1.0, 2.0, 3.0, 0.0, 0.0, -0.5});
+  s.setpoint_sequence(9);
+  s.setpoint_epoch(1797429185974665576ULL);
+  s.setpoint_age_s(2.5);
+  s.holding_last_setpoint(true);
+  s.vehicle_mode_label("FAILSAFE(hold)");
+  s.failsafes_active("link,leak");
+  s.command_source("station");
+  s.command_epoch(42);
+  s.command_sequence(7);
+  s.command_kind(2);
+  s.command_applied(true);
+  s.refusal_code("stale_sequence");
+  s.refusal_field("sequence");
+  s.refusal_reason("sequence 1 is not newer than 1 from this source");
+  s.refusals(3);
+  s.warm_start().assign(60, 1.0);  // stays on the vehicle
+  const holdfast::msg::ControllerStatus back = holdfast::service::controllerStatusOf(holdfast::service::linkStatusOf(s));
+  EXPECT_EQ(back.step(), 1234);
+  EXPECT_DOUBLE_EQ(back.sim_time_s(), 24.68);
+  EXPECT_EQ(back.law(), 1);
+  EXPECT_EQ(back.status(), 2);
+  EXPECT_EQ(back.vehicle_mode(), 3);
+  EXPECT_EQ(back.failsafe_action(), 1);
+  EXPECT_FLOAT_EQ(static_cast<float>(back.solve_time_ms()), 0.75f);
+  EXPECT_EQ(back.fallbacks(), 17);
+  EXPECT_EQ(back.deadline_misses(), 4);
+  EXPECT_EQ(back.eta_d(), s.eta_d());  // doubles: the echo and the console compare them exactly
+  EXPECT_EQ(back.target(), s.target());
+  EXPECT_EQ(back.setpoint_sequence(), 9u);
+  EXPECT_EQ(back.setpoint_epoch(), 1797429185974665576ULL);
+  EXPECT_TRUE(back.holding_last_setpoint());
+  EXPECT_EQ(back.vehicle_mode_label().to_string(), "FAILSAFE(hold)");
+  EXPECT_EQ(back.failsafes_active().to_string(), "link,leak");
+  EXPECT_EQ(back.command_source().to_string(), "station");
+  EXPECT_EQ(back.command_epoch(), 42u);
+  EXPECT_EQ(back.command_sequence(), 7u);
+  EXPECT_EQ(back.command_kind(), 2);
+  EXPECT_TRUE(back.command_applied());
+  EXPECT_EQ(back.refusal_code().to_string(), "stale_sequence");
+  EXPECT_EQ(back.refusal_field().to_string(), "sequence");
+  EXPECT_EQ(back.refusal_reason().to_string(), "sequence 1 is not newer than 1 from this source");
+  EXPECT_EQ(back.refusals(), 3);
+  EXPECT_TRUE(back.warm_start().empty());
+}
+
+TEST(LinkStatus, TheAllocatorsLinkCopyKeepsThrustSaturationFailuresAndTheEstopLatch) {
+  holdfast::msg::AllocatorStatus s;
+  s.step(77);
+  s.thruster_count(6);
+  for (size_t i = 0; i < 6; ++i) {
+    s.thrust()[i] = 1.5 * static_cast<double>(i) - 3.0;
+    s.healthy()[i] = i != 2;
+    s.saturated()[i] = i == 5;
+  }
+  s.vehicle_mode(2);
+  s.estop_latched(true);
+  s.rank(5);
+  s.timeouts(1);
+  s.lost_dof("sway");
+  const holdfast::msg::LinkAllocatorStatus l = holdfast::service::linkStatusOf(s);
+  EXPECT_EQ(l.thrust().size(), 6u);
+  EXPECT_EQ(l.failed_mask(), 1u << 2);
+  EXPECT_EQ(l.saturated_mask(), 1u << 5);
+  const holdfast::msg::AllocatorStatus back = holdfast::service::allocatorStatusOf(l);
+  EXPECT_EQ(back.step(), 77);
+  EXPECT_EQ(back.thruster_count(), 6);
+  for (size_t i = 0; i < 6; ++i) {
+    EXPECT_FLOAT_EQ(static_cast<float>(back.thrust()[i]), static_cast<float>(s.thrust()[i])) << i;
+    EXPECT_EQ(back.healthy()[i], s.healthy()[i]) << i;
+    EXPECT_EQ(back.saturated()[i], s.saturated()[i]) << i;
+  }
+  EXPECT_EQ(back.vehicle_mode(), 2);
+  EXPECT_TRUE(back.estop_latched());
+  EXPECT_EQ(back.rank(), 5);
+  EXPECT_EQ(back.timeouts(), 1);
+  EXPECT_EQ(back.lost_dof().to_string(), "sway");
+}
+
+TEST(LinkStatus, ALinkSampleClaimingMoreThrustersThanItCarriesIsCutToWhatItHas) {
+  holdfast::msg::LinkAllocatorStatus l;
+  l.thruster_count(16);
+  l.thrust({1.0f, 2.0f});
+  const holdfast::msg::AllocatorStatus back = holdfast::service::allocatorStatusOf(l);
+  EXPECT_EQ(back.thruster_count(), 2);
+}
+
+}  // namespace

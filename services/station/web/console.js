@@ -16,6 +16,7 @@ const fmt = (v, d = 2) => (typeof v === "number" && isFinite(v) ? v.toFixed(d) :
 let info = { thrusters: [] };
 let last = null;          // the newest snapshot
 const trail = [];         // [x, y] of the vehicle, newest last
+const refTrail = [];      // [x, y] of the reference in use (eta_d): where guidance took it
 const errHistory = [];    // [sim_t, position error]
 const window_s = 60;
 
@@ -81,7 +82,7 @@ function drawTop(s) {
   const c = $("topview"), g = c.getContext("2d");
   const W = c.width, H = c.height;
   g.clearRect(0, 0, W, H);
-  const pts = trail.slice();
+  const pts = trail.concat(refTrail);
   if (s.eta_d) pts.push([s.eta_d[0], s.eta_d[1]]);
   if (s.target) pts.push([s.target[0], s.target[1]]);
   let cx = 0, cy = 0, span = 4;
@@ -108,9 +109,13 @@ function drawTop(s) {
     trail.forEach((p, i) => { const [a, b] = P(p[0], p[1]); if (i) g.lineTo(a, b); else g.moveTo(a, b); });
     g.stroke();
   }
-  if (s.reference_xyz && s.reference_xyz.length > 1) {
+  // The reference track: where the reference (eta_d) has been, and, when
+  // the station has it, the reference over the horizon ahead.
+  const ahead = s.reference_xyz && s.reference_xyz.length > 1 ? s.reference_xyz : [];
+  for (const line of [refTrail, ahead]) {
+    if (line.length < 2) continue;
     g.strokeStyle = "#ba68c8"; g.lineWidth = 2; g.beginPath();
-    s.reference_xyz.forEach((p, i) => { const [a, b] = P(p[0], p[1]); if (i) g.lineTo(a, b); else g.moveTo(a, b); });
+    line.forEach((p, i) => { const [a, b] = P(p[0], p[1]); if (i) g.lineTo(a, b); else g.moveTo(a, b); });
     g.stroke();
   }
   if (s.target) {
@@ -223,6 +228,11 @@ function render(s) {
     }
   }
   if (s.eta_d) {
+    const r = refTrail[refTrail.length - 1];
+    if (!r || Math.hypot(r[0] - s.eta_d[0], r[1] - s.eta_d[1]) > 0.005) {
+      refTrail.push([s.eta_d[0], s.eta_d[1]]);
+      if (refTrail.length > 2000) refTrail.shift();
+    }
     ["sx", "sy", "sz", "sphi", "stheta", "spsi"].forEach((id, i) => { $(id).textContent = fmt(s.eta_d[i], 3); });
   }
   $("poserr").textContent = fmt(s.position_error_m, 3);
