@@ -417,7 +417,16 @@ int runStation(const StationOptions& o) {
       bool done = false;
       if (p.command) {
         for (const auto& s : statuses) p.command->observe(s);
-        if (const auto c = p.command->due(now, command_out->matchedReaders() > 0, &command_sequence)) command_out->write(*c);
+        bool link_ok = false;
+        {
+          std::lock_guard<std::mutex> l(view_mu);
+          link_ok = std::string(view.link(now)) == "ok";
+        }
+        // Only an E-stop is written into a lost link (delivered late, it
+        // still stops the vehicle); anything else waits for the link.
+        if (link_ok || p.command->estop()) {
+          if (const auto c = p.command->due(now, command_out->matchedReaders() > 0, &command_sequence)) command_out->write(*c);
+        }
         if (p.command->echoed()) {
           p.reply({p.command->applied() ? 200 : 409, commandReply(*p.command, p.name)});
           spdlog::info("{}: {} #{} {}", name, p.name, p.command->lastSequence(), p.command->applied() ? "applied" : "refused");
@@ -425,14 +434,24 @@ int runStation(const StationOptions& o) {
         } else if (now > p.deadline) {
           p.reply({504, commandReply(*p.command, p.name)});
           done = true;
+          if (p.command->sent() && !p.command->estop()) {
+            command_out.reset();  // withdrawn: see the setpoint's
+            command_out = participant->writer<msg::OperatorCommand>(t::kOperatorCommand, "operator");
+            spdlog::warn("{}: {} not echoed; withdrawn", name, p.name);
+          }
         }
       } else if (!p.setpoint) {
+        // Sent only while the link is up: a reliable sample written into a
+        // lost link would be delivered when it returns, long after the
+        // operator was told it was not echoed.
         std::optional<msg::ControllerStatus> last;
+        bool link_ok = false;
         {
           std::lock_guard<std::mutex> l(view_mu);
           last = view.status;
+          link_ok = std::string(view.link(now)) == "ok";
         }
-        if (last) {
+        if (last && link_ok) {
           p.sample = service::makeSetpoint(*p.eta, "station", epoch, static_cast<uint32_t>(command_sequence++), last);
           if (!setpoint_out->write(p.sample)) {
             p.reply({500, error("writing " + std::string(t::kSetpoint) + " failed")});
@@ -444,9 +463,11 @@ int runStation(const StationOptions& o) {
             spdlog::info("{}: setpoint #{} sent", name, p.sample.sequence_number());
           }
         } else if (now > p.deadline) {
-          p.reply({503, error("no status from the vehicle on " + std::string(t::kControllerStatus) + " within " +
-                              seconds(p.timeout_s) + " s (link down, wrong domain " + std::to_string(o.common.domain) +
-                              ", or refused credentials); nothing sent")});
+          p.reply({503, error(last ? "the link is lost (nothing from the vehicle for over " + seconds(ops_spec.link_timeout_s) +
+                                         " s); nothing sent"
+                                   : "no status from the vehicle on " + std::string(t::kControllerStatusLink) + " within " +
+                                         seconds(p.timeout_s) + " s (link down, wrong domain " +
+                                         std::to_string(o.common.domain) + ", or refused credentials); nothing sent")});
           done = true;
         }
       } else {
@@ -454,6 +475,13 @@ int runStation(const StationOptions& o) {
         if (p.setpoint->echoed() || p.setpoint->refused() || now > p.deadline) {
           p.reply({p.setpoint->echoed() ? 200 : p.setpoint->refused() ? 409 : 504, setpointReply(p)});
           done = true;
+          if (!p.setpoint->echoed() && !p.setpoint->refused()) {
+            // Not echoed: a new writer, so that the old one's history cannot
+            // deliver this setpoint later (a CLI tool's writer ends with it).
+            setpoint_out.reset();
+            setpoint_out = participant->writer<msg::Setpoint>(t::kSetpoint, "setpoint");
+            spdlog::warn("{}: setpoint #{} not echoed; withdrawn", name, p.sample.sequence_number());
+          }
         }
       }
       it = done ? pending.erase(it) : std::next(it);
