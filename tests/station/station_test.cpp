@@ -197,7 +197,7 @@ TEST(Station, ConsoleInHeadlessChromiumShowsTheVehicleAndCommandsIt) {
   testing::CommandResult browser;
   RunningStation s;
   bool armed = false;
-  const testing::SilRun r = testing::sil(runs, "--realtime --duration 30 --domain " + std::to_string(domain), [&](const std::string& dir) {
+  const testing::SilRun r = testing::sil(runs, "--realtime --duration 40 --domain " + std::to_string(domain), [&](const std::string& dir) {
     armed = testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
     s = startStation(runs, domain, "", false);
     if (!s.ok) return;
