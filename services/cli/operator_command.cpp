@@ -448,10 +448,11 @@ std::string snapshotText(const VehicleView& m) {
   return out;
 }
 
-// The monitor through the station: its snapshot, polled (--heartbeat is the
-// station's own job, so it is not sent twice).
+// The monitor through the station: its snapshot, polled. With --heartbeat
+// the monitor is the heartbeat itself, so it talks DDS (a station may run
+// with --no-heartbeat).
 std::optional<int> monitorViaStation(const MonitorFlags& f) {
-  const auto s = stationFor(f.op, false);
+  const auto s = stationFor(f.op, f.heartbeat);
   if (!s) return std::nullopt;
   const auto t0 = Clock::now();
   const bool tty = isatty(STDOUT_FILENO) != 0 && !f.json;
