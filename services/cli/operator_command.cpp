@@ -17,9 +17,6 @@
 #include <optional>
 #include <thread>
 
-#include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
-
 #include "common/config/loader.h"
 #include "common/config/setup.h"
 #include "common/model/dynamics.h"
@@ -65,52 +62,37 @@ std::optional<station::StationInfo> stationFor(const OperatorFlags& f, bool dire
   return station::findStation(f.dds.domain);
 }
 
-// A field of the station's flat JSON reply ("" when absent).
-std::string replyField(const std::string& body, const std::string& key) {
-  google::protobuf::Struct s;
-  if (!google::protobuf::util::JsonStringToMessage(body, &s).ok()) return "";
-  const auto it = s.fields().find(key);
-  if (it == s.fields().end()) return "";
-  const auto& v = it->second;
-  if (v.has_string_value()) return v.string_value();
-  if (v.has_bool_value()) return v.bool_value() ? "true" : "false";
-  if (v.has_number_value()) {
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%.10g", v.number_value());
-    return buf;
-  }
-  return "";
-}
+using station::jsonField;
 
 // The station's answer as this tool's own: stdout (--json), a message, the
 // exit status (0 applied, 1 not echoed or no vehicle, 2 refused).
 int stationOutcome(const std::string& tool, const station::StationInfo& s, const station::HttpResult& r, bool json) {
   if (json && r.status != 403) std::cout << r.body << (r.body.empty() || r.body.back() != '\n' ? "\n" : "");
   const std::string via = "through the station (pid " + std::to_string(s.pid) + ", http://" + s.host + ":" + std::to_string(s.port) + ")";
-  const std::string ack = replyField(r.body, "ack_s");
+  const std::string ack = jsonField(r.body, "ack_s");
   const std::string ms = ack.empty() ? "?" : std::to_string(static_cast<long long>(std::atof(ack.c_str()) * 1e3 + 0.5));
   switch (r.status) {
     case 200:
       if (tool == "setpoint") {
         std::fprintf(stderr, "holdfast setpoint: #%s in use on the vehicle, echoed %s ms after sending, %s\n",
-                     replyField(r.body, "sequence").c_str(), ms.c_str(), via.c_str());
+                     jsonField(r.body, "sequence").c_str(), ms.c_str(), via.c_str());
       } else {
         std::fprintf(stderr, "holdfast %s: applied; the vehicle is %s (echoed %s ms after sending, %s)\n", tool.c_str(),
-                     replyField(r.body, "vehicle_mode").c_str(), ms.c_str(), via.c_str());
+                     jsonField(r.body, "vehicle_mode").c_str(), ms.c_str(), via.c_str());
       }
       return 0;
     case 409:
       if (tool == "setpoint") {
-        std::fprintf(stderr, "holdfast setpoint: the vehicle refused setpoint #%s: %s\n", replyField(r.body, "sequence").c_str(),
-                     replyField(r.body, "refusal").c_str());
+        std::fprintf(stderr, "holdfast setpoint: the vehicle refused setpoint #%s: %s\n", jsonField(r.body, "sequence").c_str(),
+                     jsonField(r.body, "refusal").c_str());
       } else {
         std::fprintf(stderr, "holdfast %s: refused: %s (%s): %s; the vehicle is %s\n", tool.c_str(),
-                     replyField(r.body, "refusal").c_str(), replyField(r.body, "field").c_str(),
-                     replyField(r.body, "reason").c_str(), replyField(r.body, "vehicle_mode").c_str());
+                     jsonField(r.body, "refusal").c_str(), jsonField(r.body, "field").c_str(),
+                     jsonField(r.body, "reason").c_str(), jsonField(r.body, "vehicle_mode").c_str());
       }
       return 2;
     case 400:
-      std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), replyField(r.body, "error").c_str());
+      std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), jsonField(r.body, "error").c_str());
       return 2;
     case 403:
       std::fprintf(stderr, "holdfast %s: the station refused the token of %s (a station restarted with a new one?); "
@@ -121,7 +103,7 @@ int stationOutcome(const std::string& tool, const station::StationInfo& s, const
       return 1;
     default:
       std::fprintf(stderr, "holdfast %s: the station answered HTTP %d: %s\n", tool.c_str(), r.status,
-                   replyField(r.body, "error").c_str());
+                   jsonField(r.body, "error").c_str());
       return 1;
   }
 }
@@ -470,7 +452,7 @@ std::optional<int> monitorViaStation(const MonitorFlags& f) {
     if (f.json) {
       std::cout << r.body << std::flush;
     } else {
-      const auto fld = [&](const char* k) { return replyField(r.body, k); };
+      const auto fld = [&](const char* k) { return jsonField(r.body, k); };
       std::cout << (tty ? "\033[H\033[2J" : "") << "Holdfast monitor (through the station, pid " << s->pid << ")\n"
                 << "  link       " << fld("link") << "  age " << fld("link_age_s") << " s   outages " << fld("link_outages") << "\n"
                 << "  vehicle    t = " << fld("sim_time_s") << " s (step " << fld("step") << ")   law " << fld("law")
@@ -479,7 +461,7 @@ std::optional<int> monitorViaStation(const MonitorFlags& f) {
                 << "  solver     " << fld("solve_ms") << " ms   fallbacks " << fld("fallbacks") << "\n"
                 << "  error      " << fld("position_error_m") << " m, " << fld("attitude_error_rad") << " rad\n" << std::flush;
     }
-    if (f.once) return replyField(r.body, "link") == "no data" ? 1 : 0;
+    if (f.once) return jsonField(r.body, "link") == "no data" ? 1 : 0;
     if (f.duration_s > 0.0 && since(t0) >= f.duration_s) return 0;
     std::this_thread::sleep_for(std::chrono::duration<double>(f.interval_s));
   }

@@ -1,5 +1,8 @@
 #include "services/station/station_client.h"
 
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
 #include <boost/asio/connect.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core.hpp>
@@ -11,6 +14,22 @@ namespace beast = boost::beast;
 namespace http = beast::http;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
+
+std::string jsonField(const std::string& json, const std::string& key) {
+  google::protobuf::Struct s;
+  if (!google::protobuf::util::JsonStringToMessage(json, &s).ok()) return "";
+  const auto it = s.fields().find(key);
+  if (it == s.fields().end()) return "";
+  const auto& v = it->second;
+  if (v.has_string_value()) return v.string_value();
+  if (v.has_bool_value()) return v.bool_value() ? "true" : "false";
+  if (v.has_number_value()) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.10g", v.number_value());
+    return buf;
+  }
+  return "";
+}
 
 HttpResult httpRequest(const std::string& host, int port, const std::string& method, const std::string& target,
                        const std::string& token, const std::string& body, double timeout_s) {

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "common/util/json.h"
+#include "services/station/station_client.h"
 
 namespace holdfast::station {
 
@@ -21,21 +22,6 @@ std::string directory() {
   if (const char* d = std::getenv("HOLDFAST_STATION_DIR"); d != nullptr && *d) return d;
   if (const char* x = std::getenv("XDG_RUNTIME_DIR"); x != nullptr && *x) return std::string(x) + "/holdfast";
   return "/tmp/holdfast-" + std::to_string(getuid());
-}
-
-// The value of "key": in one flat JSON object this file wrote ("" if absent).
-std::string field(const std::string& text, const std::string& key) {
-  const std::string k = "\"" + key + "\":";
-  const size_t p = text.find(k);
-  if (p == std::string::npos) return "";
-  size_t b = p + k.size();
-  if (b < text.size() && text[b] == '"') {
-    const size_t e = text.find('"', b + 1);
-    return e == std::string::npos ? "" : text.substr(b + 1, e - b - 1);
-  }
-  size_t e = b;
-  while (e < text.size() && text[e] != ',' && text[e] != '}') ++e;
-  return text.substr(b, e - b);
 }
 
 }  // namespace
@@ -84,14 +70,14 @@ std::optional<StationInfo> findStation(int domain) {
   const std::string text = ss.str();
   StationInfo s;
   try {
-    s.pid = std::stoll(field(text, "pid"));
-    s.port = std::stoi(field(text, "port"));
-    s.domain = std::stoi(field(text, "domain"));
+    s.pid = std::stoll(jsonField(text, "pid"));
+    s.port = std::stoi(jsonField(text, "port"));
+    s.domain = std::stoi(jsonField(text, "domain"));
   } catch (const std::exception&) {
     return std::nullopt;
   }
-  s.host = field(text, "host");
-  s.token = field(text, "token");
+  s.host = jsonField(text, "host");
+  s.token = jsonField(text, "token");
   if (s.pid <= 0 || s.port <= 0 || s.token.empty() || s.domain != domain) return std::nullopt;
   if (::kill(static_cast<pid_t>(s.pid), 0) != 0 && errno != EPERM) return std::nullopt;  // gone (a stale file)
   return s;

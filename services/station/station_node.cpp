@@ -337,12 +337,9 @@ int runStation(const StationOptions& o) {
   auto next_heartbeat = heartbeat ? t0 : Clock::time_point::max(), next_view = t0, next_flush = t0,
        next_stats = t0 + std::chrono::seconds(1);
 
-  const auto accept = [&](const std::string& cmd, const std::string& body, ReplyFn reply) {
-    std::optional<msg::ControllerStatus> last;
-    {
-      std::lock_guard<std::mutex> l(view_mu);
-      last = view.status;
-    }
+  // `last`: the newest status seen (a command starts from it).
+  const auto accept = [&](const std::string& cmd, const std::string& body, ReplyFn reply,
+                          const std::optional<msg::ControllerStatus>& last) {
     Pending p;
     p.name = cmd;
     p.reply = std::move(reply);
@@ -405,25 +402,27 @@ int runStation(const StationOptions& o) {
       std::lock_guard<std::mutex> l(inbox.mu);
       items.swap(inbox.items);
     }
-    for (auto& [cmd, body, reply] : items) accept(cmd, body, std::move(reply));
+    // One look at the view per pass: the statuses that arrived, the newest,
+    // and whether the link is up. Nothing but an E-stop is written into a
+    // lost link: a reliable sample would be delivered when it returns, long
+    // after the operator was told it was not echoed.
+    const auto now = Clock::now();
     std::vector<msg::ControllerStatus> statuses;
+    std::optional<msg::ControllerStatus> last;
+    bool link_ok = false;
     {
       std::lock_guard<std::mutex> l(view_mu);
       statuses.swap(fresh_statuses);
+      last = view.status;
+      link_ok = std::string(view.link(now)) == "ok";
     }
-    const auto now = Clock::now();
+    for (auto& [cmd, body, reply] : items) accept(cmd, body, std::move(reply), last);
     for (auto it = pending.begin(); it != pending.end();) {
       Pending& p = *it;
       bool done = false;
       if (p.command) {
         for (const auto& s : statuses) p.command->observe(s);
-        bool link_ok = false;
-        {
-          std::lock_guard<std::mutex> l(view_mu);
-          link_ok = std::string(view.link(now)) == "ok";
-        }
-        // Only an E-stop is written into a lost link (delivered late, it
-        // still stops the vehicle); anything else waits for the link.
+        // An E-stop delivered late still stops the vehicle.
         if (link_ok || p.command->estop()) {
           if (const auto c = p.command->due(now, command_out->matchedReaders() > 0, &command_sequence)) command_out->write(*c);
         }
@@ -441,16 +440,6 @@ int runStation(const StationOptions& o) {
           }
         }
       } else if (!p.setpoint) {
-        // Sent only while the link is up: a reliable sample written into a
-        // lost link would be delivered when it returns, long after the
-        // operator was told it was not echoed.
-        std::optional<msg::ControllerStatus> last;
-        bool link_ok = false;
-        {
-          std::lock_guard<std::mutex> l(view_mu);
-          last = view.status;
-          link_ok = std::string(view.link(now)) == "ok";
-        }
         if (last && link_ok) {
           p.sample = service::makeSetpoint(*p.eta, "station", epoch, static_cast<uint32_t>(command_sequence++), last);
           if (!setpoint_out->write(p.sample)) {

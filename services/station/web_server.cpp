@@ -328,7 +328,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       return;
     }
     if (path.rfind("/api/", 0) == 0) {
-      api(std::move(req), target, path.substr(5));
+      api(std::move(req), path.substr(5));
       return;
     }
     asset(req, path);
@@ -357,14 +357,13 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   }
 
   // The token first, before the method, the path or the body is looked at.
-  void api(http::request<http::string_body> req, const std::string& target, const std::string& name) {
+  void api(http::request<http::string_body> req, const std::string& name) {
     std::string given(req[http::field::authorization]);
     if (given.rfind("Bearer ", 0) == 0) {
       given = given.substr(7);
     } else {
       given = std::string(req["X-Holdfast-Token"]);
     }
-    (void)target;
     if (!tokenMatches(given, server_->o.token)) {
       server_->count(&WebCounters::forbidden);
       reply(req, {403, errorJson("missing or wrong token: send \"Authorization: Bearer TOKEN\" (the station printed it at start)")});

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <thread>
 
@@ -108,6 +109,36 @@ std::vector<double> poseAtStep(const testing::Csv& c, long long step) {
   return {};
 }
 
+// A real-time SIL on its own domain, a station beside it once the vehicle
+// armed, and `client` run against both; the station is stopped after it.
+struct SilWithStation {
+  testing::SilRun run;
+  RunningStation station;
+  bool armed = false;
+  int station_exit = -1;
+  std::string station_out;
+};
+
+SilWithStation silWithStation(const testing::TempDir& runs, int domain, int duration_s, bool foxglove,
+                              const std::function<void(const RunningStation&)>& client) {
+  SilWithStation out;
+  out.run = testing::sil(runs, "--realtime --duration " + std::to_string(duration_s) + " --domain " + std::to_string(domain),
+                         [&](const std::string& dir) {
+                           // The arming needs the navigation filter: about 1 s.
+                           out.armed = testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+                           out.station = startStation(runs, domain, "", foxglove);
+                           if (!out.station.ok) return;
+                           client(out.station);
+                           out.station_exit = out.station.process->stop();
+                           out.station_out = out.station.process->stdoutText();
+                         });
+  return out;
+}
+
+std::string nodeClient(const std::string& script_and_args) {
+  return "cd " + sourcePath("tests/web") + " && node " + script_and_args;
+}
+
 TEST(Station, ApiChecksTheTokenFirstAndTakesCommandsOnlyByPost) {
   testing::TempDir dir;
   const int domain = testing::freeDomain();
@@ -195,17 +226,12 @@ TEST(Station, ConsoleInHeadlessChromiumShowsTheVehicleAndCommandsIt) {
   const std::string shots = sourcePath("runs/station-console-test");
   std::filesystem::create_directories(shots);
   testing::CommandResult browser;
-  RunningStation s;
-  bool armed = false;
-  const testing::SilRun r = testing::sil(runs, "--realtime --duration 40 --domain " + std::to_string(domain), [&](const std::string& dir) {
-    armed = testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
-    s = startStation(runs, domain, "", false);
-    if (!s.ok) return;
-    browser = runCommand("cd " + sourcePath("tests/web") + " && node console_test.mjs '" + s.url + "' " + shots, false);
-    s.process->stop();
+  const SilWithStation w = silWithStation(runs, domain, 40, false, [&](const RunningStation& s) {
+    browser = runCommand(nodeClient("console_test.mjs '" + s.url + "' " + shots), false);
   });
-  ASSERT_TRUE(armed) << r.report();
-  ASSERT_TRUE(s.ok) << s.why;
+  const testing::SilRun& r = w.run;
+  ASSERT_TRUE(w.armed) << r.report();
+  ASSERT_TRUE(w.station.ok) << w.station.why;
   if (browser.exit_code == 77) HOLDFAST_SKIP("browser-unavailable", browser.output);
   ASSERT_EQ(r.exit_code, 0) << r.report();
   std::printf("%s\n", browser.output.c_str());
@@ -232,16 +258,13 @@ TEST(Station, FoxgloveClientDecodesTheVehicleStateWithTheAdvertisedSchema) {
   testing::TempDir runs;
   const int domain = testing::freeDomain();
   testing::CommandResult fox;
-  RunningStation s;
-  const testing::SilRun r = testing::sil(runs, "--realtime --duration 20 --domain " + std::to_string(domain), [&](const std::string&) {
-    s = startStation(runs, domain);
-    if (!s.ok) return;
-    fox = runCommand("cd " + sourcePath("tests/web") + " && node foxglove_client.mjs ws://127.0.0.1:" +
-                         std::to_string(s.foxglove_port) + " rt/holdfast/vehicle_state_telemetry 20 15",
+  const SilWithStation w = silWithStation(runs, domain, 20, true, [&](const RunningStation& s) {
+    fox = runCommand(nodeClient("foxglove_client.mjs ws://127.0.0.1:" + std::to_string(s.foxglove_port) +
+                                " rt/holdfast/vehicle_state_telemetry 20 15"),
                      false);
-    s.process->stop();
   });
-  ASSERT_TRUE(s.ok) << s.why;
+  const testing::SilRun& r = w.run;
+  ASSERT_TRUE(w.station.ok) << w.station.why;
   ASSERT_EQ(r.exit_code, 0) << r.report();
   ASSERT_EQ(fox.exit_code, 0) << fox.output;
   const auto j = parseJson(fox.output);
@@ -280,15 +303,7 @@ TEST(Station, ToolsGoThroughTheStationAndItRecordsTheLink) {
   const int domain = testing::freeDomain();
   const std::string dom = " --domain " + std::to_string(domain);
   testing::CommandResult sp, estop, arm, reset, arm2, mon, direct;
-  RunningStation s;
-  int station_exit = -1;
-  std::string station_out;
-  const testing::SilRun r = testing::sil(runs, "--realtime --duration 20" + dom, [&](const std::string& dir) {
-    s = startStation(runs, domain);
-    // The tools wait for the vehicle's status themselves (through the station
-    // too); the arming needs the navigation filter, about 1 s.
-    testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
-    if (!s.ok) return;
+  const SilWithStation w = silWithStation(runs, domain, 20, true, [&](const RunningStation&) {
     sp = runCommand(cli() + " setpoint 0.5,0,0.2,0,0,0" + dom);
     estop = runCommand(cli() + " estop --json" + dom, false);
     arm = runCommand(cli() + " arm" + dom);
@@ -296,10 +311,9 @@ TEST(Station, ToolsGoThroughTheStationAndItRecordsTheLink) {
     arm2 = runCommand(cli() + " arm" + dom);
     mon = runCommand(cli() + " monitor --once --json" + dom, false);
     direct = runCommand(cli() + " setpoint 0.4,0,0.2,0,0,0 --no-station" + dom);
-    station_exit = s.process->stop();
-    station_out = s.process->stdoutText();
   });
-  ASSERT_TRUE(s.ok) << s.why;
+  const testing::SilRun& r = w.run;
+  ASSERT_TRUE(w.station.ok) << w.station.why;
   ASSERT_EQ(r.exit_code, 0) << r.report();
   EXPECT_EQ(sp.exit_code, 0) << sp.output;
   EXPECT_NE(sp.output.find("through the station"), std::string::npos) << sp.output;
@@ -313,11 +327,11 @@ TEST(Station, ToolsGoThroughTheStationAndItRecordsTheLink) {
   EXPECT_NE(mon.output.find("\"vehicle_mode\":\"ARMED\""), std::string::npos) << mon.output;
   EXPECT_EQ(direct.exit_code, 0) << direct.output;
   EXPECT_EQ(direct.output.find("through the station"), std::string::npos) << direct.output;
-  EXPECT_EQ(station_exit, 0);
-  EXPECT_NE(station_out.find("\"commands\":4"), std::string::npos) << station_out;
-  EXPECT_NE(station_out.find("\"setpoints\":1"), std::string::npos) << station_out;
+  EXPECT_EQ(w.station_exit, 0);
+  EXPECT_NE(w.station_out.find("\"commands\":4"), std::string::npos) << w.station_out;
+  EXPECT_NE(w.station_out.find("\"setpoints\":1"), std::string::npos) << w.station_out;
   // The topside log has what crossed the link, both setpoints among it.
-  const auto info = runCommand(cli() + " log info --json " + s.log, false);
+  const auto info = runCommand(cli() + " log info --json " + w.station.log, false);
   ASSERT_EQ(info.exit_code, 0) << info.output;
   const auto j = parseJson(info.output);
   const auto& ch = at(j, "channels").struct_value();
