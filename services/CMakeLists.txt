@@ -80,3 +80,8 @@ target_compile_definitions(holdfast_station_lib PRIVATE HOLDFAST_SOURCE_DIR="${P
 add_executable(holdfast_station station/main.cpp)
 set_target_properties(holdfast_station PROPERTIES OUTPUT_NAME holdfast-station)
 target_link_libraries(holdfast_station PRIVATE holdfast_station_lib holdfast_warnings)
+
+# holdfast-link (issue #13): the vehicle's one participant on the link.
+add_executable(holdfast_link link/main.cpp link/link_node.cpp)
+set_target_properties(holdfast_link PROPERTIES OUTPUT_NAME holdfast-link)
+target_link_libraries(holdfast_link PRIVATE holdfast_service holdfast_util holdfast_warnings)

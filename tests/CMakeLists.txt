@@ -126,7 +126,7 @@ holdfast_test(holdfast_station_test LABEL integration
   SOURCES station/station_test.cpp
   LIBS holdfast_station_lib holdfast_config holdfast_transport)
 add_dependencies(holdfast_station_test holdfast_cli holdfast_station holdfast_plant holdfast_disturbance holdfast_controller
-                 holdfast_allocator holdfast_navigator holdfast_logger)
+                 holdfast_allocator holdfast_navigator holdfast_logger holdfast_link)
 
 # The two-host rig: vehicle and topside in two network namespaces over a
 # degraded veth link (deploy/netns/split-test; label netns). Exit 77, when
@@ -137,5 +137,5 @@ foreach(mode plain secure)
     list(APPEND args --secure)
   endif()
   add_test(NAME SplitTest.${mode} COMMAND ${PROJECT_SOURCE_DIR}/deploy/netns/split-test ${args})
-  set_tests_properties(SplitTest.${mode} PROPERTIES LABELS netns SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 900)
+  set_tests_properties(SplitTest.${mode} PROPERTIES LABELS netns SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 1500)
 endforeach()

@@ -6,6 +6,7 @@
 #include <fastdds/dds/core/status/SubscriptionMatchedStatus.hpp>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/log/StdoutErrConsumer.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -30,6 +31,8 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <sstream>
+#include <algorithm>
 
 #include "common/transport/security.h"
 #include "idl/ActuatorCommandPubSubTypes.h"
@@ -207,7 +210,36 @@ bool Notifier::waitUntil(std::chrono::steady_clock::time_point deadline) {
 
 // ---------------------------------------------------------------- participant
 
+// The remote participants this one has discovered (by name), for the
+// station's and the link bridge's diagnostics.
+class DiscoveryListener : public dds::DomainParticipantListener {
+ public:
+  void on_participant_discovery(dds::DomainParticipant*, eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Status = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERY_STATUS;
+    std::ostringstream guid;
+    guid << info.info.m_guid;
+    std::lock_guard<std::mutex> l(mu_);
+    if (info.status == Status::DISCOVERED_PARTICIPANT) {
+      seen_[guid.str()] = info.info.m_participantName.to_string();
+    } else if (info.status == Status::REMOVED_PARTICIPANT || info.status == Status::DROPPED_PARTICIPANT) {
+      seen_.erase(guid.str());
+    }
+  }
+  std::vector<std::string> names() const {
+    std::lock_guard<std::mutex> l(mu_);
+    std::vector<std::string> out;
+    for (const auto& kv : seen_) out.push_back(kv.second);
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  mutable std::mutex mu_;
+  std::map<std::string, std::string> seen_;
+};
+
 struct Participant::Impl {
+  DiscoveryListener discovery;
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
@@ -275,23 +307,6 @@ bool isIPv4(const std::string& a) {
   return inet_pton(AF_INET, a.c_str(), &tmp) == 1;
 }
 
-// A comma- or space-separated list from the environment.
-std::vector<std::string> listFromEnvironment(const char* name) {
-  std::vector<std::string> out;
-  const char* v = std::getenv(name);
-  if (v == nullptr) return out;
-  std::string item;
-  for (const char* p = v;; ++p) {
-    if (*p == ',' || *p == ' ' || *p == '\0') {
-      if (!item.empty()) out.push_back(item);
-      item.clear();
-      if (*p == '\0') break;
-    } else {
-      item += *p;
-    }
-  }
-  return out;
-}
 
 // Initial peers and the interface allow-list of the profile's UDPv4
 // transport, from the deployment (addresses are not QoS: they come from the
@@ -313,6 +328,19 @@ void applyAddresses(dds::DomainParticipantQos* qos, ParticipantOptions o) {
                            "HOLDFAST_DDS_PEERS (and this computer's with --interface or HOLDFAST_DDS_INTERFACES)");
     }
     return;
+  }
+  // A profile that names its own interfaces (vehicle.xml's loopback-only
+  // profile for the vehicle's processes) already knows its addresses; the
+  // topside's address is for holdfast-link's profile (issue #13).
+  for (const auto& t : qos->transport().user_transports) {
+    auto udp = std::dynamic_pointer_cast<eprosima::fastdds::rtps::UDPv4TransportDescriptor>(t);
+    if (udp && !udp->interfaceWhiteList.empty()) {
+      throw TransportError("DDS profile '" + o.participant_profile + "' of '" + o.profiles_file + "' names its own interfaces (" +
+                           udp->interfaceWhiteList.front() + "): it takes no --peer or --interface (" +
+                           (o.peers.empty() ? "" : "peer " + o.peers.front() + ", ") +
+                           "from the flags or HOLDFAST_DDS_PEERS / HOLDFAST_DDS_INTERFACES); on the vehicle the link's addresses "
+                           "are holdfast-link's --link-peer and --link-interface (HOLDFAST_LINK_PEERS, HOLDFAST_LINK_INTERFACE)");
+    }
   }
   // Giving initial peers replaces Fast DDS' default multicast peer, so
   // this computer's other processes must be peers too: found at its own allowed
@@ -375,6 +403,24 @@ void applyAddresses(dds::DomainParticipantQos* qos, ParticipantOptions o) {
 
 }  // namespace
 
+// A comma- or space-separated list from the environment.
+std::vector<std::string> listFromEnvironment(const char* name) {
+  std::vector<std::string> out;
+  const char* v = std::getenv(name);
+  if (v == nullptr) return out;
+  std::string item;
+  for (const char* p = v;; ++p) {
+    if (*p == ',' || *p == ' ' || *p == '\0') {
+      if (!item.empty()) out.push_back(item);
+      item.clear();
+      if (*p == '\0') break;
+    } else {
+      item += *p;
+    }
+  }
+  return out;
+}
+
 Participant::Participant(const ParticipantOptions& options) : options_(options), impl_(std::make_unique<Impl>()) {
   if (options_.domain < 0 || options_.domain > 232) {
     throw TransportError("DDS domain id " + std::to_string(options_.domain) + " is outside 0..232");
@@ -408,7 +454,10 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
   applyAddresses(&qos, options_);
   applyPrivacyProperties(&qos);
   if (!options_.security_dir.empty()) applySecurity(&qos, options_.security_dir, options_.name);
-  impl_->participant = factory->create_participant(options_.domain, qos);
+  // Only participant discovery goes to this listener; endpoint events stay
+  // with each reader's and writer's own listener.
+  dds::StatusMask none = dds::StatusMask::none();
+  impl_->participant = factory->create_participant(options_.domain, qos, &impl_->discovery, none);
   if (impl_->participant == nullptr) {
     throw TransportError("cannot create a DDS participant on domain " + std::to_string(options_.domain) +
                          (options_.security_dir.empty() ? "" : " (check the security files in " + options_.security_dir + ")"));
@@ -419,6 +468,8 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
     throw TransportError("cannot create a DDS publisher or subscriber");
   }
 }
+
+std::vector<std::string> Participant::discoveredParticipants() const { return impl_->discovery.names(); }
 
 Participant::~Participant() {
   if (impl_->participant != nullptr) {

@@ -160,12 +160,19 @@ class Participant {
                                     Notifier* notifier, Ordering ordering, size_t queue = 1024);
 
   const ParticipantOptions& options() const { return options_; }
+  // The names of the remote participants discovered and not yet lost
+  // (sorted; a name repeats when several participants carry it).
+  std::vector<std::string> discoveredParticipants() const;
   struct Impl;
 
  private:
   ParticipantOptions options_;
   std::unique_ptr<Impl> impl_;
 };
+
+// A comma- or space-separated list from the environment variable `name`
+// (HOLDFAST_DDS_PEERS, HOLDFAST_LINK_PEERS, ...); empty when unset.
+std::vector<std::string> listFromEnvironment(const char* name);
 
 // For tests and tools: the validation a reader applies.
 template <typename T>

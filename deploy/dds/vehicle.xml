@@ -1,35 +1,43 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Holdfast participant profile for the VEHICLE computer of a split
+  Holdfast participant profiles for the VEHICLE computer of a split
   deployment (deploy/README.md). Endpoint QoS: qos.xml beside this file.
 
-  * Shared memory between the vehicle's own processes (plant or hardware
-    bridge, disturbance, controller, allocator, vehicle logger): the control
-    loop never touches the network.
-  * UDPv4 for the topside, unicast only: the metatraffic unicast locator is
-    given explicitly, so Fast DDS adds no multicast locator, and discovery
-    goes to initial peers: the topside's address (HOLDFAST_DDS_PEERS or the
-    peer flag) and this computer's own allowed addresses (its other processes;
-    common/transport adds them). The tether or radio may not carry
-    multicast at all, and nothing depends on it.
-  * Interface allow-list: HOLDFAST_DDS_INTERFACES (or the interface flag) names
-    this computer's address on the link, so DDS never announces or uses
-    its other networks. Loopback is not in the list: a socket bound to the
-    link address cannot send to 127.0.0.1, and this computer's processes
-    reach each other at the link address, which stays reachable locally
-    when the link is down (the kernel keeps its local route).
-  * maxInitialPeersRange 16: each initial peer address is probed for
-    participant ids 0..15 (the default 4 is fewer than the processes a
-    vehicle runs).
-  * Participant lease 15 s, announced every 3 s (issue #13: it was 5 s and
-    1 s; every announcement goes from every participant to every peer locator,
-    and on a 64 kbit/s link those announcements were most of the traffic). A
-    topside that vanishes is dropped after 15 s, so a link outage shorter than
-    that loses no match and the data flows again as soon as the link returns;
-    a longer one is rediscovered at the next announcement (3 s).
-  * HOLDFAST_DDS_PEER_IDS (the environment file) limits how many participant
-    ids of the other computer are probed (common/transport), instead of the
-    16 above.
+  Two profiles (issue #13, the thin link):
+
+  holdfast_participant (the default): every vehicle process (plant or
+  hardware bridge, disturbance, navigator, controller, allocator, vehicle
+  logger, the SIL supervisor).
+  * Shared memory between them, UDPv4 on loopback only for their discovery:
+    the interface allow-list is 127.0.0.1 and the initial peer is 127.0.0.1,
+    both here, so these participants never announce themselves on the link,
+    never answer the topside, and keep running when the link is down. The
+    control loop never touches the network.
+  * maxInitialPeersRange 16: the loopback peer is probed for participant ids
+    0..15 (the default 4 is fewer than the processes a vehicle runs).
+  * No --peer or --interface (HOLDFAST_DDS_PEERS / _INTERFACES) applies to
+    this profile: common/transport refuses them with an error, because a
+    profile that names its own interfaces already knows its addresses.
+  * Participant lease 15 s, announced every 3 s, as on the link.
+
+  holdfast_link: the one participant of holdfast-link (services/link), the
+  only vehicle participant the topside sees. It relays the link-sized topics
+  (state telemetry, controller and allocator status, events; setpoints and
+  operator commands back).
+  * UDPv4 only, unicast only: no shared memory (in the two-namespace test rig
+    the topside is on the same host, and shared memory would bypass the
+    shaped link), no multicast (the tether or radio may not carry it).
+  * Its addresses come from holdfast-link's --link-peer and --link-interface
+    (HOLDFAST_LINK_PEERS, HOLDFAST_LINK_INTERFACE in vehicle.env).
+  * participantID 0: its ports are the first ones of the domain on the link
+    address, which is all the topside probes (HOLDFAST_DDS_PEER_IDS=1 in
+    topside.env). The vehicle's other participants bind 127.0.0.1 only, so
+    the same port numbers on loopback do not collide.
+  * Lease 15 s, announced every 3 s (issue #13: it was 5 s and 1 s). A
+    topside that vanishes is dropped after 15 s, so a link outage shorter
+    than that loses no match and data flows again as soon as the link
+    returns; a longer one is rediscovered at the next announcement (3 s).
+  Bytes per second on the link, before and after: bench/results.md, "thin-link".
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
   <profiles>
@@ -41,9 +49,14 @@
         <port_queue_capacity>8192</port_queue_capacity>
       </transport_descriptor>
       <transport_descriptor>
-        <transport_id>holdfast_udp</transport_id>
+        <transport_id>holdfast_loopback</transport_id>
         <type>UDPv4</type>
         <maxInitialPeersRange>16</maxInitialPeersRange>
+        <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+      </transport_descriptor>
+      <transport_descriptor>
+        <transport_id>holdfast_link_udp</transport_id>
+        <type>UDPv4</type>
       </transport_descriptor>
     </transport_descriptors>
 
@@ -51,9 +64,31 @@
       <rtps>
         <userTransports>
           <transport_id>holdfast_shm</transport_id>
-          <transport_id>holdfast_udp</transport_id>
+          <transport_id>holdfast_loopback</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <builtin>
+          <discovery_config>
+            <leaseDuration><sec>15</sec></leaseDuration>
+            <leaseAnnouncement><sec>3</sec></leaseAnnouncement>
+          </discovery_config>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4/></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
+      </rtps>
+    </participant>
+
+    <participant profile_name="holdfast_link">
+      <rtps>
+        <userTransports>
+          <transport_id>holdfast_link_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+        <participantID>0</participantID>
         <builtin>
           <discovery_config>
             <leaseDuration><sec>15</sec></leaseDuration>

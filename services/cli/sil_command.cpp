@@ -89,6 +89,10 @@ struct SilFlags {
   bool no_operator = false;  // real time: the supervisor sends no heartbeat (the topside's operator does)
   double stall_timeout_s = 20.0;
   int rt_priority = 0;
+  // Issue #13: the link to a topside, through holdfast-link (started when
+  // an address is given here or in HOLDFAST_LINK_PEERS).
+  std::vector<std::string> link_peers;
+  std::vector<std::string> link_interfaces;
 };
 
 std::string binDir() {
@@ -211,15 +215,18 @@ int runSil(const SilFlags& f) {
     std::vector<std::string> a{bin + "/" + svc, "--config", config_path, "--domain", std::to_string(domain),
                                "--dds-profile", po.profiles_file, "--run-id", info.run_id};
     if (f.realtime) a.push_back("--realtime");
-    if (f.rt_priority > 0 && svc != "holdfast-logger") a.insert(a.end(), {"--rt-priority", std::to_string(f.rt_priority)});
+    if (f.rt_priority > 0 && svc != "holdfast-logger" && svc != "holdfast-link") a.insert(a.end(), {"--rt-priority", std::to_string(f.rt_priority)});
     if (!f.secure_dir.empty()) {
       a.push_back("--secure");
       a.push_back(f.secure_dir);
     }
     return a;
   };
-  for (const char* svc : {"holdfast-logger", "holdfast-disturbance", "holdfast-allocator", "holdfast-controller",
-                          "holdfast-navigator", "holdfast-plant"}) {
+  std::vector<std::string> services{"holdfast-logger", "holdfast-disturbance", "holdfast-allocator", "holdfast-controller",
+                                    "holdfast-navigator", "holdfast-plant"};
+  const std::vector<std::string> link_peers = f.link_peers.empty() ? transport::listFromEnvironment("HOLDFAST_LINK_PEERS") : f.link_peers;
+  if (!link_peers.empty()) services.insert(services.begin() + 1, "holdfast-link");
+  for (const std::string& svc : services) {
     Child ch;
     ch.name = svc;
     ch.argv = common(svc);
@@ -241,6 +248,10 @@ int runSil(const SilFlags& f) {
         for (const char* s : {t::kImu, t::kAttitude, t::kDepth, t::kDvl, t::kPositionFix, t::kSensorSync}) topics += std::string(",") + s;
       }
       ch.argv.insert(ch.argv.end(), {"--wait-writers", topics});
+    }
+    if (ch.name == "holdfast-link") {
+      for (const auto& a : link_peers) ch.argv.insert(ch.argv.end(), {"--link-peer", a});
+      for (const auto& a : f.link_interfaces) ch.argv.insert(ch.argv.end(), {"--link-interface", a});
     }
     if (ch.name == "holdfast-controller") {
       for (const auto& in : f.run.injections) ch.argv.insert(ch.argv.end(), {"--inject", in});
@@ -477,6 +488,13 @@ void addSilCommand(CLI::App& root, std::vector<Command>& out) {
   s->add_option("--rt-priority", f->rt_priority,
                 "SCHED_FIFO priority for plant, disturbance, controller and allocator (needs root or CAP_SYS_NICE)")
       ->check(CLI::Range(0, 99));
+  s->add_option("--link-peer", f->link_peers,
+                 "Split deployment: the topside's IPv4 address; starts holdfast-link, the vehicle's one participant on "
+                 "the link (default $HOLDFAST_LINK_PEERS; use with --dds-profile deploy/dds/vehicle.xml)")
+      ->delimiter(',');
+  s->add_option("--link-interface", f->link_interfaces,
+                "This computer's IPv4 address on the link (default $HOLDFAST_LINK_INTERFACE)")
+      ->delimiter(',');
   s->add_option("--stall-timeout", f->stall_timeout_s, "Stop when no step completes for this long, s")->capture_default_str();
   out.push_back({s, [f] { return runSil(*f); }});
 }

@@ -278,6 +278,11 @@ int runStation(const StationOptions& o) {
     j.field("identity", o.common.identity.empty() ? std::string("holdfast-operator") : o.common.identity);
     j.field("secure", !o.common.secure_dir.empty()).field("log", log ? log_path : std::string(""));
     j.field("link_timeout_s", ops_spec.link_timeout_s).field("telemetry_rate_hz", ops_spec.telemetry_rate_hz);
+    // The DDS participants this station sees: over a split link, the
+    // vehicle's holdfast-link only (issue #13), and the topside's own tools.
+    j.key("participants").beginArray();
+    for (const std::string& p : participant->discoveredParticipants()) j.value(p);
+    j.endArray();
     j.key("setpoint_min_m").beginArray().value(ops_spec.setpoint_min_m.x()).value(ops_spec.setpoint_min_m.y()).value(ops_spec.setpoint_min_m.z()).endArray();
     j.key("setpoint_max_m").beginArray().value(ops_spec.setpoint_max_m.x()).value(ops_spec.setpoint_max_m.y()).value(ops_spec.setpoint_max_m.z()).endArray();
     // The console's thruster bars: names and limits (N).

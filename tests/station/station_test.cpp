@@ -4,6 +4,10 @@
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+#include <netinet/in.h>
 #include <sys/stat.h>
 
 #include <cmath>
@@ -340,6 +344,97 @@ TEST(Station, ToolsGoThroughTheStationAndItRecordsTheLink) {
   EXPECT_GE(events("rt/holdfast/vehicle_state_telemetry"), 10) << info.output;  // 10 Hz while the tools ran
   EXPECT_GE(events("rt/holdfast/operator_command"), 10) << info.output;  // the 2 Hz heartbeat and the commands
   EXPECT_GE(events("rt/holdfast/event"), 3) << info.output;             // arm, E-stop, reset, arm
+}
+
+// ---------------------------------------------------------------- the link
+// This host's first non-loopback IPv4 address (Fast DDS' interface allow-list
+// takes only addresses an interface has), or "".
+std::string lanAddress() {
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return "";
+  std::string out;
+  for (ifaddrs* i = list; i != nullptr && out.empty(); i = i->ifa_next) {
+    if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET || (i->ifa_flags & IFF_LOOPBACK) || !(i->ifa_flags & IFF_UP)) continue;
+    char buf[INET_ADDRSTRLEN] = {};
+    inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(i->ifa_addr)->sin_addr, buf, sizeof buf);
+    out = buf;
+  }
+  freeifaddrs(list);
+  return out;
+}
+
+// Issue #13: the split deployment on one host. The vehicle's processes on
+// 127.0.0.1 and shared memory (vehicle.xml); holdfast-link its one
+// participant on the link, here this host's LAN address; the station with
+// topside.xml on the same address, probing the vehicle's first participant
+// id only. (deploy/netns/split-test does the same across two namespaces
+// and a shaped veth, as root.)
+TEST(Link, TheTopsideSeesOnlyTheBridgeAndTheOperatorStillCommandsThroughIt) {
+  const std::string lan = lanAddress();
+  if (lan.empty()) HOLDFAST_SKIP("no-lan-address", "this host has no non-loopback IPv4 address to put the link on");
+  testing::TempDir runs;
+  const int domain = testing::freeDomain();
+  setenv("HOLDFAST_DDS_PEER_IDS", "1", 1);
+  RunningStation st;
+  bool armed = false, link_ok = false;
+  station::HttpResult setpoint, info;
+  const testing::SilRun r = testing::sil(
+      runs,
+      "--realtime --duration 25 --domain " + std::to_string(domain) + " --dds-profile " + sourcePath("deploy/dds/vehicle.xml") +
+          " --link-peer " + lan + " --link-interface " + lan,
+      [&](const std::string& dir) {
+        armed = testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+        st = startStation(runs, domain, "--dds-profile " + sourcePath("deploy/dds/topside.xml") + " --peer " + lan + " --interface " + lan,
+                          false);
+        if (!st.ok) return;
+        for (int i = 0; i < 150 && !link_ok; ++i) {
+          link_ok = at(parseJson(request(st, "GET", "/api/snapshot", st.token).body), "link").string_value() == "ok";
+          if (!link_ok) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+        if (link_ok) setpoint = request(st, "POST", "/api/setpoint", st.token, "{\"pose\":[0.5,0,0,0,0,0],\"timeout_s\":5}");
+        info = request(st, "GET", "/api/info", st.token);
+        st.process->stop();
+      });
+  unsetenv("HOLDFAST_DDS_PEER_IDS");
+  ASSERT_TRUE(armed) << r.report();
+  ASSERT_TRUE(st.ok) << st.why;
+  ASSERT_EQ(r.exit_code, 0) << r.report();
+  EXPECT_TRUE(link_ok) << "no vehicle state reached the station through holdfast-link within 15 s";
+  EXPECT_EQ(setpoint.status, 200) << setpoint.body;
+  // Of the vehicle's eight participants, the station discovered the link
+  // bridge's only.
+  std::vector<std::string> seen;
+  const google::protobuf::Struct info_json = parseJson(info.body);
+  for (const auto& v : at(info_json, "participants").list_value().values()) seen.push_back(v.string_value());
+  EXPECT_EQ(seen, std::vector<std::string>{"holdfast-link"}) << info.body;
+  // The bridge relayed the telemetry one way and the setpoint the other.
+  const std::string stats = testing::processJson(r.json, "holdfast-link");
+  const size_t tel = stats.find("\"topic\":\"rt/holdfast/vehicle_state_telemetry\"");
+  const size_t sp = stats.find("\"topic\":\"rt/holdfast/setpoint\"");
+  ASSERT_NE(tel, std::string::npos) << stats;
+  ASSERT_NE(sp, std::string::npos) << stats;
+  EXPECT_GT(testing::number(stats, "relayed", tel), 50.0) << stats;
+  EXPECT_EQ(testing::number(stats, "relayed", sp), 1.0) << stats;
+}
+
+TEST(Link, MissingAddressesAndTopsideAddressesOnTheVehicleProfileAreNamedErrors) {
+  testing::TempDir dir;
+  const std::string config = sourcePath("deploy/config/sasuv6.pbtxt");
+  const std::string vehicle_xml = sourcePath("deploy/dds/vehicle.xml");
+  // holdfast-link without the topside's address.
+  const auto no_peer = runCommand("env -u HOLDFAST_LINK_PEERS " + binary("holdfast-link") + " --config " + config +
+                                  " --dds-profile " + vehicle_xml + " --ready-timeout 1");
+  EXPECT_EQ(no_peer.exit_code, 2) << no_peer.output;
+  EXPECT_NE(no_peer.output.find("--link-peer"), std::string::npos) << no_peer.output;
+  EXPECT_NE(no_peer.output.find("HOLDFAST_LINK_PEERS"), std::string::npos) << no_peer.output;
+  // A vehicle process given the topside's address (an old vehicle.env):
+  // refused, naming the profile and where the link's address belongs.
+  const auto old_env = runCommand("HOLDFAST_DDS_PEERS=10.0.0.1 " + binary("holdfast-disturbance") + " --config " + config +
+                                  " --dds-profile " + vehicle_xml + " --ready-timeout 1");
+  EXPECT_EQ(old_env.exit_code, 2) << old_env.output;
+  EXPECT_NE(old_env.output.find("holdfast_participant"), std::string::npos) << old_env.output;
+  EXPECT_NE(old_env.output.find("10.0.0.1"), std::string::npos) << old_env.output;
+  EXPECT_NE(old_env.output.find("HOLDFAST_LINK_PEERS"), std::string::npos) << old_env.output;
 }
 
 }  // namespace
