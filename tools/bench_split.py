@@ -18,18 +18,33 @@ import sys
 import tempfile
 
 
-def one(root, bin_dir, out, secure):
-    cmd = [os.path.join(root, "deploy", "netns", "split-test"), "--cases", "clean", "--bin", bin_dir, "--out", out]
+def split_test(root, bin_dir, out, secure, cases):
+    """One deploy/netns/split-test run: its report's cases, and its output."""
+    cmd = [os.path.join(root, "deploy", "netns", "split-test"), "--cases", cases, "--bin", bin_dir, "--out", out]
     if secure:
         cmd.append("--secure")
     r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode == 77:
-        raise SystemExit("bench_split.py: skipped, network namespaces need root")
+        raise SystemExit("%s: skipped, network namespaces need root" % os.path.basename(sys.argv[0]))
     with open(os.path.join(out, "report.json")) as f:
-        rep = json.load(f)
-    c = rep["cases"]["clean"]
+        return json.load(f)["cases"], r.stdout
+
+
+def alternate(root, bin_dir, rounds, cases, each):
+    """ROUNDS plain and secure runs, alternating in one invocation: each(cases, stdout, secure) per run."""
+    runs = {"plain": [], "secure": []}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(rounds):
+            for mode in ("plain", "secure"):
+                got, stdout = split_test(root, bin_dir, os.path.join(tmp, "%s-%d" % (mode, i)), mode == "secure", cases)
+                runs[mode].append(each(got, stdout, mode == "secure"))
+    return runs
+
+
+def clean_figures(cases, stdout, secure):
+    c = cases["clean"]
     if not c["passed"]:
-        sys.stderr.write(r.stdout[-3000:])
+        sys.stderr.write(stdout[-3000:])
         raise SystemExit("bench_split.py: the %s split run failed" % ("secure" if secure else "plain"))
     return c["figures"]
 
@@ -37,11 +52,7 @@ def one(root, bin_dir, out, secure):
 def main():
     root, bin_dir = sys.argv[1], sys.argv[2]
     rounds = int(sys.argv[3]) if len(sys.argv) > 3 else 2
-    runs = {"plain": [], "secure": []}
-    with tempfile.TemporaryDirectory() as tmp:
-        for i in range(rounds):
-            for mode in ("plain", "secure"):
-                runs[mode].append(one(root, bin_dir, os.path.join(tmp, "%s-%d" % (mode, i)), mode == "secure"))
+    runs = alternate(root, bin_dir, rounds, "clean", clean_figures)
     figures = {}
     for mode in ("plain", "secure"):
         for i, f in enumerate(runs[mode]):

@@ -190,7 +190,7 @@ int unusedParticipantId(int domain, const RtpsPorts& p, const std::string& dir, 
   for (int id = 0; id <= max_id; ++id) {
     const int meta = p.metaUnicast(domain, id), user = p.userUnicast(domain, id);
     if (meta > 65535 || user > 65535) return -1;
-    if (shmPortFileExists(dir, meta) || shmPortFileExists(dir, user)) continue;
+    if (!dir.empty() && (shmPortFileExists(dir, meta) || shmPortFileExists(dir, user))) continue;
     if (udpPortFree(meta) && udpPortFree(user)) return id;
   }
   return -1;

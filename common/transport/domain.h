@@ -70,6 +70,9 @@ int domainOfShmPort(const std::string& file_name);
 // while every live peer keeps writing into the removed one it still has
 // mapped (eProsima/Fast-DDS#4728, fixed after 2.9). About one restart in
 // twelve never heard its peers again, and the vehicle drifted on zero thrust.
+// dir "": a participant without shared memory, for which the port files
+// do not matter (topside.xml; issue #13: in the two-namespace rig the
+// vehicle's port files are in the same /dev/shm).
 int unusedParticipantId(int domain, const RtpsPorts& ports = {}, const std::string& dir = "/dev/shm", int max_id = 119);
 
 // Held from choosing a participant id until the participant exists (its

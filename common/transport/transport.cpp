@@ -19,6 +19,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
 
 #include <arpa/inet.h>
@@ -449,7 +450,12 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
     ports.participant_gain = static_cast<int>(pp.participantIDGain);
     ports.meta_unicast_offset = static_cast<int>(pp.offsetd1);
     ports.user_unicast_offset = static_cast<int>(pp.offsetd3);
-    qos.wire_protocol().participant_id = unusedParticipantId(options_.domain, ports);
+    // Shared memory's port files matter only to a participant that uses it.
+    bool shm = qos.transport().use_builtin_transports;
+    for (const auto& t : qos.transport().user_transports) {
+      if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) shm = true;
+    }
+    qos.wire_protocol().participant_id = unusedParticipantId(options_.domain, ports, shm ? "/dev/shm" : "");
   }
   applyAddresses(&qos, options_);
   applyPrivacyProperties(&qos);

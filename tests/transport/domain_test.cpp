@@ -65,6 +65,10 @@ TEST(ParticipantId, NoPortThatHasAPortFileOrAUdpSocketIsReused) {
   EXPECT_EQ(unusedParticipantId(domain, p, dir.path().string()), 2);
   // None left: the caller lets Fast DDS choose.
   EXPECT_EQ(unusedParticipantId(domain, p, dir.path().string(), 1), -1);
+  // A participant without shared memory (dir ""; topside.xml) ignores the
+  // port files: only the UDP ports decide (issue #13, the two-namespace rig
+  // shares one /dev/shm).
+  EXPECT_EQ(unusedParticipantId(domain, p, ""), 0);
   EXPECT_EQ(p.metaUnicast(150, 0), 44910);  // the ports a run on domain 150 was seen to use
   EXPECT_EQ(p.userUnicast(150, 6), 44923);
 }
