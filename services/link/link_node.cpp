@@ -1,5 +1,8 @@
 #include "services/link/link_node.h"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
 #include <spdlog/spdlog.h>
 
 #include <memory>
@@ -71,6 +74,21 @@ class RelayOf : public Relay {
   long long relayed_ = 0;
 };
 
+// This computer's IPv4 addresses, "name address" each, for the message.
+std::vector<std::pair<std::string, std::string>> localAddresses() {
+  std::vector<std::pair<std::string, std::string>> out;
+  ifaddrs* list = nullptr;
+  if (getifaddrs(&list) != 0) return out;
+  for (ifaddrs* i = list; i != nullptr; i = i->ifa_next) {
+    if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET) continue;
+    char buf[INET_ADDRSTRLEN] = {};
+    inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(i->ifa_addr)->sin_addr, buf, sizeof buf);
+    out.emplace_back(i->ifa_name, buf);
+  }
+  freeifaddrs(list);
+  return out;
+}
+
 }  // namespace
 
 void addLinkOptions(CLI::App* app, LinkOptions* o) {
@@ -95,6 +113,22 @@ transport::ParticipantOptions linkParticipantOptions(const std::string& name, co
   if (p.interfaces.empty()) {
     throw transport::TransportError(
         "no address of this computer on the link: give --link-interface ADDR or HOLDFAST_LINK_INTERFACE (deploy/systemd/vehicle.env)");
+  }
+  // Fast DDS binds nothing for an allow-listed address no interface has,
+  // and the bridge would wait forever, silently: say so instead (systemd
+  // restarts it until the interface is up).
+  const auto local = localAddresses();
+  for (const std::string& a : p.interfaces) {
+    bool found = false;
+    std::string have;
+    for (const auto& [dev, addr] : local) {
+      found = found || addr == a;
+      have += (have.empty() ? "" : ", ") + dev + " " + addr;
+    }
+    if (!found) {
+      throw transport::TransportError("--link-interface " + a + " is not an address of this computer (it has: " + have +
+                                      "); is the link's interface up?");
+    }
   }
   return p;
 }

@@ -427,6 +427,13 @@ TEST(Link, MissingAddressesAndTopsideAddressesOnTheVehicleProfileAreNamedErrors)
   EXPECT_EQ(no_peer.exit_code, 2) << no_peer.output;
   EXPECT_NE(no_peer.output.find("--link-peer"), std::string::npos) << no_peer.output;
   EXPECT_NE(no_peer.output.find("HOLDFAST_LINK_PEERS"), std::string::npos) << no_peer.output;
+  // An interface address this computer does not have (192.0.2.0/24 is
+  // TEST-NET-1): Fast DDS would bind nothing and the bridge wait forever.
+  const auto no_iface = runCommand(binary("holdfast-link") + " --config " + config + " --dds-profile " + vehicle_xml +
+                                   " --link-peer 192.0.2.1 --link-interface 192.0.2.77 --ready-timeout 1");
+  EXPECT_EQ(no_iface.exit_code, 2) << no_iface.output;
+  EXPECT_NE(no_iface.output.find("--link-interface 192.0.2.77 is not an address of this computer"), std::string::npos)
+      << no_iface.output;
   // A vehicle process given the topside's address (an old vehicle.env):
   // refused, naming the profile and where the link's address belongs.
   const auto old_env = runCommand("HOLDFAST_DDS_PEERS=10.0.0.1 " + binary("holdfast-disturbance") + " --config " + config +
