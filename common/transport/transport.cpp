@@ -24,6 +24,7 @@
 
 #include <arpa/inet.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
@@ -33,7 +34,6 @@
 #include <optional>
 #include <set>
 #include <sstream>
-#include <algorithm>
 
 #include "common/transport/security.h"
 #include "idl/ActuatorCommandPubSubTypes.h"
@@ -307,7 +307,6 @@ bool isIPv4(const std::string& a) {
   in_addr tmp{};
   return inet_pton(AF_INET, a.c_str(), &tmp) == 1;
 }
-
 
 // Initial peers and the interface allow-list of the profile's UDPv4
 // transport, from the deployment (addresses are not QoS: they come from the
