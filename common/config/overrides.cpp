@@ -17,7 +17,13 @@ std::vector<double> parseVector(const std::string& flag, const std::string& text
     char* end = nullptr;
     errno = 0;
     const double v = std::strtod(item.c_str(), &end);
-    if (item.empty() || end == item.c_str() || *end != '\0' || errno == ERANGE || !std::isfinite(v)) {
+    // ERANGE on underflow (a subnormal such as 1e-310) is still a finite
+    // number; only overflow is out of range (issue #16).
+    const bool parsed = !item.empty() && end != item.c_str() && *end == '\0';
+    if (parsed && errno == ERANGE && std::isinf(v)) {
+      throw ConfigError("command line " + flag + " = '" + text + "': '" + item + "' is out of range for a double");
+    }
+    if (!parsed || !std::isfinite(v)) {
       throw ConfigError("command line " + flag + " = '" + text + "': '" + item + "' is not a finite number");
     }
     out.push_back(v);

@@ -216,6 +216,13 @@ void checkRelations(const LoadedConfig& lc) {
              "+-pi/2 (paper E13)");
       }
     }
+    // At least one control step (issue #16: a duration under one sample
+    // period was accepted and ran a run of zero steps).
+    if (s.duration_s() < c.control().sample_period_s()) {
+      fail(lc, {{fsc, i}, {field(ds, "duration_s"), -1}}, formatDouble(s.duration_s()),
+           "is shorter than one control step (control.sample_period_s = " + formatDouble(c.control().sample_period_s()) +
+               "): the run would have no steps");
+    }
     const auto& d = s.disturbance();
     const auto* fdist = field(ds, "disturbance");
     const auto* dd = Disturbance::descriptor();

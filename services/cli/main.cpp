@@ -2,8 +2,41 @@
 // 0 success, 1 the command ran and found a problem, 2 bad input (flag or file).
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "services/cli/commands.h"
+#include "services/common/service.h"
+
+namespace {
+
+// CLI11 2.1 answers an unknown word where a subcommand is required with "A
+// subcommand is required", naming neither the word nor the choices (issue
+// #16). Walks argv down the subcommand tree and names both.
+std::string unknownSubcommand(CLI::App& root, int argc, char** argv) {
+  CLI::App* app = &root;
+  std::string path = "holdfast";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.empty() || word[0] == '-') return "";  // a flag: CLI11's own messages apply from here
+    const auto subs = app->get_subcommands([](CLI::App*) { return true; });
+    if (subs.empty()) return "";
+    CLI::App* next = nullptr;
+    std::string names;
+    for (CLI::App* s : subs) {
+      if (s->check_name(word)) next = s;
+      names += (names.empty() ? "" : ", ") + s->get_name();
+    }
+    if (next == nullptr) {
+      return path + ": unknown subcommand '" + (word.size() > 64 ? word.substr(0, 64) + "..." : word) + "' (the subcommands: " +
+             names + ")";
+    }
+    app = next;
+    path += " " + next->get_name();
+  }
+  return "";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"Holdfast: dynamic positioning with LBMPC (use it through tools/holdfast)"};
@@ -18,6 +51,11 @@ int main(int argc, char** argv) {
   holdfast::cli::addReplayCommand(app, commands);
   holdfast::cli::addOperatorCommands(app, commands);
   holdfast::cli::addShmCommands(app, commands);
+  holdfast::service::strictNumbers(&app);
+  if (const std::string why = unknownSubcommand(app, argc, argv); !why.empty()) {
+    std::fprintf(stderr, "%s\n", why.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -495,7 +495,9 @@ void addSilCommand(CLI::App& root, std::vector<Command>& out) {
   s->add_option("--link-interface", f->link_interfaces,
                 "This computer's IPv4 address on the link (default $HOLDFAST_LINK_INTERFACE)")
       ->delimiter(',');
-  s->add_option("--stall-timeout", f->stall_timeout_s, "Stop when no step completes for this long, s")->capture_default_str();
+  s->add_option("--stall-timeout", f->stall_timeout_s, "Stop when no step completes for this long, s")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   out.push_back({s, [f] { return runSil(*f); }});
 }
 

@@ -52,7 +52,15 @@ void applySchedulingOrWarn(const std::string& service, const CommonOptions& o);
 
 void addCommonOptions(CLI::App* app, CommonOptions* o);
 
-// Parses argv; on a bad flag prints CLI11's message and exits 2; --help exits 0.
+// Every numeric option of `app` and its subcommands (CLI11 type INT, UINT or
+// FLOAT) takes only a complete decimal number that fits its type: CLI11 2.1
+// alone accepts "" as 0, clamps 99999999999999999999 to the largest value,
+// reads 010 as octal and 0x10 as hex, and takes "nan" (issue #16). The
+// error names the flag and the value.
+void strictNumbers(CLI::App* app);
+
+// Parses argv (numbers strictly, strictNumbers); on a bad flag prints
+// CLI11's message and exits 2; --help exits 0.
 void parseOrExit(CLI::App& app, int argc, char** argv);
 
 // Loads and validates the config named by --config; on error prints the

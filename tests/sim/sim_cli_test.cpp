@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "tests/support/process.h"
 #include "tests/support/temp_dir.h"
@@ -55,7 +57,16 @@ TEST(SimCli, BadFlagsExitTwoNamingTheFlag) {
       {"--initial 1,2,3", "--initial = '1,2,3': expected 6 comma-separated numbers, got 3"},
       {"--initial 1,2,x,0,0,0", "'x' is not a finite number"},
       {"--mass-scale -1", "--mass-scale: scenario[0].mass_scale = -1: must be greater than 0"},
-      {"--duration nan", "--duration = nan: must be finite"},
+      {"--duration nan", "--duration: 'nan' is not a finite number"},
+      // Issue #16: numbers are read whole, in range, decimal, and a run has steps.
+      {"--seed 99999999999999999999", "--seed: '99999999999999999999' is out of range for a 64-bit integer"},
+      {"--seed ''", "--seed: '' is not a number"},
+      {"--seed 0x10", "--seed: '0x10' is not a decimal integer"},
+      {"--horizon 5x", "--horizon: '5x' is not a decimal integer"},
+      {"--mass-scale 1e999", "--mass-scale: '1e999' is out of range for a double"},
+      {"--initial 1e999,0,0,0,0,0", "'1e999' is out of range for a double"},
+      {"--duration 0.001", "duration_s = 0.001: is shorter than one control step (control.sample_period_s = 0.02)"},
+      {"--duration 1e-310", "is shorter than one control step"},
       {"--scenario storm", "--scenario = 'storm': no such scenario"},
       {"--initial 0,0,0,0,1.5,0", "pitch must stay within +-1.4 rad"},
       {"--frobnicate", "frobnicate"},
@@ -64,6 +75,41 @@ TEST(SimCli, BadFlagsExitTwoNamingTheFlag) {
     const auto r = runCommand(sim(runs, c.args));
     EXPECT_EQ(r.exit_code, 2) << c.args << ": " << r.output;
     EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.args << ": " << r.output;
+  }
+}
+
+TEST(SimCli, ASeedWithLeadingZerosIsDecimalAndASubnormalIsANumber) {
+  testing::TempDir runs;
+  // CLI11 alone reads 010 as octal 8.
+  const auto a = runCommand(sim(runs, "--duration 0.2 --json --seed 010"), false);
+  ASSERT_EQ(a.exit_code, 0) << a.output;
+  const auto pos = a.output.find("\"output_dir\":\"");
+  ASSERT_NE(pos, std::string::npos) << a.output;
+  std::ifstream cfg(a.output.substr(pos + 14, a.output.find('"', pos + 14) - pos - 14) + "/config.pbtxt");
+  const std::string text((std::istreambuf_iterator<char>(cfg)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("seed: 10\n"), std::string::npos) << text.substr(0, 2000);
+  EXPECT_EQ(text.find("seed: 8\n"), std::string::npos);
+  // 1e-310 is subnormal, finite: a valid start position, not "not finite".
+  const auto b = runCommand(sim(runs, "--duration 0.2 --initial 1e-310,0,0,0,0,0"));
+  EXPECT_EQ(b.exit_code, 0) << b.output;
+}
+
+TEST(Cli, AnUnknownSubcommandIsNamedWithTheChoices) {
+  for (const char* args : {"config frobnicate", "log frobnicate x.lcm", "frobnicate"}) {
+    const auto r = runCommand(binary("holdfast-cli") + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.output;
+    EXPECT_NE(r.output.find("unknown subcommand 'frobnicate' (the subcommands: "), std::string::npos) << args << ": " << r.output;
+  }
+  const auto r = runCommand(binary("holdfast-cli") + " config frobnicate");
+  EXPECT_NE(r.output.find("holdfast config: unknown subcommand"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("check"), std::string::npos) << r.output;
+}
+
+TEST(Cli, SilRefusesAStallTimeoutThatIsNotPositive) {
+  for (const char* v : {"0", "-1", "nan"}) {
+    const auto r = runCommand(binary("holdfast-cli") + " sil --no-plot --duration 1 --stall-timeout " + v);
+    EXPECT_EQ(r.exit_code, 2) << v << ": " << r.output;
+    EXPECT_NE(r.output.find("--stall-timeout"), std::string::npos) << v << ": " << r.output;
   }
 }
 
