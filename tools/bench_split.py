@@ -71,9 +71,10 @@ def main():
         json.dump(figures, fh)
     note = ("deploy/netns/split-test clean case: 40 s of real-time LBMPC on the vehicle side (plant, disturbance, "
             "controller, allocator, vehicle logger, the sil supervisor's recorder; vehicle.xml, shared memory among "
-            "them) and the topside logger and monitor across a veth pair (topside.xml, UDPv4), one operator "
+            "them; holdfast-link their one participant on the link) and the station and monitor across a veth pair "
+            "(topside.xml, UDPv4), one operator "
             "setpoint. Secure: every participant on both sides with DDS Security (PKI-DH, Access-Permissions, "
-            "AES-GCM-GMAC; governance encrypts discovery, liveliness and data; make-pki). Plain and secure runs "
+            "AES-GCM-GMAC; make-pki's governance: every RTPS message encrypted whole, issue #13). Plain and secure runs "
             "alternate in one invocation. Latency: the plant's state publish to the allocator's actuator command "
             "arriving back, per step. CPU: user + system time of each vehicle process over its whole life (wait4; "
             "discovery, the handshakes and shutdown included), divided by the 40 s of stepping, in % of one core.")
