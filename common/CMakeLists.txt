@@ -1,7 +1,7 @@
 # Libraries with no main(). model/ and control/ hold the math: no DDS, no
 # files, no clocks.
 
-add_library(holdfast_util STATIC util/json.cpp)
+add_library(holdfast_util STATIC util/json.cpp util/output_file.cpp)
 target_include_directories(holdfast_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_util PRIVATE holdfast_warnings)
 

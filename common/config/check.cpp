@@ -27,6 +27,9 @@ ConfigCheck checkConfig(const LoadedConfig& loaded, const std::string& scenario_
   r.file = loaded.file();
   const ScenarioSpec sc = scenario(c, scenario_name);
   r.scenario = sc.name;
+  for (const auto& s : c.scenario()) {
+    if (s.name() == sc.name) r.work = runWork(c, s);
+  }
   const Actuators act = actuators(c);
   (void)operations(c);  // throws on an empty setpoint box
   r.thrusters = act.count();
@@ -238,6 +241,13 @@ std::string toText(const ConfigCheck& r) {
   o << "  (b) turning allowed: " << r.translation_distance_m << " m at up to " << r.max_translational_force_n
     << " N -> lower_bound_turning_s = " << r.lower_bound_turning_s << " s\n";
   o << "      no controller can settle faster than this.\n";
+  o << "\nWork of the run (limits: " << kMaxRunMemoryBytes / (1 << 30) << " GiB, " << kMaxRunComputeS / 3600 << " h)\n";
+  o << "  " << r.work.steps << " steps";
+  if (r.work.optimizer) {
+    o << "; a solve at max_iterations takes up to " << r.work.solve_worst_s * 1e3
+      << " ms (modelled), so at most " << r.work.compute_worst_s << " s of solving";
+  }
+  o << "; about " << r.work.memory_bytes / (1 << 20) << " MiB held for the run\n";
   for (const auto& n : r.notes) o << "\nnote: " << n << "\n";
   if (r.problems.empty()) {
     o << "\nresult: usable\n";
@@ -286,6 +296,10 @@ std::string toJson(const ConfigCheck& r) {
   j.field("translation_distance_m", r.translation_distance_m);
   j.field("max_translational_force_n", r.max_translational_force_n);
   j.field("lower_bound_turning_s", r.lower_bound_turning_s);
+  j.key("work").beginObject().field("steps", r.work.steps).field("optimizer", r.work.optimizer);
+  j.field("solve_worst_s", r.work.solve_worst_s).field("compute_worst_s", r.work.compute_worst_s);
+  j.field("memory_bytes", r.work.memory_bytes).field("max_memory_bytes", kMaxRunMemoryBytes);
+  j.field("max_compute_s", kMaxRunComputeS).endObject();
   j.field("usable", r.problems.empty());
   j.key("problems").array(r.problems);
   j.key("notes").array(r.notes);

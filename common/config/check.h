@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "common/config/loader.h"
 #include "common/config/setup.h"
 
 namespace holdfast::config {
@@ -54,6 +55,8 @@ struct ConfigCheck {
   double translation_distance_m = 0.0;
   double max_translational_force_n = 0.0;
   double lower_bound_turning_s = 0.0;                 // (b)
+  // The work the scenario implies, and its limits (issue #16).
+  RunWork work;
   // Why the configuration cannot work as configured (exit 1); empty when usable.
   std::vector<std::string> problems;
   std::vector<std::string> notes;

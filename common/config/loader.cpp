@@ -9,6 +9,8 @@
 #include <set>
 #include <sstream>
 
+#include <sys/stat.h>
+
 #include "common/util/format.h"
 
 namespace holdfast::config {
@@ -41,7 +43,7 @@ class CollectErrors : public pb::io::ErrorCollector {
   void AddError(int line, pb::io::ColumnNumber column, const std::string& message) override {
     if (first_.empty()) {
       first_ = file_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": " +
-               message;
+               printable(message, 200);
     }
   }
   void AddWarning(int, pb::io::ColumnNumber, const std::string&) override {}
@@ -52,14 +54,39 @@ class CollectErrors : public pb::io::ErrorCollector {
   std::string first_;
 };
 
+// What a path that is not a regular file is, for a message.
+std::string fileKind(const struct stat& st) {
+  if (S_ISDIR(st.st_mode)) return "a directory";
+  if (S_ISFIFO(st.st_mode)) return "a FIFO";
+  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "a device";
+  if (S_ISSOCK(st.st_mode)) return "a socket";
+  return "not a regular file";
+}
+
+constexpr long long kMaxConfigBytes = 4 << 20;  // a profile is a few kB of text
+
 std::string readFile(const std::string& path) {
+  // Regular files only: a directory read as empty text, and a FIFO blocked
+  // the command forever (issue #16).
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) {
+    throw ConfigError("cannot read config file '" + printable(path, 200) + "': " + std::strerror(errno));
+  }
+  if (!S_ISREG(st.st_mode)) {
+    throw ConfigError("cannot read config file '" + printable(path, 200) + "': it is " + fileKind(st) +
+                      ", not a configuration file");
+  }
+  if (st.st_size > kMaxConfigBytes) {
+    throw ConfigError("cannot read config file '" + printable(path, 200) + "': " + std::to_string(st.st_size) +
+                      " bytes; a configuration is text of at most " + std::to_string(kMaxConfigBytes) + " bytes");
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    throw ConfigError("cannot read config file '" + path + "': " + std::strerror(errno));
+    throw ConfigError("cannot read config file '" + printable(path, 200) + "': " + std::strerror(errno));
   }
   std::ostringstream ss;
   ss << in.rdbuf();
-  if (in.bad()) throw ConfigError("cannot read config file '" + path + "': read error");
+  if (in.bad()) throw ConfigError("cannot read config file '" + printable(path, 200) + "': read error");
   return ss.str();
 }
 
@@ -184,13 +211,23 @@ void resolveScenarioBases(LoadedConfig* lc) {
   std::vector<Scenario> resolved;
   for (const auto& s : *scenarios) {
     std::vector<const Scenario*> chain{&s};
+    constexpr size_t kMaxScenarioDepth = 16;
+    const auto names = [&chain](const Scenario* last) {
+      std::string out;
+      for (const Scenario* c : chain) out += quoteValue(c->name()) + " -> ";
+      return out + quoteValue(last->name());
+    };
     while (chain.back()->has_base()) {
       const Scenario* b = find(chain.back()->base());
-      if (b == nullptr || chain.size() > 16 ||
-          std::find(chain.begin(), chain.end(), b) != chain.end()) {
-        throw ConfigError(lc->file() + ": scenario \"" + chain.back()->name() + "\": base = \"" +
-                          chain.back()->base() + "\": " +
-                          (b == nullptr ? "no scenario has this name" : "scenario bases form a cycle"));
+      const std::string at = lc->file() + ": scenario " + quoteValue(chain.back()->name()) + ": base = " +
+                             quoteValue(chain.back()->base()) + ": ";
+      if (b == nullptr) throw ConfigError(at + "no scenario has this name");
+      if (std::find(chain.begin(), chain.end(), b) != chain.end()) {
+        throw ConfigError(at + "scenario bases form a cycle (" + names(b) + ")");
+      }
+      if (chain.size() >= kMaxScenarioDepth) {
+        throw ConfigError(at + "scenario bases nested deeper than " + std::to_string(kMaxScenarioDepth) + " (from " +
+                          quoteValue(s.name()) + ")");
       }
       chain.push_back(b);
     }
@@ -246,17 +283,26 @@ std::string profilePath(const std::string& profile) {
 
 LoadedConfig loadConfig(const std::string& path) {
   LoadedConfig loaded;
-  std::set<std::string> seen;
+  std::vector<std::string> seen;  // canonical paths, in order
   std::string file = path;
-  constexpr int kMaxDepth = 8;
-  for (int depth = 0;; ++depth) {
-    const std::string canonical = std::filesystem::weakly_canonical(file).string();
-    if (!seen.insert(canonical).second) {
-      throw ConfigError(loaded.layers.back().file + ": base profile cycle through '" + file + "'");
+  constexpr size_t kMaxDepth = 8;
+  const auto chainText = [&loaded](const std::string& last) {
+    std::string out;
+    for (const auto& l : loaded.layers) out += l.file + " -> ";
+    return out + last;
+  };
+  for (;;) {
+    std::error_code ec;
+    std::string canonical = std::filesystem::weakly_canonical(file, ec).string();
+    if (ec) canonical = file;  // readFile below names the problem
+    if (std::find(seen.begin(), seen.end(), canonical) != seen.end()) {
+      throw ConfigError(loaded.layers.back().file + ": base profiles form a cycle (" + chainText(file) + ")");
     }
-    if (depth >= kMaxDepth) {
-      throw ConfigError(file + ": base profiles nested deeper than " + std::to_string(kMaxDepth));
+    if (seen.size() >= kMaxDepth) {
+      throw ConfigError(loaded.layers.back().file + ": base profiles nested deeper than " + std::to_string(kMaxDepth) +
+                        " (" + chainText(file) + ")");
     }
+    seen.push_back(canonical);
     loaded.layers.push_back(parseLayer(readFile(file), file));
     const Config& msg = *loaded.layers.back().message;
     if (!msg.has_base()) break;
@@ -264,16 +310,16 @@ LoadedConfig loadConfig(const std::string& path) {
     if (base.empty() || base.find('/') != std::string::npos || base.find("..") != std::string::npos) {
       const auto* f = Config::descriptor()->FindFieldByName("base");
       const auto loc = loaded.layers.back().tree->GetLocation(f, -1);
-      throw ConfigError(file + ":" + std::to_string(loc.line + 1) + ": base = \"" + base +
-                        "\": must be a profile name in the same directory");
+      throw ConfigError(file + ":" + std::to_string(loc.line + 1) + ": base = " + quoteValue(base) +
+                        ": must be a profile name in the same directory");
     }
     const std::filesystem::path dir = std::filesystem::path(file).parent_path();
     const std::string next = (dir / (base + ".pbtxt")).string();
-    if (!std::filesystem::exists(next)) {
+    if (!std::filesystem::exists(next, ec)) {
       const auto* f = Config::descriptor()->FindFieldByName("base");
       const auto loc = loaded.layers.back().tree->GetLocation(f, -1);
-      throw ConfigError(file + ":" + std::to_string(loc.line + 1) + ": base = \"" + base +
-                        "\": no such profile (" + next + ")");
+      throw ConfigError(file + ":" + std::to_string(loc.line + 1) + ": base = " + quoteValue(base) +
+                        ": no such profile (" + next + ")");
     }
     file = next;
   }

@@ -78,4 +78,22 @@ std::string configDirectory();
 // Validates `loaded.merged` (throws ConfigError); loadConfig calls it.
 void validate(const LoadedConfig& loaded);
 
+// The work one scenario of a configuration implies (issue #16: a config that
+// validated could make `sim` allocate without bound or run for hours).
+// Validation refuses a scenario past either limit, naming the field.
+struct RunWork {
+  double steps = 0;               // duration_s / sample_period_s
+  bool optimizer = false;         // the controller solves (mpc, lmpc, lbmpc)
+  double solve_worst_s = 0;       // one solve at max_iterations, by the modelled solve time
+  double compute_worst_s = 0;     // steps * solve_worst_s
+  double memory_bytes = 0;        // steps * kStepBytes: what a run holds per step
+};
+// Per step: the run's record (sim::StepRecord, about 1.4 kB, checked by a
+// static_assert in common/sim) and, in `sil`, the step's samples as
+// assembled from DDS. Measured: see docs/config.md.
+inline constexpr double kStepBytes = 4096;
+inline constexpr double kMaxRunMemoryBytes = 4.0 * (1ull << 30);
+inline constexpr double kMaxRunComputeS = 24 * 3600.0;
+RunWork runWork(const Config& c, const Scenario& s);
+
 }  // namespace holdfast::config

@@ -1,5 +1,7 @@
 #include "common/config/setup.h"
 
+#include "common/util/format.h"
+
 namespace holdfast::config {
 
 namespace {
@@ -222,7 +224,7 @@ control::PidGains pidGains(const Config& c) {
 control::ControllerOptions controllerOptions(const Config& c) {
   control::ControllerOptions o;
   if (!control::parseControllerKind(c.control().controller(), &o.kind)) {
-    throw ConfigError("control.controller = \"" + c.control().controller() + "\": unknown controller");
+    throw ConfigError("control.controller = " + quoteValue(c.control().controller()) + ": unknown controller");
   }
   const Actuators act = actuators(c);
   o.model = controllerModel(c);
@@ -236,8 +238,8 @@ control::ControllerOptions controllerOptions(const Config& c) {
   o.law.integral_limit = vec6(law.integral_limit());
   o.law.integral_zone = vec6(law.integral_zone());
   if (!control::parseFeedforward(law.disturbance_feedforward(), &o.feedforward)) {
-    throw ConfigError("control.secondary_law.disturbance_feedforward = \"" + law.disturbance_feedforward() +
-                      "\": unknown");
+    throw ConfigError("control.secondary_law.disturbance_feedforward = " + quoteValue(law.disturbance_feedforward()) +
+                      ": unknown");
   }
   o.observer_bandwidth_rad_s = law.observer_bandwidth_rad_s();
   const Mpc& m = c.control().mpc();
@@ -316,7 +318,7 @@ ScenarioSpec scenario(const Config& c, const std::string& name) {
   }
   std::string list;
   for (const auto& n : scenarioNames(c)) list += (list.empty() ? "" : ", ") + n;
-  throw ConfigError("scenario \"" + want + "\" does not exist; the configuration has: " + list);
+  throw ConfigError("scenario " + quoteValue(want) + " does not exist; the configuration has: " + list);
 }
 
 ops::OperationsSpec operations(const Config& c) {
@@ -379,8 +381,8 @@ ops::FailsafeSpec failsafe(const Config& c) {
     r.enabled = rules[i]->enabled();
     r.timeout_s = rules[i]->timeout_s();
     if (!ops::parseAction(rules[i]->action(), &r.action)) {
-      throw ConfigError(std::string("failsafe.") + ops::triggerName(static_cast<ops::Trigger>(i)) + ".action = \"" +
-                        rules[i]->action() + "\" is not one of hold, goto, surface, disarm");
+      throw ConfigError(std::string("failsafe.") + ops::triggerName(static_cast<ops::Trigger>(i)) + ".action = " +
+                        quoteValue(rules[i]->action()) + " is not one of hold, goto, surface, disarm");
     }
   }
   for (int i = 0; i < 3; ++i) {

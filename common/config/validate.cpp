@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "common/config/loader.h"
+#include "common/config/setup.h"
 #include "common/util/format.h"
 
 namespace holdfast::config {
@@ -65,7 +66,7 @@ void checkScalar(const LoadedConfig& lc, const pb::Message& m, const FieldPath& 
         std::stringstream ss(o.GetExtension(choices));
         for (std::string w; std::getline(ss, w, '|');) allowed.insert(w);
         if (!allowed.count(v)) {
-          fail(lc, path, "\"" + v + "\"", "must be one of " + o.GetExtension(choices));
+          fail(lc, path, quoteValue(v), "must be one of " + o.GetExtension(choices));
         }
       }
       break;
@@ -165,12 +166,12 @@ void checkRelations(const LoadedConfig& lc) {
              "[0, 0, 0]", "a thruster direction must be a non-zero vector");
       }
       if ((t.position_m_size() > 0) == (t.position_arms_size() > 0)) {
-        fail(lc, {{fact, -1}, {fgeo, -1}, {fth, i}}, "\"" + t.name() + "\"",
+        fail(lc, {{fact, -1}, {fgeo, -1}, {fth, i}}, quoteValue(t.name()),
              "give exactly one of position_m and position_arms");
       }
       if (!names.insert(t.name()).second) {
         fail(lc, {{fact, -1}, {fgeo, -1}, {fth, i}, {field(Thruster::descriptor(), "name"), -1}},
-             "\"" + t.name() + "\"", "thruster names must be unique");
+             quoteValue(t.name()), "thruster names must be unique");
       }
     }
   }
@@ -204,7 +205,7 @@ void checkRelations(const LoadedConfig& lc) {
     const auto& s = c.scenario(i);
     const auto* ds = Scenario::descriptor();
     if (s.name().empty() || !names.insert(s.name()).second) {
-      fail(lc, {{fsc, i}, {field(ds, "name"), -1}}, "\"" + s.name() + "\"",
+      fail(lc, {{fsc, i}, {field(ds, "name"), -1}}, quoteValue(s.name()),
            "scenario names must be non-empty and unique");
     }
     for (const char* which : {"initial_eta", "setpoint_eta"}) {
@@ -236,17 +237,70 @@ void checkRelations(const LoadedConfig& lc) {
     }
   }
   if (!names.count(c.default_scenario())) {
-    fail(lc, {{field(dc, "default_scenario"), -1}}, "\"" + c.default_scenario() + "\"",
+    fail(lc, {{field(dc, "default_scenario"), -1}}, quoteValue(c.default_scenario()),
          "no scenario has this name");
+  }
+}
+
+// The limits of RunWork, for every scenario.
+void checkWork(const LoadedConfig& lc) {
+  const Config& c = lc.merged;
+  const auto* dc = Config::descriptor();
+  const auto* fctl = field(dc, "control");
+  const auto* fmpc = field(Control::descriptor(), "mpc");
+  for (int i = 0; i < c.scenario_size(); ++i) {
+    const RunWork w = runWork(c, c.scenario(i));
+    const auto* ds = Scenario::descriptor();
+    if (w.memory_bytes > kMaxRunMemoryBytes) {
+      fail(lc, {{field(dc, "scenario"), i}, {field(ds, "duration_s"), -1}}, formatDouble(c.scenario(i).duration_s()) + " s",
+           "at control.sample_period_s = " + formatDouble(c.control().sample_period_s()) + " s this is " +
+               formatDouble(std::round(w.steps)) + " steps, and a run holds about " +
+               formatShort(w.memory_bytes / (1 << 30)) + " GiB for them (at most " +
+               formatDouble(kMaxRunMemoryBytes / (1 << 30)) + " GiB): shorten the scenario or lengthen the sample period");
+    }
+    if (w.compute_worst_s > kMaxRunComputeS) {
+      const auto& m = c.control().mpc();
+      fail(lc, {{fctl, -1}, {fmpc, -1}, {field(Mpc::descriptor(), "max_iterations"), -1}},
+           std::to_string(m.max_iterations()),
+           "with horizon " + std::to_string(m.horizon()) + ", one solve can take up to " + formatShort(w.solve_worst_s) +
+               " s (the modelled solve time, control.mpc.modelled_iteration_s), so scenario " + quoteValue(c.scenario(i).name()) +
+               "'s " + formatDouble(std::round(w.steps)) + " steps can take " + formatShort(w.compute_worst_s / 3600) +
+               " h (at most " + formatDouble(kMaxRunComputeS / 3600) + " h): lower max_iterations or horizon, or shorten the scenario");
+    }
   }
 }
 
 }  // namespace
 
+RunWork runWork(const Config& c, const Scenario& s) {
+  RunWork w;
+  const double dt = c.control().sample_period_s();
+  w.steps = dt > 0 ? std::ceil(s.duration_s() / dt) : 0.0;
+  const std::string& k = c.control().controller();
+  w.optimizer = k == "mpc" || k == "lmpc" || k == "lbmpc";
+  if (w.optimizer) {
+    const auto& m = c.control().mpc();
+    int thrusters = 0;
+    try {
+      thrusters = actuators(c).count();
+    } catch (const ConfigError&) {
+      thrusters = 6;  // a broken actuation section is named by its own check
+    }
+    control::SolveTimeModel model;
+    model.iteration_s = m.modelled_iteration_s();
+    model.size_exponent = m.modelled_size_exponent();
+    w.solve_worst_s = model.at(m.max_iterations(), m.horizon(), thrusters);
+  }
+  w.compute_worst_s = w.steps * w.solve_worst_s;
+  w.memory_bytes = w.steps * kStepBytes;
+  return w;
+}
+
 void validate(const LoadedConfig& loaded) {
   FieldPath path;
   checkMessage(loaded, loaded.merged, path);
   checkRelations(loaded);
+  checkWork(loaded);
 }
 
 }  // namespace holdfast::config

@@ -5,11 +5,16 @@
 #include <cstdlib>
 #include <memory>
 
+#include "common/config/loader.h"
 #include "common/control/allocator.h"
 #include "common/model/disturbance.h"
 #include "common/sim/operator.h"
 
 namespace holdfast::sim {
+
+// config::kStepBytes (the work validation bounds) covers a step's record.
+static_assert(sizeof(StepRecord) + 16 * sizeof(bool) <= config::kStepBytes / 2,
+              "a step record outgrew config::kStepBytes: raise it (and docs/config.md)");
 
 using config::Settling;
 

@@ -43,7 +43,15 @@ LogReader::LogReader(const std::string& path) {
   if (::stat(path.c_str(), &st) != 0) {
     throw std::runtime_error("cannot open log '" + path + "': " + std::strerror(errno));
   }
-  if (S_ISDIR(st.st_mode)) throw std::runtime_error("cannot open log '" + path + "': it is a directory");
+  // Regular files only (issue #16: a FIFO blocked every log command forever).
+  if (!S_ISREG(st.st_mode)) {
+    const char* kind = S_ISDIR(st.st_mode)                           ? "a directory"
+                       : S_ISFIFO(st.st_mode)                        ? "a FIFO"
+                       : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
+                       : S_ISSOCK(st.st_mode)                        ? "a socket"
+                                                                     : "not a regular file";
+    throw std::runtime_error("cannot open log '" + path + "': it is " + kind + ", not a log file");
+  }
   f_ = std::fopen(path.c_str(), "rb");
   if (f_ == nullptr) throw std::runtime_error("cannot open log '" + path + "': " + std::strerror(errno));
   report_.bytes_total = static_cast<uint64_t>(st.st_size);
@@ -53,10 +61,27 @@ LogReader::~LogReader() {
   if (f_ != nullptr) std::fclose(f_);
 }
 
+const unsigned char* LogReader::view(uint64_t pos, size_t n, size_t* available) {
+  if (pos + n > report_.bytes_total) return nullptr;
+  if (pos < cache_pos_ || pos + n > cache_pos_ + cache_.size()) {
+    const size_t len = static_cast<size_t>(std::min<uint64_t>(std::max<size_t>(n, kWindowBytes), report_.bytes_total - pos));
+    cache_.resize(len);
+    if (fseeko(f_, static_cast<off_t>(pos), SEEK_SET) != 0 || std::fread(cache_.data(), 1, len, f_) != len) {
+      cache_.clear();
+      cache_pos_ = 0;
+      return nullptr;
+    }
+    cache_pos_ = pos;
+  }
+  if (available != nullptr) *available = static_cast<size_t>(cache_pos_ + cache_.size() - pos);
+  return cache_.data() + (pos - cache_pos_);
+}
+
 bool LogReader::readAt(uint64_t pos, void* buf, size_t n) {
-  if (pos + n > report_.bytes_total) return false;
-  if (fseeko(f_, static_cast<off_t>(pos), SEEK_SET) != 0) return false;
-  return std::fread(buf, 1, n, f_) == n;
+  const unsigned char* p = view(pos, n, nullptr);
+  if (p == nullptr) return false;
+  std::memcpy(buf, p, n);
+  return true;
 }
 
 void LogReader::problem(const std::string& p) {
@@ -67,19 +92,22 @@ bool LogReader::resync(uint64_t from, const std::string& why) {
   problem("offset " + std::to_string(from) + ": " + why);
   ++report_.resyncs;
   const unsigned char sync[4] = {0xED, 0xA1, 0xDA, 0x01};
-  std::vector<unsigned char> buf(1 << 16);
+  // Scans what the cache holds from `from` on, reading the file only past
+  // its end: damage made of many sync words costs a few bytes each, not a
+  // window each (issue #16: 10 MB of them took 26 s).
   uint64_t pos = from + 1;
   while (pos + 4 <= report_.bytes_total) {
-    const size_t n = static_cast<size_t>(std::min<uint64_t>(buf.size(), report_.bytes_total - pos));
-    if (!readAt(pos, buf.data(), n)) break;
-    for (size_t i = 0; i + 4 <= n; ++i) {
-      if (std::memcmp(buf.data() + i, sync, 4) == 0) {
-        report_.bytes_skipped += pos + i - from;
-        pos_ = pos + i;
-        return true;
-      }
+    size_t n = 0;
+    const unsigned char* p = view(pos, 4, &n);
+    if (p == nullptr) break;
+    const void* hit = memmem(p, n, sync, 4);
+    if (hit != nullptr) {
+      const uint64_t at = pos + static_cast<uint64_t>(static_cast<const unsigned char*>(hit) - p);
+      report_.bytes_skipped += at - from;
+      pos_ = at;
+      return true;
     }
-    pos += n > 3 ? n - 3 : n;  // a sync word may straddle two chunks
+    pos += n - 3;  // a sync word may straddle the end of the window
   }
   report_.bytes_skipped += report_.bytes_total - from;
   pos_ = report_.bytes_total;

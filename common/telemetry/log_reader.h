@@ -55,12 +55,19 @@ class LogReader {
   const ReadReport& report() const { return report_; }
 
  private:
+  // The file's bytes [pos, pos + n) from a window cached in memory, read
+  // again only when they are not in it; *available: bytes from pos to the
+  // window's end. nullptr past the end of the file.
+  const unsigned char* view(uint64_t pos, size_t n, size_t* available);
   bool readAt(uint64_t pos, void* buf, size_t n);
   // Moves pos_ to the next sync word after `from`; false if there is none.
   bool resync(uint64_t from, const std::string& why);
   void problem(const std::string& p);
 
+  static constexpr size_t kWindowBytes = 1 << 20;
   std::FILE* f_ = nullptr;
+  std::vector<unsigned char> cache_;
+  uint64_t cache_pos_ = 0;
   uint64_t pos_ = 0;
   ReadReport report_;
 };

@@ -54,7 +54,10 @@ bool LogWriter::emit(const std::string& channel, int64_t timestamp_us, const std
   ev.datalen = static_cast<int32_t>(payload.size());
   ev.channel = const_cast<char*>(channel.data());
   ev.data = const_cast<char*>(payload.data());
-  if (lcm_eventlog_write_event(log_, &ev) != 0) return false;
+  if (lcm_eventlog_write_event(log_, &ev) != 0) {
+    noteError(errno);
+    return false;
+  }
   bytes_ += 28 + static_cast<long long>(channel.size() + payload.size());
   last_ts_ = timestamp_us;
   return true;
@@ -79,15 +82,29 @@ void LogWriter::writeStats(const LoggerStats& stats, int64_t timestamp_us) {
   emit(kLoggerChannel, timestamp_us, s.SerializeAsString());
 }
 
-void LogWriter::flush() {
-  if (log_ != nullptr) std::fflush(log_->f);
+void LogWriter::noteError(int err) {
+  ++write_failures_;
+  if (error_.empty()) error_ = "cannot write log '" + current_ + "': " + (err != 0 ? std::strerror(err) : "write error");
 }
 
-void LogWriter::close() {
-  if (log_ == nullptr) return;
-  std::fflush(log_->f);
+bool LogWriter::flush() {
+  if (log_ == nullptr) return false;
+  // A buffered write fails here, not in fwrite (disk full: issue #16).
+  errno = 0;
+  if (std::fflush(log_->f) != 0 || std::ferror(log_->f) != 0) {
+    noteError(errno);
+    std::clearerr(log_->f);
+    return false;
+  }
+  return true;
+}
+
+bool LogWriter::close() {
+  if (log_ == nullptr) return error_.empty();
+  const bool ok = flush();
   lcm_eventlog_destroy(log_);
   log_ = nullptr;
+  return ok && error_.empty();
 }
 
 }  // namespace holdfast::telemetry

@@ -28,8 +28,12 @@ class LogWriter {
   // One event; false when the write failed (disk full): the caller counts it.
   bool write(const std::string& channel, int64_t timestamp_us, const std::string& payload);
   void writeStats(const LoggerStats& stats, int64_t timestamp_us);
-  void flush();
-  void close();
+  // False when a write failed (disk full, I/O error): error() says which
+  // file and why, failures() how many writes or flushes failed.
+  bool flush();
+  bool close();
+  const std::string& error() const { return error_; }
+  long long failures() const { return write_failures_; }
   const std::string& currentFile() const { return current_; }
   const std::vector<std::string>& files() const { return files_; }
   long long bytes() const { return bytes_; }
@@ -38,6 +42,7 @@ class LogWriter {
   void open(int index);
   bool emit(const std::string& channel, int64_t timestamp_us, const std::string& payload);
   std::string pathFor(int index) const;
+  void noteError(int err);
 
   std::string path_;
   long long max_bytes_;
@@ -48,6 +53,8 @@ class LogWriter {
   long long bytes_ = 0;
   int index_ = 0;
   int64_t last_ts_ = 0;
+  std::string error_;  // the first write error
+  long long write_failures_ = 0;
 };
 
 int64_t nowMicros();  // system clock, us since the UNIX epoch (LCM's convention)

@@ -14,6 +14,7 @@
 #include "common/config/overrides.h"
 #include "common/sim/closed_loop.h"
 #include "common/sim/report.h"
+#include "common/util/output_file.h"
 #include "services/cli/commands.h"
 #include "services/cli/run_common.h"
 
@@ -149,8 +150,7 @@ int runCompare(const CompareFlags& f) {
     p.row.m = r.metrics;
     p.row.plant_failed = r.plant_failed;
     p.row.csv = dir + "/runs/" + p.row.suite + "-" + p.row.scenario + "-" + p.row.feedforward + "-" + p.row.controller + ".csv";
-    std::ofstream out(p.row.csv);
-    sim::writeCsv(out, r.steps, p.setup.thruster_names);
+    writeCsvFile(p.row.csv, r.steps, p.setup.thruster_names);
     std::fprintf(stderr, "\rholdfast compare: [%2zu/%zu] %-9s %-8s %-8s %-6s settle %-7s iae %-7s fallbacks %lld\n", k, total,
                  p.row.suite.c_str(), p.row.scenario.c_str(), p.row.feedforward.c_str(), p.row.controller.c_str(),
                  fmtOpt(r.metrics.settle_time_s).c_str(), fmt(r.metrics.iae).c_str(), r.metrics.fallback_count);
@@ -159,7 +159,8 @@ int runCompare(const CompareFlags& f) {
 
   // CSV
   {
-    std::ofstream csv(dir + "/compare.csv");
+    OutputFile file(dir + "/compare.csv");
+    std::ostream& csv = file.stream();
     csv << "suite,scenario,feedforward,controller,settle_time_s,paper_claim,settle_over_min_time_bound,"
            "settle_over_lower_bound_turning,final_pos_err_m,final_att_err_rad,iae,iae_pos,iae_att,"
            "thrust_impulse_ns,max_abs_u,fallback_count,deadline_misses,solve_ms_p50,solve_ms_p99,"
@@ -175,6 +176,7 @@ int runCompare(const CompareFlags& f) {
           << (r.m.solve_ms_p99 ? fmt(*r.m.solve_ms_p99, 3) : "") << "," << fmt(r.m.hold_err_h_p95_m.value_or(NAN), 4) << ","
           << fmt(r.m.nav_err_h_p95_m.value_or(NAN), 4) << "," << fmt(r.m.thrust_tv_per_s.value_or(NAN), 2) << "," << r.csv << "\n";
     }
+    file.commit();
   }
 
   // Markdown, one table per scenario and feedforward, with a verdict.

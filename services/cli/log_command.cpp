@@ -11,7 +11,9 @@
 #include "common/config/loader.h"
 #include "common/config/setup.h"
 #include "common/sim/report.h"
+#include "common/util/format.h"
 #include "common/util/json.h"
+#include "common/util/output_file.h"
 #include "services/cli/commands.h"
 #include "services/cli/log_data.h"
 #include "services/cli/run_common.h"
@@ -21,6 +23,29 @@ namespace holdfast::cli {
 namespace pb = google::protobuf;
 
 namespace {
+
+// File names for the channels' CSVs: '/' becomes '_'. Two channels whose
+// names map to the same file ("a/b" and "a_b"), or one that would be
+// steps.csv, get a numbered name instead of overwriting each other (issue
+// #16), and the export says so.
+class CsvNames {
+ public:
+  std::string fileFor(const std::string& channel) {
+    std::string stem = channel;
+    for (char& ch : stem) {
+      if (ch == '/') ch = '_';
+    }
+    std::string name = stem + ".csv";
+    for (int k = 2; !used_.insert(name).second; ++k) name = stem + "~" + std::to_string(k) + ".csv";
+    if (name != stem + ".csv") notes_.push_back("channel " + quoteValue(channel) + " is in " + name + " (" + stem + ".csv is another's)");
+    return name;
+  }
+  const std::vector<std::string>& notes() const { return notes_; }
+
+ private:
+  std::set<std::string> used_{"steps.csv"};
+  std::vector<std::string> notes_;
+};
 
 struct LogFlags {
   std::string log;
@@ -165,16 +190,21 @@ int runExport(const LogFlags& f) {
     for (const auto& [c, t] : telemetry::channelTypes()) types.emplace(c, t);
     decoder.setChannelTypes(types);
   }
-  std::map<std::string, std::unique_ptr<std::ofstream>> csv;
-  std::ofstream jsonl;
+  // Every file through OutputFile (issue #16): a write that fails fails the
+  // command, naming the file (main() makes a WriteError exit 1), and the
+  // files are renamed into place only when all of them are whole.
+  std::map<std::string, std::unique_ptr<OutputFile>> csv;  // by channel
+  CsvNames csv_names;
+  std::unique_ptr<OutputFile> jsonl_file;
   if (!f.jsonl.empty()) {
-    jsonl.open(f.jsonl);
-    if (!jsonl) {
-      std::fprintf(stderr, "holdfast log export: cannot write %s\n", f.jsonl.c_str());
-      return 2;
-    }
+    jsonl_file = std::make_unique<OutputFile>(f.jsonl);
   } else {
-    std::filesystem::create_directories(f.csv_dir);
+    std::error_code ec;
+    std::filesystem::create_directories(f.csv_dir, ec);
+    if (ec || !std::filesystem::is_directory(f.csv_dir)) {
+      throw WriteError("cannot write " + printable(f.csv_dir, 200) + ": " +
+                       (ec ? ec.message() : std::string("it exists and is not a directory")));
+    }
   }
   long long written = 0, skipped = 0;
   for (const auto& file : d.files) {
@@ -192,19 +222,17 @@ int runExport(const LogFlags& f) {
         o.always_print_primitive_fields = true;
         o.preserve_proto_field_names = true;
         (void)pb::util::MessageToJsonString(*m, &body, o);
-        jsonl << "{\"t_us\":" << ev.timestamp_us << ",\"event\":" << ev.eventnum << ",\"channel\":"
+        jsonl_file->stream() << "{\"t_us\":" << ev.timestamp_us << ",\"event\":" << ev.eventnum << ",\"channel\":"
               << JsonWriter::escape(ev.channel) << ",\"message\":" << body << "}\n";
       } else {
         if (ev.channel == telemetry::kRunChannel) continue;  // config text does not fit a CSV row
-        auto& out = csv[ev.channel];
+        auto& file = csv[ev.channel];
         const pb::Descriptor* desc = m->GetDescriptor();
         const pb::Reflection* refl = m->GetReflection();
-        if (!out) {
-          std::string name = ev.channel;
-          for (char& ch : name) {
-            if (ch == '/') ch = '_';
-          }
-          out = std::make_unique<std::ofstream>(f.csv_dir + "/" + name + ".csv");
+        const bool created = !file;
+        if (created) file = std::make_unique<OutputFile>(f.csv_dir + "/" + csv_names.fileFor(ev.channel));
+        std::ostream* out = &file->stream();
+        if (created) {
           *out << "t_us";
           for (int i = 0; i < desc->field_count(); ++i) {
             const auto* fd = desc->field(i);
@@ -252,9 +280,11 @@ int runExport(const LogFlags& f) {
     model::State fin;
     bool have_final = false;
     const auto recs = d.steps->records(-1, model::Vec6::Zero(), true, &fin, &have_final);
-    std::ofstream out(f.csv_dir + "/steps.csv");
-    sim::writeCsv(out, recs, names);
+    writeCsvFile(f.csv_dir + "/steps.csv", recs, names);
   }
+  for (auto& [channel, file] : csv) file->commit();
+  if (jsonl_file) jsonl_file->commit();
+  for (const auto& note : csv_names.notes()) std::fprintf(stderr, "holdfast log export: %s\n", note.c_str());
   std::fprintf(stderr, "holdfast log export: %lld events to %s%s\n", written, f.jsonl.empty() ? f.csv_dir.c_str() : f.jsonl.c_str(),
                skipped ? (" (" + std::to_string(skipped) + " undecodable, skipped)").c_str() : "");
   return 0;
@@ -293,10 +323,7 @@ int runPlot(const LogFlags& f) {
   const auto recs = d.steps->records(-1, sc.setpoint_eta, optimizer, &fin, &have_final);
   const std::string base = f.out.empty() ? f.log.substr(0, f.log.rfind(".lcm")) : f.out.substr(0, f.out.rfind(".png"));
   const std::string csv = base + ".steps.csv", summary = base + ".summary.json", png = base + ".png";
-  {
-    std::ofstream out(csv);
-    sim::writeCsv(out, recs, names);
-  }
+  writeCsvFile(csv, recs, names);
   sim::RunInfo info;
   info.run_id = d.run.run_id();
   info.mode = d.run.mode();

@@ -72,6 +72,7 @@ LogData readLog(const std::string& path) {
           if (d.have_run) {
             try {
               n = config::actuators(config::loadConfigText(d.run.config_text(), "log").merged).count();
+              d.thrusters_from = "the run's configuration";
             } catch (const std::exception&) {
             }
           }
@@ -154,8 +155,9 @@ LogData readLog(const std::string& path) {
     d.reports.push_back(reader.report());
   }
   if (!d.steps) d.steps = std::make_unique<service::StepAssembler>(d.thrusters > 0 ? d.thrusters : 16);
-  if (!d.have_run && thrusters_seen > 0) {
+  if (d.thrusters_from.empty() && thrusters_seen > 0) {
     d.thrusters = thrusters_seen;
+    d.thrusters_from = "its thrust commands";
     d.steps->setThrusters(thrusters_seen);
   }
   return d;

@@ -42,6 +42,10 @@ struct LogData {
   long long events = 0;
   long long undecodable = 0;
   int thrusters = 0;
+  // Where `thrusters` came from: "the run's configuration", "its thrust
+  // commands", or "" when the log holds neither (then it is a default, and
+  // replay refuses to use it).
+  std::string thrusters_from;
   bool readable() const { return events > 0; }
 };
 

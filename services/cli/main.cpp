@@ -4,6 +4,7 @@
 #include <exception>
 #include <string>
 
+#include "common/util/output_file.h"
 #include "services/cli/commands.h"
 #include "services/common/service.h"
 
@@ -66,10 +67,21 @@ int main(int argc, char** argv) {
     app.exit(e);
     return 2;
   }
+  std::string name = "holdfast";
   try {
     for (auto& c : commands) {
-      if (c.app->parsed()) return c.run();
+      if (!c.app->parsed()) continue;
+      std::string words;
+      for (const CLI::App* a = c.app; a != nullptr && a != &app; a = a->get_parent()) {
+        words = a->get_name() + (words.empty() ? "" : " " + words);
+      }
+      name = "holdfast " + words;
+      return c.run();
     }
+  } catch (const holdfast::WriteError& e) {
+    // An output that could not be written whole (issue #16): the command failed.
+    std::fprintf(stderr, "%s: %s\n", name.c_str(), e.what());
+    return 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "holdfast: %s\n", e.what());
     return 2;

@@ -19,6 +19,7 @@
 #include "common/telemetry/schema.h"
 #include "common/transport/transport.h"
 #include "common/util/json.h"
+#include "common/util/output_file.h"
 #include "services/cli/commands.h"
 #include "services/cli/log_data.h"
 #include "services/cli/run_common.h"
@@ -327,8 +328,14 @@ int intoController(const ReplayFlags& f, const LogData& d, const NavigatorReplay
     return 2;
   }
   const int n = static_cast<int>(co.s.cols());
+  if (d.thrusters_from.empty()) {
+    std::fprintf(stderr, "holdfast replay: %s has neither run metadata (holdfast.run) nor thrust commands: how many "
+                         "thrusters it drove is unknown, and nothing it recorded can be compared\n", f.log.c_str());
+    return 2;
+  }
   if (n != d.thrusters) {
-    std::fprintf(stderr, "holdfast replay: the configuration has %d thrusters, the log %d\n", n, d.thrusters);
+    std::fprintf(stderr, "holdfast replay: the configuration has %d thrusters, the log %d (from %s)\n", n, d.thrusters,
+                 d.thrusters_from.c_str());
     return 2;
   }
   if (!recorded && f.jobs > 1) {
@@ -439,7 +446,8 @@ int intoController(const ReplayFlags& f, const LogData& d, const NavigatorReplay
   if (f.plot && !series.empty()) {
     const std::string base = f.log.substr(0, f.log.rfind(".lcm"));
     const std::string csv = base + ".replay.csv";
-    std::ofstream out(csv);
+    OutputFile file(csv);
+    std::ostream& out = file.stream();
     out << "step,t";
     for (int i = 0; i < n; ++i) out << ",recorded_" << i;
     for (int i = 0; i < n; ++i) out << ",replayed_" << i;
@@ -450,7 +458,7 @@ int intoController(const ReplayFlags& f, const LogData& d, const NavigatorReplay
       for (int i = 0; i < n; ++i) out << "," << rep(i);
       out << "\n";
     }
-    out.close();
+    file.commit();
     plot_path = base + ".replay.png";
     const std::string cmd = "'" + pythonInterpreter() + "' '" + sourcePath("tools/plot_replay.py") + "' '" + csv + "' '" +
                             plot_path + "' '" + (recorded ? std::string("recorded configuration") : f.config_file) + "'";

@@ -11,6 +11,8 @@
 #include <fstream>
 #include <random>
 
+#include "common/util/output_file.h"
+
 namespace holdfast::cli {
 
 namespace {
@@ -120,10 +122,13 @@ std::string pythonInterpreter() {
   return "/usr/bin/python3";  // Debian's, with python3-matplotlib (toolchain-notes.md)
 }
 
-bool writeText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  return static_cast<bool>(out);
+void writeText(const std::string& path, const std::string& text) { writeFile(path, text); }
+
+void writeCsvFile(const std::string& path, const std::vector<sim::StepRecord>& steps,
+                  const std::vector<std::string>& thruster_names) {
+  OutputFile out(path);
+  sim::writeCsv(out.stream(), steps, thruster_names);
+  out.commit();
 }
 
 bool plotRun(const std::string& csv, const std::string& summary_json, const std::string& png) {

@@ -49,6 +49,11 @@ std::string makeRunDir(const std::string& id);
 bool plotRun(const std::string& csv, const std::string& summary_json, const std::string& png);
 std::string pythonInterpreter();
 std::string sourcePath(const std::string& rel);
-bool writeText(const std::string& path, const std::string& text);
+// The whole text to `path`; throws holdfast::WriteError naming the file
+// (main() makes that exit 1).
+void writeText(const std::string& path, const std::string& text);
+// sim::writeCsv to `path`, the same way.
+void writeCsvFile(const std::string& path, const std::vector<sim::StepRecord>& steps,
+                  const std::vector<std::string>& thruster_names);
 
 }  // namespace holdfast::cli

@@ -269,13 +269,12 @@ int runSil(const SilFlags& f) {
     return 1;
   }
   {
-    std::ofstream pids(dir + "/pids.json");
     JsonWriter j;
     j.beginObject();
     j.field("holdfast-sil", static_cast<long long>(getpid()));
     for (const auto& ch : sup.children()) j.field(ch.name, static_cast<long long>(ch.pid));
     j.endObject();
-    pids << j.str() << "\n";
+    writeText(dir + "/pids.json", j.str() + "\n");
   }
   std::fprintf(stderr, "holdfast sil: run %s on DDS domain %d, %s; logs in %s\n", info.run_id.c_str(), domain,
                f.realtime ? "real time (50 Hz)" : "lockstep", dir.c_str());
@@ -426,14 +425,8 @@ int runSil(const SilFlags& f) {
   const std::string extra = x.str().substr(1, x.str().size() - 2);  // fields to add to the summary
 
   const std::string csv = dir + "/sim.csv", summary = dir + "/summary.json";
-  {
-    std::ofstream out(csv);
-    sim::writeCsv(out, records, setup.thruster_names);
-  }
-  if (!f.run.csv.empty()) {
-    std::ofstream out(f.run.csv);
-    sim::writeCsv(out, records, setup.thruster_names);
-  }
+  writeCsvFile(csv, records, setup.thruster_names);
+  if (!f.run.csv.empty()) writeCsvFile(f.run.csv, records, setup.thruster_names);
   const std::string json = sim::summaryJson(info, m, extra);
   writeText(summary, json + "\n");
   if (!f.run.no_plot && !records.empty()) plotRun(csv, summary, dir + "/plot.png");

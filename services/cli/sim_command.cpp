@@ -44,14 +44,8 @@ int runSim(const RunFlags& f) {
   const std::string dir = makeRunDir(info.run_id);
   info.output_dir = dir;
   const std::string csv = dir + "/sim.csv", summary = dir + "/summary.json";
-  {
-    std::ofstream out(csv);
-    sim::writeCsv(out, r.steps, setup.thruster_names);
-  }
-  if (!f.csv.empty()) {
-    std::ofstream out(f.csv);
-    sim::writeCsv(out, r.steps, setup.thruster_names);
-  }
+  writeCsvFile(csv, r.steps, setup.thruster_names);
+  if (!f.csv.empty()) writeCsvFile(f.csv, r.steps, setup.thruster_names);
   writeText(dir + "/config.pbtxt", lc.mergedText());
   const std::string json = sim::summaryJson(info, r.metrics);
   writeText(summary, json + "\n");

@@ -22,9 +22,10 @@ std::vector<sim::StepRecord> StepAssembler::records(long long total, const model
   std::vector<bool> healthy(static_cast<size_t>(n_), true);
   model::ThrustVec held = model::ThrustVec::Zero(n_);  // real time: the plant holds the last command
   if (total < 0) total = newest_;
-  for (long long k = 0; k < total; ++k) {
-    const auto s = states_.find(k);
-    if (s == states_.end()) continue;  // not published (the run ended early)
+  // Only the steps the states hold (issue #16: a log with one state at step
+  // 2^31 made this walk every step up to it).
+  for (auto s = states_.lower_bound(0); s != states_.end() && s->first < total; ++s) {
+    const long long k = s->first;
     sim::StepRecord r;
     r.step = k;
     r.t = s->second.sim_time_s();

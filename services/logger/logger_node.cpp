@@ -134,13 +134,16 @@ int runLogger(const LoggerNodeOptions& o) {
       last_stats = now;
     }
     if (now - last_flush >= flush_every) {
-      writer->flush();  // at most flush_ms of data can be lost to a crash
+      // At most flush_ms of data can be lost to a crash. A failed flush
+      // (disk full) is said at once, and makes the logger exit 1.
+      if (!writer->flush() && writer->failures() == 1) spdlog::error("{}: {}; events are being lost", name, writer->error());
       last_flush = now;
     }
   }
   for (auto& c : channels) c.written += c.drain(to_log);
   const auto [written, dropped] = stats("close");
-  writer->close();
+  const bool whole = writer->close();
+  if (!whole) spdlog::error("{}: {} ({} failed writes): the log is incomplete", name, writer->error(), writer->failures());
 
   JsonWriter j;
   j.beginObject();
@@ -151,7 +154,7 @@ int runLogger(const LoggerNodeOptions& o) {
   j.endObject();
   j.endObject();
   announceStats(name, j.str());
-  return 0;
+  return whole ? 0 : 1;
 }
 
 }  // namespace holdfast::service

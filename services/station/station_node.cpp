@@ -491,7 +491,7 @@ int runStation(const StationOptions& o) {
       next_view = now + std::chrono::milliseconds(100);
     }
     if (log && now >= next_flush) {
-      log->flush();
+      if (!log->flush() && log->failures() == 1) spdlog::error("{}: {}; events are being lost", name, log->error());
       next_flush = now + std::chrono::milliseconds(100);
     }
     if (log && now >= next_stats) {
@@ -507,7 +507,7 @@ int runStation(const StationOptions& o) {
   if (log) {
     const tel::LoggerStats s = service::channelStats(channels, "close");
     log->writeStats(s, tel::nowMicros());
-    log->close();
+    if (!log->close()) spdlog::error("{}: {} ({} failed writes): the log is incomplete", name, log->error(), log->failures());
     written = s.written();
     dropped = s.dropped();
   }
