@@ -23,6 +23,19 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(holdfast_warnings INTERFACE -Wno-maybe-uninitialized)
 endif()
 
+# The fuzz build (issue #16; tools/holdfast fuzz makes it in build-fuzz/):
+# clang, and every library instrumented for libFuzzer with AddressSanitizer
+# and UndefinedBehaviorSanitizer. Only the harnesses of tests/fuzz are built.
+option(HOLDFAST_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
+if(HOLDFAST_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "HOLDFAST_FUZZ needs clang (CXX=clang++), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -gline-tables-only)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
 
@@ -33,4 +46,8 @@ find_package(GTest REQUIRED)
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(services)
-add_subdirectory(tests)
+if(HOLDFAST_FUZZ)
+  add_subdirectory(tests/fuzz)
+else()
+  add_subdirectory(tests)
+endif()

@@ -1,11 +1,13 @@
 find_package(CLI11 REQUIRED)
 
-# `holdfast-cli`: the subcommands behind tools/holdfast that run in one process.
-add_executable(holdfast_cli
+# `holdfast-cli`: the subcommands behind tools/holdfast that run in one
+# process. The library is its command line and commands (the fuzzer parses
+# the same tree); the executable is main().
+add_library(holdfast_cli_lib STATIC
+  cli/app.cpp
   cli/compare_command.cpp
   cli/config_command.cpp
   cli/log_command.cpp
-  cli/main.cpp
   cli/operator_command.cpp
   cli/recorder.cpp
   cli/replay_command.cpp
@@ -14,9 +16,13 @@ add_executable(holdfast_cli
   cli/shm_command.cpp
   cli/sim_command.cpp
   cli/supervisor.cpp)
+target_link_libraries(holdfast_cli_lib
+  PUBLIC holdfast_station_lib holdfast_logdata holdfast_sim holdfast_service holdfast_telemetry holdfast_config holdfast_util CLI11::CLI11
+  PRIVATE holdfast_warnings)
+target_compile_definitions(holdfast_cli_lib PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(holdfast_cli cli/main.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
-target_link_libraries(holdfast_cli PRIVATE holdfast_station_lib holdfast_logdata holdfast_sim holdfast_service holdfast_telemetry holdfast_config holdfast_util CLI11::CLI11 holdfast_warnings)
-target_compile_definitions(holdfast_cli PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(holdfast_cli PRIVATE holdfast_cli_lib holdfast_warnings)
 
 # Shared by the service mains: flags, config, participant, signals, READY/STATS.
 find_package(spdlog REQUIRED)

@@ -79,6 +79,28 @@ holdfast_test(holdfast_fuzz_test LABEL fuzz
   SOURCES telemetry/fuzz_test.cpp
   LIBS holdfast_logdata)
 
+# The libFuzzer harnesses of tests/fuzz: their corpora (seeds and every
+# crash found) through the same code in this build, as regression tests...
+holdfast_test(holdfast_fuzz_corpus_test LABEL unit
+  SOURCES fuzz/corpus_test.cpp fuzz/log_reader_fuzz.cpp fuzz/config_fuzz.cpp fuzz/cli_fuzz.cpp fuzz/sample_fuzz.cpp
+  LIBS holdfast_cli_lib)
+# ...and a short run of each under libFuzzer (clang, ASan, UBSan; build-fuzz/,
+# made by the first test): a crash, a leak, an input slower than 10 s or a
+# process over 1 GiB fails it. `tools/holdfast fuzz --seconds 600` for long runs.
+set(HOLDFAST_FUZZ_SECONDS 30 CACHE STRING "seconds per fuzz target in the test suite")
+add_test(NAME Fuzz.build COMMAND ${PROJECT_SOURCE_DIR}/tools/holdfast fuzz --build-only)
+set_tests_properties(Fuzz.build PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_build TIMEOUT 3600)
+foreach(t log_reader config cli sample)
+  add_test(NAME Fuzz.${t} COMMAND ${PROJECT_SOURCE_DIR}/tools/holdfast fuzz ${t} --seconds ${HOLDFAST_FUZZ_SECONDS} --no-build)
+  set_tests_properties(Fuzz.${t} PROPERTIES LABELS fuzz FIXTURES_REQUIRED fuzz_build TIMEOUT 600)
+endforeach()
+
+# Issue #16: the bad input that hung, wrote nothing with exit 0, or named nothing.
+holdfast_test(holdfast_bad_input_test LABEL integration
+  SOURCES telemetry/bad_input_test.cpp
+  LIBS holdfast_telemetry holdfast_service)
+add_dependencies(holdfast_bad_input_test holdfast_cli)
+
 # holdfast log / replay on logs the real SIL writes.
 holdfast_test(holdfast_log_cli_test LABEL integration
   SOURCES telemetry/log_cli_test.cpp

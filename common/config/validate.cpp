@@ -242,6 +242,10 @@ void checkRelations(const LoadedConfig& lc) {
   }
 }
 
+std::string stepsText(double steps) {
+  return steps < 9e18 ? std::to_string(static_cast<long long>(steps)) : formatShort(steps);
+}
+
 // The limits of RunWork, for every scenario.
 void checkWork(const LoadedConfig& lc) {
   const Config& c = lc.merged;
@@ -254,7 +258,7 @@ void checkWork(const LoadedConfig& lc) {
     if (w.memory_bytes > kMaxRunMemoryBytes) {
       fail(lc, {{field(dc, "scenario"), i}, {field(ds, "duration_s"), -1}}, formatDouble(c.scenario(i).duration_s()) + " s",
            "at control.sample_period_s = " + formatDouble(c.control().sample_period_s()) + " s this is " +
-               formatDouble(std::round(w.steps)) + " steps, and a run holds about " +
+               stepsText(w.steps) + " steps, and a run holds about " +
                formatShort(w.memory_bytes / (1 << 30)) + " GiB for them (at most " +
                formatDouble(kMaxRunMemoryBytes / (1 << 30)) + " GiB): shorten the scenario or lengthen the sample period");
     }
@@ -264,7 +268,7 @@ void checkWork(const LoadedConfig& lc) {
            std::to_string(m.max_iterations()),
            "with horizon " + std::to_string(m.horizon()) + ", one solve can take up to " + formatShort(w.solve_worst_s) +
                " s (the modelled solve time, control.mpc.modelled_iteration_s), so scenario " + quoteValue(c.scenario(i).name()) +
-               "'s " + formatDouble(std::round(w.steps)) + " steps can take " + formatShort(w.compute_worst_s / 3600) +
+               "'s " + stepsText(w.steps) + " steps can take " + formatShort(w.compute_worst_s / 3600) +
                " h (at most " + formatDouble(kMaxRunComputeS / 3600) + " h): lower max_iterations or horizon, or shorten the scenario");
     }
   }

@@ -72,6 +72,7 @@ const unsigned char* LogReader::view(uint64_t pos, size_t n, size_t* available) 
       return nullptr;
     }
     cache_pos_ = pos;
+    report_.bytes_read += len;
   }
   if (available != nullptr) *available = static_cast<size_t>(cache_pos_ + cache_.size() - pos);
   return cache_.data() + (pos - cache_pos_);

@@ -38,6 +38,7 @@ struct ReadReport {
   bool torn_tail = false;         // the file ends inside an event
   uint64_t torn_bytes = 0;        // bytes of that last, incomplete event
   std::vector<std::string> problems;  // the first few, with offsets
+  uint64_t bytes_read = 0;        // read from the file, re-reads included (about bytes_total)
   bool readable() const { return events > 0; }
   std::string summary() const;     // one line
 };

@@ -35,6 +35,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/transport/checked_type.h"
 #include "common/transport/security.h"
 #include "idl/ActuatorCommandPubSubTypes.h"
 #include "idl/AllocatorStatusPubSubTypes.h"
@@ -78,7 +79,7 @@ struct TypeOf;
 #define HOLDFAST_TOPIC_TYPE(T) \
   template <>                  \
   struct TypeOf<T> {           \
-    using PubSub = T##PubSubType; \
+    using PubSub = CheckedType<T##PubSubType>; \
   };
 HOLDFAST_TOPIC_TYPE(VehicleState)
 HOLDFAST_TOPIC_TYPE(Disturbance)
@@ -544,8 +545,7 @@ struct Reader<T>::Impl : public dds::DataReaderListener {
   mutable std::mutex mutex;
   std::deque<std::pair<T, std::chrono::steady_clock::time_point>> queue;
   ReaderCounters counters;
-  bool have_last = false;
-  long long last_step = 0;
+  StepGate gate;
   std::atomic<int> matched{0};
   std::atomic<int> alive{0}, not_alive{0};
 
@@ -557,21 +557,11 @@ struct Reader<T>::Impl : public dds::DataReaderListener {
       if (!info.valid_data) continue;
       std::lock_guard<std::mutex> lock(mutex);
       ++counters.received;
-      if (!allFinite(sample)) {
-        ++counters.dropped_non_finite;
-        continue;
-      }
-      if (ordering == Ordering::kStrictStep) {
-        if (sample.step() < 0 || (have_last && sample.step() > last_step + kMaxStepJump)) {
-          ++counters.dropped_out_of_range;
-          continue;
-        }
-        if (have_last && sample.step() <= last_step) {
-          ++counters.dropped_out_of_order;
-          continue;
-        }
-        have_last = true;
-        last_step = sample.step();
+      switch (admit(sample, ordering, &gate)) {
+        case Verdict::kAccepted: break;
+        case Verdict::kNonFinite: ++counters.dropped_non_finite; continue;
+        case Verdict::kOutOfRange: ++counters.dropped_out_of_range; continue;
+        case Verdict::kOutOfOrder: ++counters.dropped_out_of_order; continue;
       }
       if (queue.size() >= capacity) {
         queue.pop_front();
@@ -653,7 +643,7 @@ ReaderCounters Reader<T>::counters() const {
 template <typename T>
 void Reader<T>::resetOrdering() {
   std::lock_guard<std::mutex> lock(impl_->mutex);
-  impl_->have_last = false;
+  impl_->gate.have_last = false;
 }
 
 template <typename T>
@@ -673,7 +663,20 @@ std::unique_ptr<Reader<T>> Participant::reader(const std::string& topic_name, co
   return std::make_unique<Reader<T>>(std::move(impl));
 }
 
+template <typename T>
+Verdict admit(const T& sample, Ordering ordering, StepGate* gate) {
+  if (!allFinite(sample)) return Verdict::kNonFinite;
+  if (ordering == Ordering::kStrictStep) {
+    if (sample.step() < 0 || (gate->have_last && sample.step() > gate->last_step + kMaxStepJump)) return Verdict::kOutOfRange;
+    if (gate->have_last && sample.step() <= gate->last_step) return Verdict::kOutOfOrder;
+    gate->have_last = true;
+    gate->last_step = sample.step();
+  }
+  return Verdict::kAccepted;
+}
+
 #define HOLDFAST_INSTANTIATE(T)                                                                                 \
+  template Verdict admit<T>(const T&, Ordering, StepGate*);                                                     \
   template class Writer<T>;                                                                                     \
   template class Reader<T>;                                                                                     \
   template std::unique_ptr<Writer<T>> Participant::writer<T>(const std::string&, const std::string&);            \

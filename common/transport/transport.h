@@ -178,4 +178,15 @@ std::vector<std::string> listFromEnvironment(const char* name);
 template <typename T>
 bool allFinite(const T& sample);
 
+// What a reader does with a sample it received: accepted, or which drop
+// (counted in ReaderCounters). The gate holds a strictly ordered reader's
+// last accepted step. Readers call this; so do the tests and the fuzzer.
+enum class Verdict { kAccepted, kNonFinite, kOutOfRange, kOutOfOrder };
+struct StepGate {
+  bool have_last = false;
+  long long last_step = 0;
+};
+template <typename T>
+Verdict admit(const T& sample, Ordering ordering, StepGate* gate);
+
 }  // namespace holdfast::transport

@@ -81,7 +81,7 @@ int runInfo(const LogFlags& f) {
   LogData d;
   int rc = 0;
   if (!load("info", f.log, &d, &rc)) return rc;
-  const double duration = static_cast<double>(d.last_us - d.first_us) * 1e-6;
+  const double duration = secondsBetween(d.first_us, d.last_us);
   uint64_t skipped = 0, torn = 0;
   bool torn_tail = false;
   for (const auto& r : d.reports) {
@@ -103,11 +103,11 @@ int runInfo(const LogFlags& f) {
     j.field("first_event_us", static_cast<long long>(d.first_us)).field("last_event_us", static_cast<long long>(d.last_us));
     j.field("events", d.events).field("duration_s", duration).field("undecodable", d.undecodable);
     j.field("bytes_skipped", static_cast<long long>(skipped)).field("torn_tail", torn_tail);
-    j.field("torn_bytes", static_cast<long long>(torn));
+    j.field("torn_bytes", static_cast<long long>(torn)).field("implausible_timestamps", d.implausible_timestamps);
     j.field("schema", d.have_schema).field("run_metadata", d.have_run);
     j.key("channels").beginObject();
     for (const auto& [name, ci] : d.channels) {
-      const double span = static_cast<double>(ci.last_us - ci.first_us) * 1e-6;
+      const double span = secondsBetween(ci.first_us, ci.last_us);
       j.key(name).beginObject().field("events", ci.events).field("undecodable", ci.undecodable);
       j.field("rate_hz", span > 0 ? static_cast<double>(ci.events - 1) / span : 0.0).endObject();
     }
@@ -143,7 +143,7 @@ int runInfo(const LogFlags& f) {
   std::printf("\n");
   std::printf("channels:\n");
   for (const auto& [name, ci] : d.channels) {
-    const double span = static_cast<double>(ci.last_us - ci.first_us) * 1e-6;
+    const double span = secondsBetween(ci.first_us, ci.last_us);
     std::printf("  %-40s %8lld events  %8.1f Hz%s\n", name.c_str(), ci.events,
                 span > 0 ? static_cast<double>(ci.events - 1) / span : 0.0,
                 ci.undecodable ? ("  (" + std::to_string(ci.undecodable) + " undecodable)").c_str() : "");
@@ -152,6 +152,10 @@ int runInfo(const LogFlags& f) {
     std::printf("logger:     %lld written, %lld dropped (last holdfast.logger event: %s)\n",
                 static_cast<long long>(d.logger_stats->written()), static_cast<long long>(d.logger_stats->dropped()),
                 d.logger_stats->reason().c_str());
+  }
+  if (d.implausible_timestamps > 0) {
+    std::printf("timestamps: %lld events have a receive time outside 1970..2100 (damaged): the duration and rates "
+                "above include them\n", d.implausible_timestamps);
   }
   std::printf("integrity:  %s\n", skipped == 0 && !torn_tail ? "intact" : "damaged (see above)");
   if (closed) {

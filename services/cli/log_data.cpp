@@ -23,6 +23,12 @@ std::vector<std::string> logFiles(const std::string& path) {
   return files;
 }
 
+double secondsBetween(int64_t a, int64_t b) {
+  return b > a ? static_cast<double>(static_cast<long double>(b) - static_cast<long double>(a)) * 1e-6 : 0.0;
+}
+
+bool plausibleTimestamp(int64_t us) { return us >= 0 && us < 4102444800LL * 1000000LL; }
+
 namespace {
 
 template <typename P, typename M>
@@ -43,11 +49,12 @@ LogData readLog(const std::string& path) {
     telemetry::LogReader reader(file);
     while (reader.next(&ev)) {
       ++d.events;
-      if (d.first_us == 0 || ev.timestamp_us < d.first_us) d.first_us = ev.timestamp_us;
-      d.last_us = std::max(d.last_us, ev.timestamp_us);
+      if (d.events == 1 || ev.timestamp_us < d.first_us) d.first_us = ev.timestamp_us;
+      if (d.events == 1 || ev.timestamp_us > d.last_us) d.last_us = ev.timestamp_us;
+      if (!plausibleTimestamp(ev.timestamp_us)) ++d.implausible_timestamps;
       ChannelInfo& ci = d.channels[ev.channel];
-      if (ci.events == 0) ci.first_us = ev.timestamp_us;
-      ci.last_us = ev.timestamp_us;
+      if (ci.events == 0 || ev.timestamp_us < ci.first_us) ci.first_us = ev.timestamp_us;
+      if (ci.events == 0 || ev.timestamp_us > ci.last_us) ci.last_us = ev.timestamp_us;
       ++ci.events;
       bool ok = true;
       if (ev.channel == telemetry::kSchemaChannel) {

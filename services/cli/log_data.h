@@ -19,8 +19,14 @@ namespace holdfast::cli {
 struct ChannelInfo {
   long long events = 0;
   long long undecodable = 0;
-  int64_t first_us = 0, last_us = 0;
+  int64_t first_us = 0, last_us = 0;  // the earliest and the latest receive time
 };
+
+// Seconds from a to b (b >= a), without the overflow of int64 b - a when
+// damage made the timestamps absurd (issue #16: a negative duration).
+double secondsBetween(int64_t a, int64_t b);
+// A receive time a Holdfast logger could have written: 1970 to 2100.
+bool plausibleTimestamp(int64_t us);
 
 struct LogData {
   std::vector<std::string> files;
@@ -38,7 +44,8 @@ struct LogData {
   // Issue #11: the sensor samples by the step they were delivered in, and
   // the plant's count of them (for replay --into-navigator).
   std::map<long long, service::SensorMessages> sensors;
-  int64_t first_us = 0, last_us = 0;
+  int64_t first_us = 0, last_us = 0;  // the earliest and the latest receive time
+  long long implausible_timestamps = 0;  // outside 1970..2100
   long long events = 0;
   long long undecodable = 0;
   int thrusters = 0;

@@ -6,6 +6,8 @@
 #include <google/protobuf/util/message_differencer.h>
 #include <lcm/eventlog.h>
 
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -299,6 +301,40 @@ TEST(LogDamage, AHugeLengthFieldIsNotAllocated) {
   const auto ev = readAll(path, &rep);
   EXPECT_EQ(ev.size(), 11u);  // that one event is lost, the rest is read
   EXPECT_GE(rep.resyncs, 1u);
+}
+
+// Issue #16: damage made of repeated sync words cost a re-read of a 64 KiB
+// window per sync word (10 MB of it took 26 s). The reader now reads each
+// byte about once, whatever the damage: counted, not timed.
+TEST(LogDamage, TenMegabytesOfSyncWordsAreReadOnceNotOnceAWindowPerWord) {
+  holdfast::testing::TempDir dir;
+  const std::string path = writeLog(dir, 50);
+  std::string bytes = slurp(path);
+  const size_t mid = bytes.find("\xED\xA1\xDA\x01", bytes.size() / 2);
+  ASSERT_NE(mid, std::string::npos);
+  std::string damage;
+  for (int i = 0; i < (10 << 20) / 4; ++i) damage += "\xED\xA1\xDA\x01";
+  bytes.insert(mid, damage);
+  spit(path, bytes);
+  ReadReport rep;
+  const auto ev = readAll(path, &rep);
+  EXPECT_EQ(ev.size(), 52u);  // schema, run and every state: the damage sits between two events
+  EXPECT_EQ(rep.bytes_skipped, damage.size());
+  EXPECT_LE(rep.bytes_read, 2 * rep.bytes_total) << rep.summary();
+}
+
+// A FIFO (or a device) is refused at once instead of blocking the command forever.
+TEST(LogDamage, AFifoIsRefusedNotWaitedOn) {
+  holdfast::testing::TempDir dir;
+  const std::string fifo = dir.file("fifo.lcm");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    LogReader r(fifo);
+    FAIL() << "a FIFO was opened as a log";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("fifo.lcm': it is a FIFO, not a log file"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(LogReader("/dev/null"), std::runtime_error);
 }
 
 TEST(LogDamage, NotALogAndEmptyFileReadNothingAndSaySo) {
