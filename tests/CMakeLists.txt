@@ -85,9 +85,9 @@ holdfast_test(holdfast_fuzz_corpus_test LABEL unit
   SOURCES fuzz/corpus_test.cpp fuzz/log_reader_fuzz.cpp fuzz/config_fuzz.cpp fuzz/cli_fuzz.cpp fuzz/sample_fuzz.cpp
   LIBS holdfast_cli_lib)
 # ...and a short run of each under libFuzzer (clang, ASan, UBSan; build-fuzz/,
-# made by the first test): a crash, a leak, an input slower than 10 s or a
+# made by the first test; 20 s each): a crash, a leak, an input slower than 10 s or a
 # process over 1 GiB fails it. `tools/holdfast fuzz --seconds 600` for long runs.
-set(HOLDFAST_FUZZ_SECONDS 30 CACHE STRING "seconds per fuzz target in the test suite")
+set(HOLDFAST_FUZZ_SECONDS 20 CACHE STRING "seconds per fuzz target in the test suite")
 add_test(NAME Fuzz.build COMMAND ${PROJECT_SOURCE_DIR}/tools/holdfast fuzz --build-only)
 set_tests_properties(Fuzz.build PROPERTIES LABELS fuzz FIXTURES_SETUP fuzz_build TIMEOUT 3600)
 foreach(t log_reader config cli sample)

@@ -79,13 +79,9 @@ def table_from_figures(data):
     return "\n".join(rows) + "\n"
 
 
-def main():
-    if len(sys.argv) < 5:
-        raise SystemExit(__doc__)
-    path, section, title, src = sys.argv[1:5]
-    note = sys.argv[5] if len(sys.argv) > 5 else ""
-    with open(src) as f:
-        data = json.load(f)
+def write_section(path, section, title, data, note=""):
+    """Replaces (or appends) one section of results.md with `data`: a Google
+    Benchmark JSON object or a dict of figures."""
     body = table_from_benchmark(data) if "benchmarks" in data else table_from_figures(data)
     try:
         rev = subprocess.run(["git", "-C", os.path.dirname(os.path.abspath(path)), "rev-parse", "--short", "HEAD"],
@@ -105,6 +101,16 @@ def main():
     new = pattern.sub(lambda _: text, old) if pattern.search(old) else old.rstrip("\n") + "\n\n" + text
     with open(path, "w") as f:
         f.write(new)
+
+
+def main():
+    if len(sys.argv) < 5:
+        raise SystemExit(__doc__)
+    path, section, title, src = sys.argv[1:5]
+    note = sys.argv[5] if len(sys.argv) > 5 else ""
+    with open(src) as f:
+        data = json.load(f)
+    write_section(path, section, title, data, note)
 
 
 if __name__ == "__main__":

@@ -88,11 +88,13 @@ struct RunWork {
   double compute_worst_s = 0;     // steps * solve_worst_s
   double memory_bytes = 0;        // steps * kStepBytes: what a run holds per step
 };
-// Per step: the run's record (sim::StepRecord, about 1.4 kB, checked by a
-// static_assert in common/sim) and, in `sil`, the step's samples as
-// assembled from DDS. Measured: see docs/config.md.
-inline constexpr double kStepBytes = 4096;
-inline constexpr double kMaxRunMemoryBytes = 4.0 * (1ull << 30);
+// Per step: what a run holds in memory until it ends. Measured with
+// /usr/bin/time (max RSS of 120 s runs against 20 s ones): `sim` 1.3 kB,
+// `sil` (holdfast-cli's recorder: the step's samples and its record) 6.0 kB;
+// docs/bad-input.md. The record itself is checked by a static_assert in
+// common/sim/closed_loop.cpp.
+inline constexpr double kStepBytes = 8192;
+inline constexpr double kMaxRunMemoryBytes = 8.0 * (1ull << 30);  // 1M steps: 5.8 h at 50 Hz
 inline constexpr double kMaxRunComputeS = 24 * 3600.0;
 RunWork runWork(const Config& c, const Scenario& s);
 
