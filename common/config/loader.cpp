@@ -11,6 +11,7 @@
 
 #include <sys/stat.h>
 
+#include "common/util/file_kind.h"
 #include "common/util/format.h"
 
 namespace holdfast::config {
@@ -54,15 +55,6 @@ class CollectErrors : public pb::io::ErrorCollector {
   std::string first_;
 };
 
-// What a path that is not a regular file is, for a message.
-std::string fileKind(const struct stat& st) {
-  if (S_ISDIR(st.st_mode)) return "a directory";
-  if (S_ISFIFO(st.st_mode)) return "a FIFO";
-  if (S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)) return "a device";
-  if (S_ISSOCK(st.st_mode)) return "a socket";
-  return "not a regular file";
-}
-
 constexpr long long kMaxConfigBytes = 4 << 20;  // a profile is a few kB of text
 
 std::string readFile(const std::string& path) {
@@ -73,7 +65,7 @@ std::string readFile(const std::string& path) {
     throw ConfigError("cannot read config file '" + printable(path, 200) + "': " + std::strerror(errno));
   }
   if (!S_ISREG(st.st_mode)) {
-    throw ConfigError("cannot read config file '" + printable(path, 200) + "': it is " + fileKind(st) +
+    throw ConfigError("cannot read config file '" + printable(path, 200) + "': it is " + std::string(fileKind(st.st_mode)) +
                       ", not a configuration file");
   }
   if (st.st_size > kMaxConfigBytes) {

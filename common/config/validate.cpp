@@ -280,8 +280,8 @@ RunWork runWork(const Config& c, const Scenario& s) {
   RunWork w;
   const double dt = c.control().sample_period_s();
   w.steps = dt > 0 ? std::ceil(s.duration_s() / dt) : 0.0;
-  const std::string& k = c.control().controller();
-  w.optimizer = k == "mpc" || k == "lmpc" || k == "lbmpc";
+  control::ControllerKind kind;
+  w.optimizer = control::parseControllerKind(c.control().controller(), &kind) && control::usesOptimizer(kind);
   if (w.optimizer) {
     const auto& m = c.control().mpc();
     int thrusters = 0;

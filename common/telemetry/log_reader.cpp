@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <sys/stat.h>
 
+#include "common/util/file_kind.h"
+
 namespace holdfast::telemetry {
 
 namespace {
@@ -45,12 +47,7 @@ LogReader::LogReader(const std::string& path) {
   }
   // Regular files only (issue #16: a FIFO blocked every log command forever).
   if (!S_ISREG(st.st_mode)) {
-    const char* kind = S_ISDIR(st.st_mode)                           ? "a directory"
-                       : S_ISFIFO(st.st_mode)                        ? "a FIFO"
-                       : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "a device"
-                       : S_ISSOCK(st.st_mode)                        ? "a socket"
-                                                                     : "not a regular file";
-    throw std::runtime_error("cannot open log '" + path + "': it is " + kind + ", not a log file");
+    throw std::runtime_error("cannot open log '" + path + "': it is " + fileKind(st.st_mode) + ", not a log file");
   }
   f_ = std::fopen(path.c_str(), "rb");
   if (f_ == nullptr) throw std::runtime_error("cannot open log '" + path + "': " + std::strerror(errno));
