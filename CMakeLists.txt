@@ -11,6 +11,12 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+# No fused multiply-add contraction on any architecture (issue #15): the
+# arm64 build computes the same loop as the amd64 one (x86-64's baseline has
+# no FMA; aarch64's compilers contract a*b+c by default).
+add_compile_options(-ffp-contract=off)
+# The tests (and gtest, benchmark) are not built for a cross-built package.
+option(HOLDFAST_TESTS "Build the test suite" ON)
 
 # Warnings are per target (holdfast_warnings), never global, so third-party
 # headers included as SYSTEM stay quiet and our own code stays clean.
@@ -39,9 +45,11 @@ endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
 
-enable_testing()
-include(GoogleTest)
-find_package(GTest REQUIRED)
+if(HOLDFAST_TESTS)
+  enable_testing()
+  include(GoogleTest)
+  find_package(GTest REQUIRED)
+endif()
 
 add_subdirectory(idl)
 add_subdirectory(common)
@@ -49,5 +57,8 @@ add_subdirectory(services)
 if(HOLDFAST_FUZZ)
   add_subdirectory(tests/fuzz)
 else()
-  add_subdirectory(tests)
+  if(HOLDFAST_TESTS)
+    add_subdirectory(tests)
+  endif()
+  add_subdirectory(deploy/debian)
 endif()

@@ -1,9 +1,13 @@
 # Libraries with no main(). model/ and control/ hold the math: no DDS, no
 # files, no clocks.
 
-add_library(holdfast_util STATIC util/json.cpp util/output_file.cpp)
+add_library(holdfast_util STATIC util/install_layout.cpp util/json.cpp util/output_file.cpp)
 target_include_directories(holdfast_util PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_util PRIVATE holdfast_warnings)
+# The checkout the binaries come from; an installed tree is found at run time
+# (util/install_layout.h).
+set_source_files_properties(util/install_layout.cpp PROPERTIES
+  COMPILE_DEFINITIONS HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_library(holdfast_model STATIC
   model/allocation.cpp
@@ -53,8 +57,6 @@ target_include_directories(holdfast_config PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_config
   PUBLIC holdfast_config_proto holdfast_model holdfast_control holdfast_nav
   PRIVATE holdfast_util holdfast_warnings)
-target_compile_definitions(holdfast_config PRIVATE
-  HOLDFAST_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/config")
 
 # The closed loop in one process (sim, compare, bench) and its figures.
 add_library(holdfast_sim STATIC

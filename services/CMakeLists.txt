@@ -19,7 +19,6 @@ add_library(holdfast_cli_lib STATIC
 target_link_libraries(holdfast_cli_lib
   PUBLIC holdfast_station_lib holdfast_logdata holdfast_sim holdfast_service holdfast_telemetry holdfast_config holdfast_util CLI11::CLI11
   PRIVATE holdfast_warnings)
-target_compile_definitions(holdfast_cli_lib PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(holdfast_cli cli/main.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
 target_link_libraries(holdfast_cli PRIVATE holdfast_cli_lib holdfast_warnings)
@@ -37,7 +36,6 @@ add_library(holdfast_service STATIC
 target_link_libraries(holdfast_service
   PUBLIC holdfast_transport holdfast_config holdfast_control holdfast_sim CLI11::CLI11 spdlog::spdlog
   PRIVATE holdfast_util holdfast_warnings)
-target_compile_definitions(holdfast_service PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # A log read into memory (holdfast log, replay; the telemetry tests and fuzzer).
 add_library(holdfast_logdata STATIC cli/log_data.cpp)
@@ -82,7 +80,6 @@ add_library(holdfast_station_lib STATIC
 target_include_directories(holdfast_station_lib SYSTEM PUBLIC ${HOLDFAST_GEN_DIR})
 target_link_libraries(holdfast_station_lib PUBLIC holdfast_channels holdfast_service holdfast_telemetry Boost::headers protobuf::libprotobuf
   PRIVATE holdfast_util holdfast_warnings)
-target_compile_definitions(holdfast_station_lib PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(holdfast_station station/main.cpp)
 set_target_properties(holdfast_station PROPERTIES OUTPUT_NAME holdfast-station)
 target_link_libraries(holdfast_station PRIVATE holdfast_station_lib holdfast_warnings)

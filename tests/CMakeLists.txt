@@ -21,8 +21,8 @@ holdfast_test(holdfast_model_test LABEL unit
   LIBS holdfast_model)
 
 holdfast_test(holdfast_config_test LABEL unit
-  SOURCES config/loader_test.cpp config/check_test.cpp
-  LIBS holdfast_config)
+  SOURCES config/loader_test.cpp config/check_test.cpp config/install_layout_test.cpp
+  LIBS holdfast_config holdfast_util)
 
 holdfast_test(holdfast_config_cli_test LABEL integration
   SOURCES config/config_cli_test.cpp
@@ -161,3 +161,12 @@ foreach(mode plain secure)
   add_test(NAME SplitTest.${mode} COMMAND ${PROJECT_SOURCE_DIR}/deploy/netns/split-test ${args})
   set_tests_properties(SplitTest.${mode} PROPERTIES LABELS netns SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 1500)
 endforeach()
+
+# The Debian package (issue #15): tools/holdfast package (CPack, lintian),
+# then deploy/debian/install-test installs it in a fresh Debian 12 root
+# (mmdebstrap) and runs holdfast sil there. Root and Debian's archive are
+# needed: without them it exits 77 (skipped, named). Label package.
+add_test(NAME Package.install
+  COMMAND sh -c "'${PROJECT_SOURCE_DIR}/tools/holdfast' package && '${PROJECT_SOURCE_DIR}/deploy/debian/install-test' --deb '${CMAKE_BINARY_DIR}/packages'")
+set_tests_properties(Package.install PROPERTIES LABELS "package;slow" SKIP_RETURN_CODE 77 RUN_SERIAL TRUE TIMEOUT 2400
+  ENVIRONMENT "HOLDFAST_BUILD_DIR=${CMAKE_BINARY_DIR}")

@@ -12,6 +12,7 @@
 #include <sys/stat.h>
 
 #include "common/util/file_kind.h"
+#include "common/util/install_layout.h"
 #include "common/util/format.h"
 
 namespace holdfast::config {
@@ -266,7 +267,7 @@ std::string configDirectory() {
   if (const char* env = std::getenv("HOLDFAST_CONFIG_DIR"); env != nullptr && *env != '\0') {
     return env;
   }
-  return HOLDFAST_DEFAULT_CONFIG_DIR;
+  return util::dataPath("deploy/config");
 }
 
 std::string profilePath(const std::string& profile) {

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 
+#include "common/util/install_layout.h"
 #include "common/util/output_file.h"
 
 namespace holdfast::cli {
@@ -70,7 +71,7 @@ std::vector<sim::Injection> parseInjections(const RunFlags& f, const sim::RunSet
   return out;
 }
 
-std::string sourcePath(const std::string& rel) { return std::string(HOLDFAST_SOURCE_DIR) + "/" + rel; }
+std::string sourcePath(const std::string& rel) { return util::dataPath(rel); }
 
 sim::RunInfo runInfo(const std::string& prefix, const RunFlags& f, const config::LoadedConfig& lc,
                      const sim::RunSetup& setup) {
@@ -95,8 +96,7 @@ sim::RunInfo runInfo(const std::string& prefix, const RunFlags& f, const config:
 }
 
 std::string runsDirectory() {
-  if (const char* e = std::getenv("HOLDFAST_RUNS_DIR"); e != nullptr && *e) return e;
-  return sourcePath("runs");
+  return util::runsDirectory();
 }
 
 std::string newRunId(const std::string& prefix) {

@@ -21,6 +21,7 @@
 #include "common/sim/closed_loop.h"
 #include "common/sim/report.h"
 #include "common/transport/domain.h"
+#include "common/util/install_layout.h"
 #include "common/util/json.h"
 #include "services/cli/commands.h"
 #include "common/sim/operator.h"
@@ -95,13 +96,6 @@ struct SilFlags {
   std::vector<std::string> link_interfaces;
 };
 
-std::string binDir() {
-  char buf[4096];
-  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
-  if (n <= 0) return ".";
-  buf[n] = '\0';
-  return std::filesystem::path(buf).parent_path().string();
-}
 
 // A number from a child's STATS JSON ("key":value), or NaN.
 double statNumber(const std::string& json, const std::string& key) {
@@ -210,7 +204,7 @@ int runSil(const SilFlags& f) {
   sigaction(SIGTERM, &sa, nullptr);
 
   Supervisor sup;
-  const std::string bin = binDir();
+  const std::string bin = util::executableDirectory();
   const auto common = [&](const std::string& svc) {
     std::vector<std::string> a{bin + "/" + svc, "--config", config_path, "--domain", std::to_string(domain),
                                "--dds-profile", po.profiles_file, "--run-id", info.run_id};

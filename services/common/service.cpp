@@ -14,6 +14,7 @@
 #include <spdlog/spdlog.h>
 
 #include "common/transport/domain.h"
+#include "common/util/install_layout.h"
 #include "common/util/json.h"
 
 namespace holdfast::service {
@@ -40,7 +41,7 @@ int guarded(const std::string& service, const std::function<int()>& body) {
   return 2;
 }
 
-std::string sourcePath(const std::string& rel) { return std::string(HOLDFAST_SOURCE_DIR) + "/" + rel; }
+std::string sourcePath(const std::string& rel) { return util::dataPath(rel); }
 
 void addDdsOptions(CLI::App* app, DdsOptions* o) {
   app->add_option("--domain", o->domain, "DDS domain id (0..232)")->check(CLI::Range(0, 232))->capture_default_str();

@@ -19,7 +19,7 @@ int main(int argc, char** argv) {
                  "instead of making one");
   app.add_option("--out", o.out, "The topside log (default runs/station-<UTC>/topside.lcm; off: none)");
   app.add_option("--max-mb", o.max_mb, "Start a new log file after this many MiB (0: never)")->check(CLI::Range(0.0, 1e6))->capture_default_str();
-  app.add_option("--assets", o.assets_dir, "The console's page and scripts (default: services/station/web of the source tree)");
+  app.add_option("--assets", o.assets_dir, "The console's page and scripts (default: services/station/web of the source tree; installed: share/holdfast/web)");
   app.add_option("--heartbeat-hz", o.heartbeat_hz, "Operator heartbeat rate")->check(CLI::Range(0.5, 50.0))->capture_default_str();
   bool no_heartbeat = false;
   app.add_flag("--no-heartbeat", no_heartbeat, "Send no operator heartbeat: a station that only watches (the vehicle's "

@@ -16,6 +16,7 @@
 #include "common/ops/setpoint.h"
 #include "common/telemetry/log_writer.h"
 #include "common/telemetry/schema.h"
+#include "common/util/install_layout.h"
 #include "common/util/json.h"
 #include "services/common/link_messages.h"
 #include "services/common/log_channel.h"
@@ -185,9 +186,7 @@ int runStation(const StationOptions& o) {
   std::string log_path = o.out;
   if (log_path != "off") {
     if (log_path.empty()) {
-      const char* runs = std::getenv("HOLDFAST_RUNS_DIR");
-      log_path = std::string(runs != nullptr && *runs ? runs : service::sourcePath("runs").c_str()) + "/station-" + utcStamp() +
-                 "/topside.lcm";
+      log_path = util::runsDirectory() + "/station-" + utcStamp() + "/topside.lcm";
     }
     try {
       std::filesystem::create_directories(std::filesystem::path(log_path).parent_path());
