@@ -15,6 +15,8 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # arm64 build computes the same loop as the amd64 one (x86-64's baseline has
 # no FMA; aarch64's compilers contract a*b+c by default).
 add_compile_options(-ffp-contract=off)
+# Debian's hardening: full RELRO with immediate binding (lintian hardening-no-bindnow).
+add_link_options(LINKER:-z,relro LINKER:-z,now)
 # The tests (and gtest, benchmark) are not built for a cross-built package.
 option(HOLDFAST_TESTS "Build the test suite" ON)
 

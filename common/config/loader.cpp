@@ -304,15 +304,21 @@ LoadedConfig loadConfig(const std::string& path) {
       const auto* f = Config::descriptor()->FindFieldByName("base");
       const auto loc = loaded.layers.back().tree->GetLocation(f, -1);
       throw ConfigError(file + ":" + std::to_string(loc.line + 1) + ": base = " + quoteValue(base) +
-                        ": must be a profile name in the same directory");
+                        ": must be a profile name (a file beside this one or a shipped profile)");
     }
+    // The base is looked up beside the file, then among the shipped profiles
+    // (configDirectory()): /etc/holdfast/config.pbtxt says base: "sasuv6".
     const std::filesystem::path dir = std::filesystem::path(file).parent_path();
-    const std::string next = (dir / (base + ".pbtxt")).string();
+    std::string next = (dir / (base + ".pbtxt")).string();
     if (!std::filesystem::exists(next, ec)) {
-      const auto* f = Config::descriptor()->FindFieldByName("base");
-      const auto loc = loaded.layers.back().tree->GetLocation(f, -1);
-      throw ConfigError(file + ":" + std::to_string(loc.line + 1) + ": base = " + quoteValue(base) +
-                        ": no such profile (" + next + ")");
+      const std::string shipped = profilePath(base);
+      if (!std::filesystem::exists(shipped, ec)) {
+        const auto* f = Config::descriptor()->FindFieldByName("base");
+        const auto loc = loaded.layers.back().tree->GetLocation(f, -1);
+        throw ConfigError(file + ":" + std::to_string(loc.line + 1) + ": base = " + quoteValue(base) +
+                          ": no such profile (" + next + ", " + shipped + ")");
+      }
+      next = shipped;
     }
     file = next;
   }

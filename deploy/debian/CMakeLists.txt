@@ -34,6 +34,13 @@ endif()
 set(HOLDFAST_INSTALLED_BINARIES holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
     holdfast_allocator holdfast_logger holdfast_navigator holdfast_station holdfast_link)
 install(TARGETS ${HOLDFAST_INSTALLED_BINARIES} RUNTIME DESTINATION lib/holdfast)
+# The compilers' .comment section, which dh_strip would remove (CPack's strip
+# keeps it; lintian binary-has-unneeded-section).
+foreach(t ${HOLDFAST_INSTALLED_BINARIES})
+  install(CODE "execute_process(COMMAND ${CMAKE_OBJCOPY} --remove-section=.comment
+                \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/holdfast/$<TARGET_FILE_NAME:${t}>\"
+                COMMAND_ERROR_IS_FATAL ANY)")
+endforeach()
 install(PROGRAMS ${src}/tools/holdfast DESTINATION bin)
 install(PROGRAMS ${src}/deploy/security/make-pki DESTINATION bin RENAME holdfast-make-pki)
 
@@ -61,16 +68,16 @@ install(FILES ${src}/deploy/config/vehicle.pbtxt DESTINATION /etc/holdfast RENAM
 # Documentation: copyright, changelog, the man page, the READMEs.
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/holdfast.1.in ${gen}/man/holdfast.1 @ONLY)
 set(gz ${gen}/gz)
-add_custom_command(OUTPUT ${gz}/holdfast.1.gz ${gz}/holdfast-make-pki.1.gz ${gz}/changelog.Debian.gz
+add_custom_command(OUTPUT ${gz}/holdfast.1.gz ${gz}/holdfast-make-pki.1.gz ${gz}/changelog.gz
   COMMAND ${CMAKE_COMMAND} -E make_directory ${gz}
   COMMAND gzip -9n -c ${gen}/man/holdfast.1 > ${gz}/holdfast.1.gz
   COMMAND gzip -9n -c ${CMAKE_CURRENT_SOURCE_DIR}/holdfast-make-pki.1 > ${gz}/holdfast-make-pki.1.gz
-  COMMAND gzip -9n -c ${CMAKE_CURRENT_SOURCE_DIR}/changelog > ${gz}/changelog.Debian.gz
+  COMMAND gzip -9n -c ${CMAKE_CURRENT_SOURCE_DIR}/changelog > ${gz}/changelog.gz
   DEPENDS ${gen}/man/holdfast.1 ${CMAKE_CURRENT_SOURCE_DIR}/holdfast-make-pki.1 ${CMAKE_CURRENT_SOURCE_DIR}/changelog
   VERBATIM)
-add_custom_target(holdfast_package_docs ALL DEPENDS ${gz}/holdfast.1.gz ${gz}/holdfast-make-pki.1.gz ${gz}/changelog.Debian.gz)
+add_custom_target(holdfast_package_docs ALL DEPENDS ${gz}/holdfast.1.gz ${gz}/holdfast-make-pki.1.gz ${gz}/changelog.gz)
 install(FILES ${gz}/holdfast.1.gz ${gz}/holdfast-make-pki.1.gz DESTINATION share/man/man1)
-install(FILES ${gz}/changelog.Debian.gz ${CMAKE_CURRENT_SOURCE_DIR}/copyright DESTINATION share/doc/holdfast)
+install(FILES ${gz}/changelog.gz ${CMAKE_CURRENT_SOURCE_DIR}/copyright DESTINATION share/doc/holdfast)
 install(FILES ${src}/README.md DESTINATION share/doc/holdfast)
 install(FILES ${src}/deploy/README.md DESTINATION share/doc/holdfast RENAME deploy.md)
 
@@ -95,13 +102,13 @@ set(CPACK_PACKAGE_VERSION ${HOLDFAST_DEB_VERSION})
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_PACKAGE_DIRECTORY ${CMAKE_BINARY_DIR}/packages)
 set(CPACK_PACKAGE_CONTACT "Holdfast developers <holdfast@example.org>")
-set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "Dynamic positioning for small underwater and surface vehicles (LBMPC over Fast DDS)")
-set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "Dynamic positioning for small underwater and surface vehicles
- Holdfast is the Lyapunov-based MPC of Ji et al. 2024 as a distributed
- control service over Fast DDS: navigation filter, controller (Ceres, with a
- PID fallback on a missed deadline), thrust allocator, logger, the operator
- station (web console, Foxglove bridge) and the link bridge, with systemd
- targets for the vehicle and the topside computer.")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "dynamic positioning for small underwater and surface vehicles")
+# CPack writes the summary as the synopsis and indents each line of the body.
+set(CPACK_DEBIAN_PACKAGE_DESCRIPTION "Holdfast is the Lyapunov-based MPC of Ji et al. 2024 as a distributed
+control service over Fast DDS: navigation filter, controller (Ceres, with a
+PID fallback on a missed deadline), thrust allocator, logger, the operator
+station (web console, Foxglove bridge) and the link bridge, with systemd
+targets for the vehicle and the topside computer.")
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_ARCHITECTURE ${HOLDFAST_DEB_ARCH})
 set(CPACK_DEBIAN_PACKAGE_SECTION science)

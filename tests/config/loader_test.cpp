@@ -175,6 +175,22 @@ TEST(Errors, MissingBaseProfile) {
   EXPECT_NE(e.find(path + ":2: base = \"nosuch\": no such profile"), std::string::npos) << e;
 }
 
+// /etc/holdfast/config.pbtxt says base: "sasuv6": a base not beside the file
+// is a shipped profile.
+TEST(Profiles, BaseFallsBackToTheShippedProfiles) {
+  TempDir dir;
+  const std::string path = dir.write("config.pbtxt", "base: \"sasuv6\"\noperations { start_armed: false }\n");
+  const LoadedConfig edited = loadConfig(path);
+  const LoadedConfig shipped = loadConfig(profilePath("sasuv6"));
+  EXPECT_EQ(edited.layers.size(), shipped.layers.size() + 1);
+  EXPECT_FALSE(edited.merged.operations().start_armed());
+  EXPECT_EQ(edited.merged.control().mpc().horizon(), shipped.merged.control().mpc().horizon());
+  // A profile beside the file wins over the shipped one (this one is itself
+  // the shipped paper profile with another horizon).
+  dir.write("sasuv6.pbtxt", "base: \"paper\"\ncontrol { mpc { horizon: 7 } }\n");
+  EXPECT_EQ(loadConfig(path).merged.control().mpc().horizon(), 7);
+}
+
 TEST(Errors, BaseCycle) {
   TempDir dir;
   dir.write("a.pbtxt", "base: \"b\"\n");
