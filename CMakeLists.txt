@@ -15,8 +15,26 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 # arm64 build computes the same loop as the amd64 one (x86-64's baseline has
 # no FMA; aarch64's compilers contract a*b+c by default).
 add_compile_options(-ffp-contract=off)
+# Eigen's explicit vectorisation differs by architecture where -ffp-contract
+# cannot reach: its NEON pmadd and its aarch64 matrix-product kernel
+# (GeneralBlockPanelKernel) are fused multiply-adds (vfmaq_f64), SSE2's are a
+# multiply and an add. Scalar Eigen on both gives the same bits (issue #15,
+# deploy/debian/arm64-compare.py); bench/results.md has what it costs.
+option(HOLDFAST_EIGEN_VECTORIZE "Let Eigen vectorise (amd64 and arm64 then differ in the last bits)" OFF)
+if(NOT HOLDFAST_EIGEN_VECTORIZE)
+  add_compile_definitions(EIGEN_DONT_VECTORIZE)
+endif()
 # Debian's hardening: full RELRO with immediate binding (lintian hardening-no-bindnow).
 add_link_options(LINKER:-z,relro LINKER:-z,now)
+# ccache, where installed (tools/holdfast setup installs it): a clean clone
+# rebuilds from the cache outside the checkout (tools/holdfast sets
+# CCACHE_BASEDIR to the checkout).
+option(HOLDFAST_CCACHE "Compile through ccache when it is installed" ON)
+find_program(HOLDFAST_CCACHE_PROGRAM ccache)
+if(HOLDFAST_CCACHE AND HOLDFAST_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_C_COMPILER_LAUNCHER ${HOLDFAST_CCACHE_PROGRAM})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${HOLDFAST_CCACHE_PROGRAM})
+endif()
 # The tests (and gtest, benchmark) are not built for a cross-built package.
 option(HOLDFAST_TESTS "Build the test suite" ON)
 

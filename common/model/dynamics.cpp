@@ -34,9 +34,13 @@ Vec6 restoringBound(const VehicleParams& p) {
   const double ys = p.cg_m(1) * w - p.cb_m(1) * bu;
   const double zs = p.cg_m(2) * w - p.cb_m(2) * bu;
   b.head<3>().setConstant(std::abs(w - bu));
-  b(3) = std::hypot(ys, zs);  // max over phi of |-ys c(phi) + zs s(phi)| at theta = 0
-  b(4) = std::hypot(zs, xs);
-  b(5) = std::hypot(xs, ys);
+  // Not std::hypot: glibc's differs in the last bit between x86-64 and
+  // aarch64 (deploy/debian/arm64-compare.py), and these moments are far from
+  // overflow.
+  auto norm2 = [](double a, double c) { return std::sqrt(a * a + c * c); };
+  b(3) = norm2(ys, zs);  // max over phi of |-ys c(phi) + zs s(phi)| at theta = 0
+  b(4) = norm2(zs, xs);
+  b(5) = norm2(xs, ys);
   return b;
 }
 

@@ -9,6 +9,8 @@ set(CMAKE_C_COMPILER aarch64-linux-gnu-gcc)
 set(CMAKE_CXX_COMPILER aarch64-linux-gnu-g++)
 set(CMAKE_LIBRARY_ARCHITECTURE aarch64-linux-gnu)
 
+# try_compile projects include this file again: hand them the root.
+list(APPEND CMAKE_TRY_COMPILE_PLATFORM_VARIABLES HOLDFAST_ARM64_ROOT)
 if(NOT HOLDFAST_ARM64_ROOT)
   message(FATAL_ERROR "HOLDFAST_ARM64_ROOT: give the arm64 build root (-DHOLDFAST_ARM64_ROOT=DIR)")
 endif()
