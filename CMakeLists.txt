@@ -27,13 +27,17 @@ endif()
 # Debian's hardening: full RELRO with immediate binding (lintian hardening-no-bindnow).
 add_link_options(LINKER:-z,relro LINKER:-z,now)
 # ccache, where installed (tools/holdfast setup installs it): a clean clone
-# rebuilds from the cache outside the checkout (tools/holdfast sets
-# CCACHE_BASEDIR to the checkout).
+# rebuilds from the cache outside the checkout (~/.cache/ccache). The paths
+# it hashes are relative to the checkout (base_dir) and the build directory
+# is not hashed, so another clone's objects serve; set here, so that
+# `cmake --build` by hand keys the same way as tools/holdfast.
 option(HOLDFAST_CCACHE "Compile through ccache when it is installed" ON)
 find_program(HOLDFAST_CCACHE_PROGRAM ccache)
 if(HOLDFAST_CCACHE AND HOLDFAST_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  set(CMAKE_C_COMPILER_LAUNCHER ${HOLDFAST_CCACHE_PROGRAM})
-  set(CMAKE_CXX_COMPILER_LAUNCHER ${HOLDFAST_CCACHE_PROGRAM})
+  set(holdfast_launcher ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR} CCACHE_NOHASHDIR=true
+      ${HOLDFAST_CCACHE_PROGRAM})
+  set(CMAKE_C_COMPILER_LAUNCHER ${holdfast_launcher})
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${holdfast_launcher})
 endif()
 # The tests (and gtest, benchmark) are not built for a cross-built package.
 option(HOLDFAST_TESTS "Build the test suite" ON)
