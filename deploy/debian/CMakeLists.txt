@@ -52,11 +52,11 @@ install(FILES ${src}/tools/plot_run.py ${src}/tools/plot_compare.py ${src}/tools
         DESTINATION share/holdfast/tools)
 
 # Units and environment files: one template each (deploy/systemd/*.in).
-file(GLOB unit_templates ${src}/deploy/systemd/*.service.in ${src}/deploy/systemd/*.target.in)
-foreach(t ${unit_templates})
-  get_filename_component(name ${t} NAME)
-  string(REGEX REPLACE "\\.in$" "" name ${name})
-  configure_file(${t} ${gen}/systemd/${name} @ONLY)
+set(HOLDFAST_UNITS holdfast-allocator.service holdfast-controller.service holdfast-disturbance.service
+    holdfast-link.service holdfast-navigator.service holdfast-plant.service holdfast-station.service
+    holdfast-vehicle-logger.service holdfast-topside.target holdfast-vehicle.target)
+foreach(name ${HOLDFAST_UNITS})
+  configure_file(${src}/deploy/systemd/${name}.in ${gen}/systemd/${name} @ONLY)
   install(FILES ${gen}/systemd/${name} DESTINATION /lib/systemd/system)
 endforeach()
 foreach(side vehicle topside)
