@@ -13,10 +13,10 @@ namespace {
 namespace fs = std::filesystem;
 
 // Source-tree directory -> installed directory under share/holdfast.
-constexpr std::array<std::pair<const char*, const char*>, 5> kInstalledDirs{{
+// What deploy/debian/CMakeLists.txt installs there.
+constexpr std::array<std::pair<const char*, const char*>, 4> kInstalledDirs{{
     {"deploy/config", "config"},
     {"deploy/dds", "dds"},
-    {"deploy/security", "security"},
     {"services/station/web", "web"},
     {"tools", "tools"},
 }};

@@ -96,7 +96,6 @@ struct SilFlags {
   std::vector<std::string> link_interfaces;
 };
 
-
 // A number from a child's STATS JSON ("key":value), or NaN.
 double statNumber(const std::string& json, const std::string& key) {
   const std::string k = "\"" + key + "\":";
