@@ -34,6 +34,7 @@ add_library(holdfast_control STATIC
   control/allocator.cpp
   control/controller.cpp
   control/mpc.cpp
+  control/mpc_riccati.cpp
   control/observer.cpp
   control/secondary_law.cpp
   control/types.cpp

@@ -69,7 +69,40 @@ def table_from_benchmark(data):
     if ctx.get("library_build_type") == "debug":
         extra = ("\nNote: Debian's libbenchmark reports itself as a debug build; that affects the harness, "
                  "not the code under test (built Release).\n")
-    return "\n".join(rows) + "\n" + extra
+    return "\n".join(rows) + "\n" + solver_ratios(data) + extra
+
+
+# Issue #14's targets for the warm LBMPC solve, p99 in ms, by horizon.
+SOLVE_TARGET_P99_MS = {5: 0.3, 20: 2.0, 40: 5.0}
+
+
+def solver_ratios(data):
+    """The default solver (Riccati) against TinySolver's dense step, both
+    from the same run: p50 / p99 and the speed-up, per horizon and start."""
+    by = {}
+    for b in data.get("benchmarks", []):
+        m = re.match(r"BM_LbmpcSolve(Tiny)?(Warm|Cold)/(\d+)", b["name"])
+        if m and "p50_ms" in b:
+            by[(m.group(1) or "default", m.group(2), int(m.group(3)))] = b
+    rows = []
+    for start in ("Warm", "Cold"):
+        for n in sorted({k[2] for k in by if k[1] == start}):
+            a, t = by.get(("default", start, n)), by.get(("Tiny", start, n))
+            if not a or not t:
+                continue
+            target = SOLVE_TARGET_P99_MS.get(n) if start == "Warm" else None
+            met = "" if target is None else ("yes" if a["p99_ms"] <= target else "no")
+            rows.append("| %d | %s | %s / %s | %s / %s | %.1fx / %.1fx | %s | %s | %s |" % (
+                n, start.lower(), fmt(a["p50_ms"]), fmt(a["p99_ms"]), fmt(t["p50_ms"]), fmt(t["p99_ms"]),
+                t["p50_ms"] / a["p50_ms"], t["p99_ms"] / a["p99_ms"], fmt(a.get("iters_mean", "")),
+                "" if target is None else fmt(target), met))
+    if not rows:
+        return ""
+    head = ("\nRiccati step (the default, `solver: \"riccati\"`) against TinySolver's dense step "
+            "(BM_LbmpcSolveTiny*, the baseline), same states, same run:\n\n"
+            "| N | start | Riccati p50 / p99 [ms] | TinySolver p50 / p99 [ms] | speed-up p50 / p99 | iterations (mean) | target p99 [ms] | met |\n"
+            "|---|---|---|---|---|---|---|---|")
+    return head + "\n" + "\n".join(rows) + "\n"
 
 
 def table_from_figures(data):

@@ -197,6 +197,22 @@ void checkRelations(const LoadedConfig& lc) {
     }
   }
 
+  // The Riccati step solves the penalty formulation with analytic sensitivities only.
+  const auto& mpc = c.control().mpc();
+  if (mpc.solver() == "riccati") {
+    const auto* fpath = field(dc, "control");
+    const auto* fmpc = field(Control::descriptor(), "mpc");
+    const auto* dm = Mpc::descriptor();
+    if (mpc.has_bound_handling() && mpc.bound_handling() != "penalty") {
+      fail(lc, {{fpath, -1}, {fmpc, -1}, {field(dm, "bound_handling"), -1}}, quoteValue(mpc.bound_handling()),
+           "solver \"riccati\" needs bound_handling \"penalty\" (or solver \"tiny\" / \"problem\")");
+    }
+    if (mpc.has_derivatives() && mpc.derivatives() != "analytic") {
+      fail(lc, {{fpath, -1}, {fmpc, -1}, {field(dm, "derivatives"), -1}}, quoteValue(mpc.derivatives()),
+           "solver \"riccati\" needs derivatives \"analytic\" (or solver \"tiny\")");
+    }
+  }
+
   // Scenarios: unique names, the default exists, disturbance parameters present.
   const auto* fsc = field(dc, "scenario");
   if (c.scenario().empty()) fail(lc, {{fsc, -1}}, "", "at least one scenario is needed");

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "common/control/mpc_shared.h"
 #include "common/model/jacobian.h"
 
 namespace holdfast::control {
@@ -54,67 +55,58 @@ Eigen::Matrix<double, 12, 12> terminalCostToGo(const Vec6& inertia, const Vec6& 
   return t;
 }
 
-struct Mpc::Shared {
-  const model::VehicleParams* model = nullptr;
-  const MpcOptions* opt = nullptr;
-  int n = 0;
-  int horizon = 0;
-  MpcInput in;
-  Vec12 sqrt_q = Vec12::Zero(), sqrt_z = Vec12::Zero();
-  bool cost_to_go = false;
-  Eigen::Matrix<double, 12, 12> terminal = Eigen::Matrix<double, 12, 12>::Zero();
-  // The same, with each axis scaled by sqrt(axis_share), per solve.
-  Vec12 sqrt_q0 = Vec12::Zero(), sqrt_z0 = Vec12::Zero();
-  Eigen::Matrix<double, 12, 12> terminal0 = Eigen::Matrix<double, 12, 12>::Zero();
-  mutable model::Mat12 terminal_g = model::Mat12::Zero();  // d r_T / d x_N
-  double sqrt_y = 0.0, sqrt_wb = 0.0, sqrt_wc = 0.0;
-  // (18) as rows a_r^T (u0 - u_omega) <= tol_r: one row (as printed) or one
-  // per axis (E17), each stored as its unit normal and the offset
-  // a_unit^T u_omega + tol_r / |a_r|; an inactive row (a_r = 0, or a
-  // tolerance that puts the hyperplane out of reach) is skipped.
-  struct ContractionRow {
-    bool active = false;
-    model::ThrustVec a_unit;
-    double a_dot_uomega = 0.0;
-    double backoff = 0.0;  // <= options' back-off, so the penalty stays satisfiable
-  };
-  std::vector<ContractionRow> rows;
-  bool contraction_active = false;  // any row
-  // Rollout scratch, sized once.
-  mutable std::vector<model::Mat12> phi;
-  mutable std::vector<model::Mat12xN> gamma;
-  // Thruster lag (MpcOptions::thruster_time_constant_s): the effective
-  // thrust of stage k is lag_a(k) T_0 + sum_j lag_c(k, j) u_j.
-  bool lag = false;
-  Eigen::MatrixXd lag_c;
-  Eigen::VectorXd lag_a;
-  // The thrust of stage k for the plan `params` (the plan itself without lag).
-  template <typename T>
-  void stageThrust(T const* const* params, int k, Eigen::Matrix<T, Eigen::Dynamic, 1, 0, model::kMaxThrusters, 1>* u) const {
-    u->resize(n);
-    for (int i = 0; i < n; ++i) {
-      if (!lag) {
-        (*u)(i) = params[k][i];
-        continue;
+bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool want_j) const {
+  const Shared& s = *this;
+  const int n = s.n, nh = s.horizon, sub = s.opt->substeps;
+  const double h = s.opt->sample_period_s / sub;
+  State x = s.in.x0;
+  model::ThrustVec u(n);
+  for (int k = 0; k < nh; ++k) {
+    s.stageThrust(params, k, &u);
+    if (want_j) {
+      model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
+      model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
+      if (sub == 1) {
+        x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi_k, &gamma_k);
+      } else {
+        phi_k.setIdentity();
+        gamma_k.setZero(12, n);
+        for (int q = 0; q < sub; ++q) {
+          model::Mat12 phi;
+          model::Mat12xN gamma;
+          x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi, &gamma);
+          for (int c = 0; c < n; ++c) gamma_k.col(c) = phi * State(gamma_k.col(c)) + gamma.col(c);
+          phi_k = phi * phi_k;
+        }
       }
-      T acc = T(lag_a(k) * (in.thrust_now.size() == n ? in.thrust_now(i) : 0.0));
-      for (int j = 0; j <= k; ++j) acc += T(lag_c(k, j)) * params[j][i];
-      (*u)(i) = acc;
+    } else {
+      for (int q = 0; q < sub; ++q) {
+        x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, nullptr, nullptr);
+      }
+    }
+    if (!x.allFinite()) return false;  // a wild trial step: the solver shrinks the region
+    const State e = s.errorOf(x, k);
+    Eigen::Map<State>(residuals + 12 * k) = s.sqrt_q.cwiseProduct(e);
+    if (k + 1 == nh) {
+      if (!s.cost_to_go) {
+        Eigen::Map<State>(residuals + 12 * nh) = s.sqrt_z.cwiseProduct(e);
+        if (want_j) s.terminal_g = s.sqrt_z.asDiagonal();
+      } else {
+        // r_T = T (e, eta_dot): d/dx_N = T [[I, 0], [d eta_dot / dx]].
+        State z;
+        z << e.head<6>(), model::etaDot<double>(s.model->kinematics, x.head<6>(), x.tail<6>());
+        Eigen::Map<State>(residuals + 12 * nh) = s.terminal * z;
+        if (want_j) {
+          model::Mat12 dz = model::Mat12::Zero();
+          dz.topLeftCorner<6, 6>().setIdentity();
+          dz.bottomRows<6>() = model::stateJacobian(*s.model, x).topRows<6>();
+          s.terminal_g = s.terminal * dz;
+        }
+      }
     }
   }
-
-  // The reference for the state after stage k (x_{k+1}).
-  const Vec6& refAfter(int k) const {
-    if (in.eta_ref.empty()) return in.eta_d;
-    const size_t j = std::min(static_cast<size_t>(k + 1), in.eta_ref.size() - 1);
-    return in.eta_ref[j];
-  }
-  State errorOf(const State& x, int k) const {
-    State e = x;
-    e.head<6>() = model::poseError(x.head<6>(), refAfter(k));
-    return e;
-  }
-};
+  return true;
+}
 
 namespace {
 
@@ -130,54 +122,9 @@ class RolloutCost final : public ceres::CostFunction {
 
   bool Evaluate(double const* const* params, double* residuals, double** jacobians) const override {
     const Mpc::Shared& s = *sh_;
-    const int n = s.n, nh = s.horizon, sub = s.opt->substeps;
-    const double h = s.opt->sample_period_s / sub;
+    const int n = s.n, nh = s.horizon;
     const bool want_j = jacobians != nullptr;
-    State x = s.in.x0;
-    model::ThrustVec u(n);
-    for (int k = 0; k < nh; ++k) {
-      s.stageThrust(params, k, &u);
-      if (want_j) {
-        model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
-        model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
-        if (sub == 1) {
-          x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi_k, &gamma_k);
-        } else {
-          phi_k.setIdentity();
-          gamma_k.setZero(12, n);
-          for (int q = 0; q < sub; ++q) {
-            model::Mat12 phi;
-            model::Mat12xN gamma;
-            x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi, &gamma);
-            for (int c = 0; c < n; ++c) gamma_k.col(c) = phi * State(gamma_k.col(c)) + gamma.col(c);
-            phi_k = phi * phi_k;
-          }
-        }
-      } else {
-        for (int q = 0; q < sub; ++q) {
-          x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, nullptr, nullptr);
-        }
-      }
-      if (!x.allFinite()) return false;  // a wild trial step: Ceres shrinks the region
-      const State e = s.errorOf(x, k);
-      Eigen::Map<State>(residuals + 12 * k) = s.sqrt_q.cwiseProduct(e);
-      if (k + 1 == nh) {
-        if (!s.cost_to_go) {
-          Eigen::Map<State>(residuals + 12 * nh) = s.sqrt_z.cwiseProduct(e);
-        } else {
-          // r_T = T (e, eta_dot): d/dx_N = T [[I, 0], [d eta_dot / dx]].
-          State z;
-          z << e.head<6>(), model::etaDot<double>(s.model->kinematics, x.head<6>(), x.tail<6>());
-          Eigen::Map<State>(residuals + 12 * nh) = s.terminal * z;
-          if (want_j) {
-            model::Mat12 dz = model::Mat12::Zero();
-            dz.topLeftCorner<6, 6>().setIdentity();
-            dz.bottomRows<6>() = model::stateJacobian(*s.model, x).topRows<6>();
-            s.terminal_g = s.terminal * dz;
-          }
-        }
-      }
-    }
+    if (!s.rollout(params, residuals, want_j)) return false;
     if (!want_j) return true;
     const int rows = 12 * (nh + 1);
     for (int j = 0; j < nh; ++j) {
@@ -363,6 +310,7 @@ struct Mpc::Tiny {
     mutable std::vector<double*> jac_ptrs;
     mutable std::vector<const double*> param_ptrs;
     mutable std::vector<double> u_sat, du_dz;  // BoundHandling::kSaturation
+    mutable int jacobians = 0;  // evaluations with the Jacobian: one per accepted step, plus the first
     int NumResiduals() const { return residuals; }
     int NumParameters() const { return parameters; }
     bool operator()(const double* x, double* r, double* jac) const;
@@ -382,7 +330,10 @@ bool Mpc::Tiny::Function::operator()(const double* x_in, double* r, double* jac)
     return false;
   };
   if (abort != nullptr && abort->load(std::memory_order_relaxed)) return fail();
-  if (jac != nullptr) std::fill(jac, jac + static_cast<size_t>(residuals) * parameters, 0.0);
+  if (jac != nullptr) {
+    ++jacobians;
+    std::fill(jac, jac + static_cast<size_t>(residuals) * parameters, 0.0);
+  }
   const bool sat = mpc->options_.bounds == BoundHandling::kSaturation;
   if (sat) {
     // u = c + h tanh(z): the box can never be left.
@@ -431,6 +382,10 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
     : model_(std::move(model)), n_(thrusters), options_(options), shared_(std::make_unique<Shared>()) {
   if (n_ < 1 || n_ > model::kMaxThrusters || options_.horizon < 1 || options_.substeps < 1) {
     throw std::invalid_argument("Mpc: thrusters 1..16, horizon >= 1, substeps >= 1");
+  }
+  if (options_.backend == SolverBackend::kRiccati &&
+      (options_.bounds != BoundHandling::kPenalty || options_.derivatives != Derivatives::kAnalytic)) {
+    throw std::invalid_argument("Mpc: the Riccati solver needs penalty bounds and analytic derivatives");
   }
   if (options_.bounds == BoundHandling::kCeresBounds) options_.backend = SolverBackend::kProblem;
   if (options_.bounds == BoundHandling::kSaturation) options_.backend = SolverBackend::kTiny;
@@ -524,6 +479,7 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
     tiny_->fn.du_dz.assign(static_cast<size_t>(nh * n_), 0.0);
     tiny_->x = Eigen::VectorXd::Zero(nh * n_);
   }
+  if (options_.backend == SolverBackend::kRiccati) makeRiccati();
 }
 
 Mpc::~Mpc() = default;
@@ -596,7 +552,12 @@ void Mpc::prepare(const MpcInput& input) {
 MpcSummary Mpc::solve(const MpcInput& input, const std::atomic<bool>* abort) {
   prepare(input);
   makeWarmStartFeasible();
-  return options_.backend == SolverBackend::kTiny ? solveTiny(abort) : solveProblem(abort);
+  switch (options_.backend) {
+    case SolverBackend::kTiny: return solveTiny(abort);
+    case SolverBackend::kRiccati: return solveRiccati(abort);
+    case SolverBackend::kProblem: break;
+  }
+  return solveProblem(abort);
 }
 
 bool Mpc::evaluate(const MpcInput& input, Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) {
@@ -699,8 +660,10 @@ MpcSummary Mpc::solveTiny(const std::atomic<bool>* abort) {
   t.solver.options.gradient_tolerance = 1e-10;
   t.solver.options.parameter_tolerance = 1e-10;
   t.solver.options.initial_trust_region_radius = options_.initial_trust_region_radius;
+  t.fn.jacobians = 0;
   const auto& sum = t.solver.Solve(t.fn, &t.x);
   out.iterations = sum.iterations;
+  out.accepted_steps = std::max(0, t.fn.jacobians - 1);
   out.initial_cost = sum.initial_cost;
   out.cost = sum.final_cost;
   switch (sum.status) {
@@ -759,6 +722,7 @@ MpcSummary Mpc::solveProblem(const std::atomic<bool>* abort) {
 
   MpcSummary out;
   out.iterations = sum.num_successful_steps + sum.num_unsuccessful_steps;
+  out.accepted_steps = sum.num_successful_steps;
   out.initial_cost = sum.initial_cost;
   out.cost = sum.final_cost;
   out.termination = ceres::TerminationTypeToString(sum.termination_type);

@@ -39,8 +39,12 @@ using Vec12 = Eigen::Matrix<double, 12, 1>;
 enum class BoundHandling { kPenalty, kCeresBounds, kSaturation };
 enum class Derivatives { kAnalytic, kAutodiff };
 // kTiny: ceres::TinySolver on the same residuals (dense LM, no per-solve
-// preprocessing); kProblem: a ceres::Problem (needed for parameter bounds).
-enum class SolverBackend { kTiny, kProblem };
+// preprocessing); kProblem: a ceres::Problem (needed for parameter bounds);
+// kRiccati: TinySolver's Levenberg-Marquardt iteration, step for step, with
+// its dense normal equations replaced by a Riccati recursion over the stages
+// (mpc_riccati.cpp): the same iterates, at a cost linear in the horizon.
+// Penalty bounds and analytic derivatives only.
+enum class SolverBackend { kTiny, kProblem, kRiccati };
 // (18) as printed: one scalar inequality on the total Lyapunov power; or one
 // per axis, nu_i (S (u0 - u_omega))_i <= tol / 6, which implies it and keeps
 // the optimiser from trading power between axes (paper E17).
@@ -104,6 +108,7 @@ struct MpcInput {
 
 struct MpcSummary {
   int iterations = 0;
+  int accepted_steps = 0;      // iterations that moved the plan (the rest were rejected)
   double initial_cost = 0.0;
   double cost = 0.0;
   const char* termination = "";  // Ceres' termination type (static string)
@@ -149,13 +154,15 @@ class Mpc {
   // current plan for this input: for tests and diagnostics.
   bool evaluate(const MpcInput& input, Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian);
 
-  struct Shared;  // the data the cost functions read (defined in mpc.cpp)
+  struct Shared;   // the data the cost functions read (mpc_shared.h)
+  struct Riccati;  // the Riccati solver's scratch (mpc_shared.h)
 
  private:
   void prepare(const MpcInput& input);  // the per-solve data of the cost functions
   void makeWarmStartFeasible();
   MpcSummary solveTiny(const std::atomic<bool>* abort);
   MpcSummary solveProblem(const std::atomic<bool>* abort);
+  MpcSummary solveRiccati(const std::atomic<bool>* abort);
   model::VehicleParams model_;
   int n_;
   MpcOptions options_;
@@ -166,6 +173,8 @@ class Mpc {
   std::unique_ptr<ceres::Problem> problem_;
   struct Tiny;
   std::unique_ptr<Tiny> tiny_;
+  std::unique_ptr<Riccati> riccati_;
+  void makeRiccati();
 };
 
 }  // namespace holdfast::control

@@ -108,9 +108,12 @@ State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const S
   if (phi != nullptr) {
     const Mat12 i12 = Mat12::Identity();
     const Mat12 k1x = f1;
-    const Mat12 k2x = f2 * (i12 + 0.5 * h * k1x);
-    const Mat12 k3x = f3 * (i12 + 0.5 * h * k2x);
-    const Mat12 k4x = f4 * (i12 + h * k3x);
+    // lazyProduct: coefficient-wise fixed-size products, unrolled by the
+    // compiler; Eigen's default for 12 x 12 is its blocked product, three
+    // times slower here (issue #14).
+    const Mat12 k2x = f2.lazyProduct(Mat12(i12 + 0.5 * h * k1x));
+    const Mat12 k3x = f3.lazyProduct(Mat12(i12 + 0.5 * h * k2x));
+    const Mat12 k4x = f4.lazyProduct(Mat12(i12 + h * k3x));
     *phi = i12 + (h / 6.0) * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
   }
   if (gamma != nullptr) {
@@ -120,9 +123,9 @@ State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const S
     for (Eigen::Index c = 0; c < s.cols(); ++c) {
       State g = State::Zero();
       for (int i = 0; i < 6; ++i) g(6 + i) = s(i, c) / p.inertia(i);
-      const State k2u = f2 * (0.5 * h * g) + g;
-      const State k3u = f3 * (0.5 * h * k2u) + g;
-      const State k4u = f4 * (h * k3u) + g;
+      const State k2u = f2.lazyProduct(State(0.5 * h * g)) + g;
+      const State k3u = f3.lazyProduct(State(0.5 * h * k2u)) + g;
+      const State k4u = f4.lazyProduct(State(h * k3u)) + g;
       gamma->col(c) = (h / 6.0) * (g + 2.0 * k2u + 2.0 * k3u + k4u);
     }
   }

@@ -73,7 +73,10 @@ int runController(const ControllerNodeOptions& o) {
   auto actuator_in = participant->reader<msg::ActuatorCommand>(transport::topic::kActuatorCommand, qos, &notifier, Ordering::kStrictStep);
   const std::string status_qos = statusProfile(o.common);
   auto health_in = participant->reader<msg::AllocatorStatus>(transport::topic::kAllocatorStatus, status_qos, &notifier, Ordering::kStrictStep);
-  auto disturbance_in = participant->reader<msg::Disturbance>(transport::topic::kDisturbance, qos, &notifier, Ordering::kStrictStep);
+  // The disturbance is read only to feed it forward ("truth"): a reader that
+  // matched late under load would make its counters a wall-clock figure.
+  auto disturbance_in =
+      truth ? participant->reader<msg::Disturbance>(transport::topic::kDisturbance, qos, &notifier, Ordering::kStrictStep) : nullptr;
   auto setpoint_in = participant->reader<msg::Setpoint>(transport::topic::kSetpoint, "setpoint", &notifier, Ordering::kAny);
   auto operator_in = participant->reader<msg::OperatorCommand>(transport::topic::kOperatorCommand, "operator", &notifier, Ordering::kAny);
   auto vhealth_in = participant->reader<msg::VehicleHealth>(transport::topic::kVehicleHealth, qos, &notifier, Ordering::kStrictStep);
@@ -142,7 +145,7 @@ int runController(const ControllerNodeOptions& o) {
                                 vec6(h.active_setpoint())});
     }
     msg::Disturbance d;
-    while (disturbance_in->take(&d)) disturbance.put(d.step(), vec6(d.tau_e()));
+    while (disturbance_in && disturbance_in->take(&d)) disturbance.put(d.step(), vec6(d.tau_e()));
     msg::VehicleHealth vh;
     while (vhealth_in->take(&vh)) vhealth.put(vh.step(), sim::HealthSample{vh.leak(), vh.battery_v()});
     // Commands and setpoints are applied at the next step, by the supervisor.
@@ -302,7 +305,7 @@ int runController(const ControllerNodeOptions& o) {
     if (vspec.reference.enabled && control::usesOptimizer(co.kind) && oo.thrust_allowed) {
       vops.preview(co.mpc.horizon + 1, &in.eta_preview);
     }
-    if (const auto* d = truth ? disturbance.find(k) : disturbance.latest(); d != nullptr) in.tau_e_inertial = *d;
+    if (const auto* d = disturbance.find(k); d != nullptr) in.tau_e_inertial = *d;
     if (const auto* u = continuing ? applied.find(k - 1) : nullptr; u != nullptr) {
       in.has_applied = true;
       in.u_applied = *u;
@@ -348,7 +351,7 @@ int runController(const ControllerNodeOptions& o) {
     st.deadline_misses(deadline_misses);
     st.fallbacks(fallbacks);
     st.dropped_samples(state_in->counters().dropped() + actuator_in->counters().dropped() +
-                       health_in->counters().dropped() + disturbance_in->counters().dropped() +
+                       health_in->counters().dropped() + (disturbance_in ? disturbance_in->counters().dropped() : 0) +
                        setpoint_in->counters().dropped());
     put(st.disturbance_estimate(), out.disturbance_estimate);
     put(st.integral(), out.integral);
@@ -423,7 +426,7 @@ int runController(const ControllerNodeOptions& o) {
   j.key("state_in").raw(countersJson(state_in->counters()));
   j.key("actuator_in").raw(countersJson(actuator_in->counters()));
   j.key("health_in").raw(countersJson(health_in->counters()));
-  j.key("disturbance_in").raw(countersJson(disturbance_in->counters()));
+  if (disturbance_in) j.key("disturbance_in").raw(countersJson(disturbance_in->counters()));
   j.key("setpoint_in").raw(countersJson(setpoint_in->counters()));
   j.endObject();
   announceStats(name, j.str());

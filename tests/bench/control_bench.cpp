@@ -38,10 +38,17 @@ config::LoadedConfig load(const std::string& controller, int horizon, double dur
   if (!mpc_extra.empty()) {
     // "key=value;..." applied to control.mpc for variants.
     auto* m = lc.merged.mutable_control()->mutable_mpc();
+    // The variants of the dense formulation run on TinySolver (the Riccati
+    // step needs penalty bounds and analytic derivatives).
+    if (mpc_extra.find("bounds=") != std::string::npos || mpc_extra.find("autodiff") != std::string::npos) {
+      m->set_solver("tiny");
+    }
     if (mpc_extra.find("bounds=ceres") != std::string::npos) m->set_bound_handling("ceres_bounds");
     if (mpc_extra.find("bounds=saturation") != std::string::npos) m->set_bound_handling("saturation");
     if (mpc_extra.find("autodiff") != std::string::npos) m->set_derivatives("autodiff");
     if (mpc_extra.find("problem") != std::string::npos) m->set_solver("problem");
+    if (mpc_extra.find("tiny") != std::string::npos) m->set_solver("tiny");
+    if (mpc_extra.find("riccati") != std::string::npos) m->set_solver("riccati");
     config::validate(lc);
   }
   return lc;
@@ -73,6 +80,7 @@ void report(benchmark::State& state, std::vector<double> ms) {
 // law's thrust held over the horizon.
 void solverBench(benchmark::State& state, const std::string& controller, bool warm, const std::string& variant) {
   const int horizon = static_cast<int>(state.range(0));
+  double iters = 0, accepted = 0, final_cost = 0;
   const double duration = horizon >= 20 ? 6.0 : 10.0;
   const auto& steps = trajectory(controller, horizon, duration);
   const config::LoadedConfig lc = load(controller, horizon, duration, variant);
@@ -105,6 +113,9 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
       const auto t0 = Clock::now();
       const control::MpcSummary sum = mpc.solve(in, nullptr);
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      iters += sum.iterations;
+      accepted += sum.accepted_steps;
+      final_cost += sum.cost;
       if (sum.iterations > 0) per_iteration_ms.push_back(ms.back() / sum.iterations);
       // The lockstep deadline's model of this solve (docs/sil.md): how often the machine is slower.
       if (ms.back() > 1e3 * o.solve_time_model.at(sum.iterations, horizon, static_cast<int>(o.s.cols()))) ++over_model;
@@ -113,6 +124,10 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
     }
   }
   report(state, ms);
+  const double solves = static_cast<double>(ms.size());
+  state.counters["iters_mean"] = iters / solves;
+  state.counters["accepted_mean"] = accepted / solves;
+  state.counters["cost_mean"] = final_cost / solves;
   state.counters["iter_p50_ms"] = sim::percentile(per_iteration_ms, 50);
   state.counters["iter_p90_ms"] = sim::percentile(per_iteration_ms, 90);
   state.counters["model_iter_ms"] = 1e3 * o.solve_time_model.at(1, horizon, static_cast<int>(o.s.cols()));
@@ -127,6 +142,9 @@ void BM_LbmpcSolveCeresBounds(benchmark::State& s) { solverBench(s, "lbmpc", tru
 void BM_LbmpcSolveSaturation(benchmark::State& s) { solverBench(s, "lbmpc", true, "bounds=saturation"); }
 void BM_LbmpcSolveAutodiff(benchmark::State& s) { solverBench(s, "lbmpc", true, "autodiff"); }
 void BM_LbmpcSolveCeresProblem(benchmark::State& s) { solverBench(s, "lbmpc", true, "problem"); }
+// The baseline of issue #14: TinySolver's dense step on the same iterates.
+void BM_LbmpcSolveTinyWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, "tiny"); }
+void BM_LbmpcSolveTinyCold(benchmark::State& s) { solverBench(s, "lbmpc", false, "tiny"); }
 
 BENCHMARK(BM_LbmpcSolveWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveCold)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -136,6 +154,8 @@ BENCHMARK(BM_LbmpcSolveCeresBounds)->Arg(5)->Iterations(1)->Unit(benchmark::kMil
 BENCHMARK(BM_LbmpcSolveSaturation)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveAutodiff)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveCeresProblem)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LbmpcSolveTinyWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LbmpcSolveTinyCold)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // The whole controller step of the PID law (bounded allocation included).
 void BM_PidStep(benchmark::State& state) {

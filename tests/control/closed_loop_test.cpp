@@ -139,6 +139,7 @@ TEST(Mpc, AnalyticJacobianMatchesAutomaticDifferentiation) {
     for (int d = 0; d < 2; ++d) {
       control::MpcOptions mo = co.mpc;
       mo.derivatives = d == 0 ? control::Derivatives::kAnalytic : control::Derivatives::kAutodiff;
+      mo.backend = control::SolverBackend::kTiny;  // evaluate() is the dense function either way
       control::Mpc mpc(co.model, 6, mo);
       mpc.setPlan(plan);
       ASSERT_TRUE(mpc.evaluate(in, &r[d], &j[d])) << terminal;

@@ -99,12 +99,14 @@ TEST(StationKeeping, IdealSensorsAndThrustersReproduceTheFiguresOfBefore) {
   // The figures `sim` printed before issue #11 (settle 4.92 s, IAE 19.850).
   // To the last digits: 19.84981079673903 with Eigen vectorised (until issue
   // #15); 19.849679596947222 with scalar Eigen, on amd64 and arm64 alike
-  // (deploy/debian/arm64-compare.py).
+  // (deploy/debian/arm64-compare.py), until issue #14; 19.849755147427494
+  // since, with the Riccati step (the same iterates as TinySolver's, other
+  // rounding) and the rollout's unrolled 12 x 12 products.
   const sim::RunResult r = run("lbmpc", 60.0, {}, "ideal", "ideal");
   ASSERT_TRUE(r.metrics.settle_time_s.has_value());
   EXPECT_DOUBLE_EQ(*r.metrics.settle_time_s, 4.92);
   EXPECT_NEAR(r.metrics.iae, 19.850, 5e-4);
-  EXPECT_NEAR(r.metrics.iae, 19.849679596947222, 1e-9);
+  EXPECT_NEAR(r.metrics.iae, 19.849755147427494, 1e-9);
   EXPECT_FALSE(r.metrics.nav_nees_mean.has_value());
   ASSERT_TRUE(r.metrics.nav_err_h_p95_m.has_value());
   EXPECT_EQ(*r.metrics.nav_err_h_p95_m, 0.0);

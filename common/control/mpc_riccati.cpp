@@ -1,0 +1,355 @@
+// The receding-horizon problem's Levenberg-Marquardt step by a Riccati
+// recursion (issue #14): the same iteration as ceres::TinySolver (Jacobi
+// scaling from the first Jacobian, the diagonal damping u clamp(diag J^T J),
+// the gain ratio and its update of u, the same three stopping tests), but the
+// step (J^T J + Lambda) dx = -J^T r is solved over the stages instead of as
+// one dense system.
+//
+// Single shooting's Jacobian is dense (every later state depends on every
+// earlier move), so TinySolver's J^T J costs O((N n)^2 N) per iteration. The
+// same step is the minimiser of a linear-quadratic problem over the stages:
+//   min sum_m |r_m + D E dz_m|^2 + |r_T + G dx_N|^2
+//       + sum_k |r_k^s + J_k^s du_k|^2 + du_k^T Lambda_k du_k
+//   s.t. dz_{k+1} = A_k dz_k + B_k du_k,  dz_0 = 0,
+// with A_k = Phi_k, B_k = Gamma_k (the rollout's sensitivities), or, with the
+// thruster lag, the state z = (x, T) augmented by the thrusters' response:
+// T_{k+1} = beta T_k + (1 - beta) u_k, thrust over the stage
+// v_k = alpha T_k + (1 - alpha) u_k (the lag_a / lag_c of mpc.cpp in
+// recursive form). The stage terms (effort, box, (18) on u_0) are the same
+// ceres::CostFunction blocks TinySolver evaluates. A backward Riccati sweep
+// and a forward one solve it in O(N (nz^3 + n^3)); the diagonal of J^T J and
+// the gradient J^T r, which TinySolver reads off the dense matrices, come
+// from two backward sweeps of the same cost.
+//
+// No clocks, no I/O, no allocation per solve (scratch sized once).
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/control/mpc.h"
+#include "common/control/mpc_shared.h"
+
+namespace holdfast::control {
+
+namespace {
+
+// The sweeps over the stages, at compile-time sizes where they are known:
+// nz = 12 (no lag) or 18 (six thrusters with the lag), n = 6; otherwise
+// dynamic sizes. Fixed sizes let the small products be unrolled (lazyProduct:
+// coefficient-wise, no packing), three times faster than Eigen's blocked
+// product at 12 x 12 here.
+template <int NZ, int NU>
+struct Sweeps {
+  static constexpr int MZ = NZ == Eigen::Dynamic ? kMaxZ : NZ;
+  static constexpr int MU = NU == Eigen::Dynamic ? model::kMaxThrusters : NU;
+  using TZ = Eigen::Matrix<double, NZ, NZ, 0, MZ, MZ>;
+  using TZU = Eigen::Matrix<double, NZ, NU, 0, MZ, MU>;
+  using TUZ = Eigen::Matrix<double, NU, NZ, 0, MU, MZ>;
+  using TU = Eigen::Matrix<double, NU, NU, 0, MU, MU>;
+  using VZ = Eigen::Matrix<double, NZ, 1, 0, MZ, 1>;
+  using VU = Eigen::Matrix<double, NU, 1, 0, MU, 1>;
+
+  // The state cost at z_N: D^2 on x plus G^T G, and its linear term.
+  static void terminal(const Mpc::Shared& s, const Mpc::Riccati& q, const Eigen::VectorXd& res, TZ* w, VZ* mu) {
+    w->setZero(q.nz, q.nz);
+    mu->setZero(q.nz);
+    w->template topLeftCorner<12, 12>() = s.terminal_g.transpose().lazyProduct(s.terminal_g);
+    mu->template head<12>() = s.terminal_g.transpose() * res.segment<12>(12 * q.nh);
+    addStage(s, q.nh, res, w, mu);
+  }
+  // Adds the state cost of z_m (m = 1..N): D^2 on x, D r_m.
+  static void addStage(const Mpc::Shared& s, int m, const Eigen::VectorXd& res, TZ* w, VZ* mu) {
+    for (int i = 0; i < 12; ++i) {
+      (*w)(i, i) += s.sqrt_q(i) * s.sqrt_q(i);
+      (*mu)(i) += s.sqrt_q(i) * res(12 * (m - 1) + i);
+    }
+  }
+
+  // diag(J^T J) and J^T r per parameter: backward sweeps of the state cost
+  // W_m = Q_m + A_m^T W_{m+1} A_m and mu_m = q_m + A_m^T mu_{m+1}.
+  static void gramian(const Mpc::Shared& s, Mpc::Riccati* qp, const Eigen::VectorXd& res) {
+    Mpc::Riccati& q = *qp;
+    const int n = q.n;
+    TZ w;
+    VZ mu;
+    terminal(s, q, res, &w, &mu);
+    for (int k = q.nh - 1; k >= 0; --k) {
+      const TZU b = q.b[static_cast<size_t>(k)];
+      const TZU wb = w.lazyProduct(b);
+      const VU g = b.transpose() * mu + q.gs[static_cast<size_t>(k)];
+      for (int i = 0; i < n; ++i) {
+        q.diag(k * n + i) = b.col(i).dot(wb.col(i)) + q.r0[static_cast<size_t>(k)](i, i);
+        q.grad(k * n + i) = g(i);
+      }
+      if (k == 0) break;
+      const TZ a = q.a[static_cast<size_t>(k)];
+      const TZ wa = w.lazyProduct(a);
+      w = a.transpose().lazyProduct(wa);
+      mu = VZ(a.transpose() * mu);
+      addStage(s, k, res, &w, &mu);
+    }
+  }
+
+  // The damped step: dx minimises |r + J dx|^2 + dx^T diag(damping) dx.
+  // False when a stage's Hessian is not positive definite. `model`:
+  // |r|^2 - |r + J dx|^2, the decrease the linear model predicts.
+  static bool step(const Mpc::Shared& s, Mpc::Riccati* qp, double* model) {
+    Mpc::Riccati& q = *qp;
+    const int n = q.n, nh = q.nh;
+    TZ p;
+    VZ pv;
+    terminal(s, q, q.r, &p, &pv);
+    for (int k = nh - 1; k >= 0; --k) {
+      const TZ a = q.a[static_cast<size_t>(k)];
+      const TZU b = q.b[static_cast<size_t>(k)];
+      const TZU pb = p.lazyProduct(b);
+      TU h = q.r0[static_cast<size_t>(k)];
+      h += b.transpose().lazyProduct(pb);
+      h.diagonal() += q.damping.segment(k * n, n);
+      const TUZ f = pb.transpose().lazyProduct(a);
+      const VU g = q.gs[static_cast<size_t>(k)] + b.transpose() * pv;
+      const Eigen::LLT<TU> llt(h);
+      if (llt.info() != Eigen::Success) return false;
+      const TUZ gain = -llt.solve(f);
+      const VU feed = -llt.solve(g);
+      q.gain[static_cast<size_t>(k)] = gain;
+      q.feed[static_cast<size_t>(k)] = feed;
+      if (k == 0) break;
+      const TZ pa = p.lazyProduct(a);
+      TZ next = a.transpose().lazyProduct(pa);
+      next += f.transpose().lazyProduct(gain);
+      p = 0.5 * (next + next.transpose());
+      pv = VZ(a.transpose() * pv + f.transpose() * feed);
+      addStage(s, k, q.r, &p, &pv);
+    }
+    // Forward: the moves, the states and the predicted decrease
+    // -(2 r^T J dx + |J dx|^2), term by term.
+    VZ dz = VZ::Zero(q.nz);
+    double dec = 0.0;
+    for (int k = 0; k < nh; ++k) {
+      const VU du = TUZ(q.gain[static_cast<size_t>(k)]) * dz + VU(q.feed[static_cast<size_t>(k)]);
+      q.dx.segment(k * n, n) = du;
+      dec -= 2.0 * q.gs[static_cast<size_t>(k)].dot(du) + du.dot(q.r0[static_cast<size_t>(k)] * du);
+      dz = VZ(TZ(q.a[static_cast<size_t>(k)]) * dz + TZU(q.b[static_cast<size_t>(k)]) * du);
+      const State jx = s.sqrt_q.cwiseProduct(dz.template head<12>());
+      dec -= 2.0 * q.r.template segment<12>(12 * k).dot(jx) + jx.squaredNorm();
+    }
+    const State jt = s.terminal_g * dz.template head<12>();
+    dec -= 2.0 * q.r.template segment<12>(12 * nh).dot(jt) + jt.squaredNorm();
+    *model = dec;
+    return q.dx.allFinite();
+  }
+};
+
+template <typename F>
+auto dispatch(const Mpc::Riccati& q, F&& f) {
+  if (q.n == 6 && q.nz == 12) return f(Sweeps<12, 6>{});
+  if (q.n == 6 && q.nz == 18) return f(Sweeps<18, 6>{});
+  return f(Sweeps<Eigen::Dynamic, Eigen::Dynamic>{});
+}
+
+}  // namespace
+
+void Mpc::makeRiccati() {
+  auto rc = std::make_unique<Riccati>();
+  Riccati& q = *rc;
+  const Shared& s = *shared_;
+  q.nh = options_.horizon;
+  q.n = n_;
+  q.nz = s.lag ? 12 + n_ : 12;
+  if (s.lag) {
+    const double mu = options_.sample_period_s, tau = options_.thruster_time_constant_s;
+    q.beta = std::exp(-mu / tau);
+    q.alpha = tau / mu * (1.0 - q.beta);
+  }
+  int row = 12 * (q.nh + 1);
+  size_t scratch = 0;
+  for (size_t c = 1; c < costs_.size(); ++c) {
+    if (cost_blocks_[c].size() != 1) throw std::logic_error("Mpc: the Riccati step needs single-stage terms");
+    q.terms.push_back({static_cast<int>(c), cost_blocks_[c][0], row});
+    row += costs_[c]->num_residuals();
+    scratch = std::max(scratch, static_cast<size_t>(costs_[c]->num_residuals() * n_));
+  }
+  q.rows = row;
+  q.jac_scratch.assign(scratch, 0.0);
+  const size_t nh = static_cast<size_t>(q.nh);
+  q.a.assign(nh, MatZ::Zero(q.nz, q.nz));
+  q.b.assign(nh, MatZN::Zero(q.nz, n_));
+  q.r0.assign(nh, MatN::Zero(n_, n_));
+  q.gs.assign(nh, VecN::Zero(n_));
+  q.gain.assign(nh, MatNZ::Zero(n_, q.nz));
+  q.feed.assign(nh, VecN::Zero(n_));
+  const int p = q.nh * n_;
+  for (Eigen::VectorXd* v : {&q.diag, &q.grad, &q.scaling, &q.damping, &q.dx, &q.x, &q.x_new}) v->setZero(p);
+  q.r.setZero(q.rows);
+  q.r_new.setZero(q.rows);
+  q.ptrs.assign(nh, nullptr);
+  riccati_ = std::move(rc);
+}
+
+MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
+  Riccati& q = *riccati_;
+  const Shared& s = *shared_;
+  const int nh = q.nh, n = q.n, nz = q.nz;
+  const auto aborted = [&] { return abort != nullptr && abort->load(std::memory_order_relaxed); };
+
+  // All residuals at `plan` (and with `lin` the linearisation): false when a
+  // residual is not finite or the solve was aborted.
+  const auto evaluate = [&](const Eigen::VectorXd& plan, Eigen::VectorXd* res, bool lin) {
+    if (aborted()) return false;
+    for (int k = 0; k < nh; ++k) q.ptrs[static_cast<size_t>(k)] = plan.data() + k * n;
+    if (!s.rollout(q.ptrs.data(), res->data(), lin)) return false;
+    if (lin) {
+      for (int k = 0; k < nh; ++k) {
+        q.r0[static_cast<size_t>(k)].setZero();
+        q.gs[static_cast<size_t>(k)].setZero();
+      }
+    }
+    for (const Riccati::StageTerm& t : q.terms) {
+      const ceres::CostFunction& cf = *costs_[static_cast<size_t>(t.cost)];
+      const int m = cf.num_residuals();
+      const double* block = plan.data() + t.stage * n;
+      double* jac = q.jac_scratch.data();
+      if (!cf.Evaluate(&block, res->data() + t.row, lin ? &jac : nullptr)) return false;
+      if (lin) {
+        // Row-major m x n.
+        const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> j(jac, m, n);
+        q.r0[static_cast<size_t>(t.stage)] += j.transpose().lazyProduct(j);
+        q.gs[static_cast<size_t>(t.stage)] += j.transpose().lazyProduct(res->segment(t.row, m));
+      }
+    }
+    if (!res->allFinite()) return false;
+    if (!lin) return true;
+    // The stage dynamics of dz.
+    for (int k = 0; k < nh; ++k) {
+      const model::Mat12& phi = s.phi[static_cast<size_t>(k)];
+      const model::Mat12xN& gamma = s.gamma[static_cast<size_t>(k)];
+      MatZ& a = q.a[static_cast<size_t>(k)];
+      MatZN& b = q.b[static_cast<size_t>(k)];
+      if (!s.lag) {
+        a = phi;
+        b = gamma;
+        continue;
+      }
+      a.setZero(nz, nz);
+      a.topLeftCorner<12, 12>() = phi;
+      a.topRightCorner(12, n) = q.alpha * gamma;
+      a.bottomRightCorner(n, n).diagonal().setConstant(q.beta);
+      b.setZero(nz, n);
+      b.topRows<12>() = (1.0 - q.alpha) * gamma;
+      b.bottomRows(n).diagonal().setConstant(1.0 - q.beta);
+    }
+    dispatch(q, [&](auto k) { decltype(k)::gramian(s, &q, *res); });
+    return true;
+  };
+  const auto step = [&](double* model) { return dispatch(q, [&](auto k) { return decltype(k)::step(s, &q, model); }); };
+
+  MpcSummary out;
+  for (size_t i = 0; i < plan_.size(); ++i) q.x(static_cast<Eigen::Index>(i)) = plan_[i];
+  if (!evaluate(q.x, &q.r, false)) {
+    out.aborted = aborted();
+    out.termination = "FAILURE (warm start does not evaluate)";
+    return out;
+  }
+  // TinySolver's options as solveTiny sets them.
+  const double cost0 = 0.5 * q.r.squaredNorm();
+  const int max_iterations = options_.max_iterations + 1;
+  const double function_tolerance = options_.function_tolerance * (1.0 + cost0);
+  const double gradient_tolerance = 1e-10, parameter_tolerance = 1e-10;
+  const double cost_threshold = std::numeric_limits<double>::epsilon();
+
+  // TinySolver::Update: the linearisation, the scaled gradient's norm, the cost.
+  int iterations = 0;
+  double cost = 0.0, gradient_max_norm = 0.0;
+  const auto update = [&] {
+    if (!evaluate(q.x, &q.r, true)) return false;
+    if (iterations == 0) q.scaling = (1.0 + q.diag.array().sqrt()).inverse();
+    gradient_max_norm = (q.scaling.array() * q.grad.array()).abs().maxCoeff();
+    cost = 0.5 * q.r.squaredNorm();
+    return true;
+  };
+  const char* termination = "NO_CONVERGENCE";
+  if (!update()) {
+    out.aborted = aborted();
+    out.termination = "FAILURE (warm start does not evaluate)";
+    return out;
+  }
+  out.initial_cost = cost;
+  bool done = false;
+  if (gradient_max_norm < gradient_tolerance) {
+    termination = "CONVERGENCE (gradient)";
+    done = true;
+  } else if (cost < cost_threshold) {
+    termination = "CONVERGENCE (cost)";
+    done = true;
+  }
+  double u = 1.0 / options_.initial_trust_region_radius, v = 2.0;
+  if (!done) {
+    for (iterations = 1; iterations < max_iterations; ++iterations) {
+      if (aborted()) break;
+      // In TinySolver's scaled variables the damping is u clamp(jtj_ii); here
+      // it acts on dx = scaling * step, so it is divided by scaling^2.
+      for (Eigen::Index i = 0; i < q.diag.size(); ++i) {
+        const double s2 = q.scaling(i) * q.scaling(i);
+        q.damping(i) = u * std::min(std::max(s2 * q.diag(i), 1e-6), 1e32) / s2;
+      }
+      double model_change = 0.0;
+      const bool solved = step(&model_change);
+      if (solved && q.dx.norm() < parameter_tolerance * (q.x.norm() + parameter_tolerance)) {
+        termination = "CONVERGENCE (step)";
+        break;
+      }
+      double new_sq = std::numeric_limits<double>::infinity();
+      if (solved) {
+        q.x_new = q.x + q.dx;
+        if (evaluate(q.x_new, &q.r_new, false)) new_sq = q.r_new.squaredNorm();
+        if (aborted()) break;
+      }
+      // TinySolver scores a failed evaluation with residuals of 1e100.
+      if (!std::isfinite(new_sq)) new_sq = 1e200 * static_cast<double>(q.rows);
+      const double cost_change = 2.0 * cost - new_sq;
+      const double rho = solved ? cost_change / model_change : -1.0;
+      if (rho > 0.0) {
+        q.x = q.x_new;
+        ++out.accepted_steps;
+        if (std::abs(cost_change) < function_tolerance) {
+          cost = 0.5 * new_sq;
+          termination = "CONVERGENCE (cost change)";
+          break;
+        }
+        if (!update()) break;
+        if (gradient_max_norm < gradient_tolerance) {
+          termination = "CONVERGENCE (gradient)";
+          break;
+        }
+        if (cost < cost_threshold) {
+          termination = "CONVERGENCE (cost)";
+          break;
+        }
+        const double tmp = 2.0 * rho - 1.0;
+        u *= std::max(1.0 / 3.0, 1.0 - tmp * tmp * tmp);
+        v = 2.0;
+      } else {
+        if (std::abs(cost_change) < function_tolerance) {
+          termination = "CONVERGENCE (cost change)";
+          break;
+        }
+        u *= v;
+        v *= 2.0;
+      }
+    }
+  }
+  out.iterations = iterations;
+  out.cost = cost;
+  out.termination = termination;
+  out.aborted = aborted();
+  out.usable = !out.aborted && std::isfinite(cost) && q.x.allFinite();
+  if (out.usable) {
+    for (size_t i = 0; i < plan_.size(); ++i) plan_[i] = q.x(static_cast<Eigen::Index>(i));
+  }
+  return out;
+}
+
+}  // namespace holdfast::control

@@ -1,0 +1,151 @@
+// The Riccati solver (issue #14) against TinySolver on the same problem: the
+// same Levenberg-Marquardt iterates, so the same plan, cost, iterations and
+// termination, at every horizon, with and without the thruster lag and for
+// both terminal costs; and the closed loop it gives.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/config/loader.h"
+#include "common/model/allocation.h"
+#include "tests/support/runs.h"
+
+namespace holdfast {
+namespace {
+
+using control::ThrustVec;
+using model::State;
+using model::Vec6;
+
+struct Case {
+  int horizon;
+  bool lag;
+  const char* terminal;
+};
+
+class RiccatiStep : public ::testing::TestWithParam<Case> {};
+
+TEST_P(RiccatiStep, TakesTheSameIteratesAsTinySolver) {
+  const Case c = GetParam();
+  config::RunOverrides o = testing::overrides("lbmpc", "1,1,1,0,0,0", 1.0);
+  o.horizon = c.horizon;
+  config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+  lc.merged.mutable_control()->mutable_mpc()->set_terminal_cost(c.terminal);
+  const control::ControllerOptions co = config::controllerOptions(lc.merged);
+  control::MpcOptions mo = co.mpc;
+  if (c.lag) mo.thruster_time_constant_s = 0.15;
+  // A transient state, a disturbance, and a warm start with moves at the bounds.
+  State x = State::Zero();
+  x.head<6>() << 1.0, -0.5, 0.8, 0.1, -0.05, 0.6;
+  x.tail<6>() << 0.2, 0.1, -0.1, 0.05, 0.02, -0.1;
+  control::MpcInput in;
+  in.x0 = x;
+  in.s = co.s;
+  in.lower = ThrustVec::Constant(6, -8.0);
+  in.upper = ThrustVec::Constant(6, 8.0);
+  in.tau_e_body << 0.5, -0.2, 0.3, 0, 0, 0.01;
+  if (c.lag) in.thrust_now = ThrustVec::Constant(6, 1.5);
+  control::SecondaryLaw law(co.model, co.law);
+  in.u_omega = model::allocateBounded(co.s, law.wrench(x, Vec6::Zero(), Vec6::Zero()), in.lower, in.upper).u;
+  std::vector<double> warm(static_cast<size_t>(c.horizon * 6));
+  for (size_t i = 0; i < warm.size(); ++i) warm[i] = 7.5 * std::sin(1.0 + static_cast<double>(i));
+
+  control::MpcSummary sum[2];
+  std::vector<double> plan[2];
+  for (int b = 0; b < 2; ++b) {
+    mo.backend = b == 0 ? control::SolverBackend::kTiny : control::SolverBackend::kRiccati;
+    control::Mpc mpc(co.model, 6, mo);
+    mpc.setPlan(warm);
+    sum[b] = mpc.solve(in, nullptr);
+    plan[b] = mpc.plan();
+    ASSERT_TRUE(sum[b].usable) << b << ": " << sum[b].termination;
+  }
+  EXPECT_GT(sum[0].iterations, 2) << "the case must exercise the iteration";
+  EXPECT_EQ(sum[1].iterations, sum[0].iterations);
+  EXPECT_STREQ(sum[1].termination, sum[0].termination);
+  EXPECT_NEAR(sum[1].initial_cost, sum[0].initial_cost, 1e-12 * (1.0 + sum[0].initial_cost));
+  EXPECT_NEAR(sum[1].cost, sum[0].cost, 1e-7 * (1.0 + sum[0].cost));
+  double worst = 0.0;
+  for (size_t i = 0; i < plan[0].size(); ++i) worst = std::max(worst, std::abs(plan[1][i] - plan[0][i]));
+  EXPECT_LT(worst, 1e-6) << "largest difference of a planned thrust, N";
+}
+
+INSTANTIATE_TEST_SUITE_P(Horizons, RiccatiStep,
+                         ::testing::Values(Case{5, false, "secondary_law"}, Case{5, true, "secondary_law"},
+                                           Case{5, false, "diagonal"}, Case{20, false, "secondary_law"},
+                                           Case{20, true, "diagonal"}, Case{40, true, "secondary_law"}),
+                         [](const ::testing::TestParamInfo<Case>& i) {
+                           return "N" + std::to_string(i.param.horizon) + (i.param.lag ? "_lag_" : "_") +
+                                  i.param.terminal;
+                         });
+
+TEST(RiccatiStep, AnAbortEndsTheSolveUnusable) {
+  config::RunOverrides o = testing::overrides("lbmpc", "1,1,1,0,0,0", 1.0);
+  const config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+  control::ControllerOptions co = config::controllerOptions(lc.merged);
+  co.mpc.backend = control::SolverBackend::kRiccati;
+  control::Mpc mpc(co.model, 6, co.mpc);
+  control::MpcInput in;
+  in.x0(0) = 1.0;
+  in.s = co.s;
+  in.lower = ThrustVec::Constant(6, -8.0);
+  in.upper = ThrustVec::Constant(6, 8.0);
+  in.u_omega = ThrustVec::Zero(6);
+  std::atomic<bool> abort{true};
+  const control::MpcSummary s = mpc.solve(in, &abort);
+  EXPECT_TRUE(s.aborted);
+  EXPECT_FALSE(s.usable);
+}
+
+// The closed loop a user sees: the default job's settling and IAE, on the
+// realistic sensors and T200 thrusters (the lag in the plan) and on ideal ones.
+TEST(RiccatiStep, TheClosedLoopIsTheSameAsTinySolvers) {
+  for (const bool ideal : {true, false}) {
+    double settle[2] = {0, 0}, iae[2] = {0, 0};
+    for (int b = 0; b < 2; ++b) {
+      config::RunOverrides o;
+      o.duration_s = 20.0;
+      o.deadline_ms = 0.0;
+      if (ideal) {
+        o.sensors = "ideal";
+        o.thrusters = "ideal";
+      }
+      config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+      lc.merged.mutable_control()->mutable_mpc()->set_solver(b == 0 ? "tiny" : "riccati");
+      const sim::RunResult r = sim::runClosedLoop(sim::makeRunSetup(lc.merged));
+      ASSERT_FALSE(r.plant_failed) << r.plant_error;
+      ASSERT_TRUE(r.metrics.settle_time_s.has_value()) << (ideal ? "ideal" : "realistic") << " solver " << b;
+      settle[b] = *r.metrics.settle_time_s;
+      iae[b] = r.metrics.iae;
+    }
+    std::printf("%s: settle %.2f / %.2f s, IAE %.9g / %.9g (tiny / riccati)\n", ideal ? "ideal" : "realistic",
+                settle[0], settle[1], iae[0], iae[1]);
+    EXPECT_NEAR(settle[1], settle[0], 0.01 * settle[0]);
+    EXPECT_NEAR(iae[1], iae[0], 0.01 * iae[0]);
+  }
+}
+
+TEST(RiccatiStep, NeedsPenaltyBoundsAndAnalyticDerivatives) {
+  for (const char* field : {"bound_handling", "derivatives"}) {
+    config::RunOverrides o = testing::overrides("lbmpc", "1,1,1,0,0,0", 1.0);
+    config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+    auto* m = lc.merged.mutable_control()->mutable_mpc();
+    m->set_solver("riccati");
+    if (std::string(field) == "bound_handling") {
+      m->set_bound_handling("saturation");
+    } else {
+      m->set_derivatives("autodiff");
+    }
+    try {
+      config::validate(lc);
+      ADD_FAILURE() << field << ": accepted";
+    } catch (const config::ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(std::string("control.mpc.") + field), std::string::npos) << what;
+      EXPECT_NE(what.find("riccati"), std::string::npos) << what;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace holdfast
