@@ -66,6 +66,8 @@ def table_from_benchmark(data):
         rows.append("| %s | %s | %s |" % (name, t, " | ".join(fmt(b.get(c, "")) if c in b else "" for c in counters)))
     ctx = data.get("context", {})
     extra = ""
+    if ctx.get("ipopt_options"):
+        extra += "\nIPOPT's options (BM_IpoptPeer): %s.\n" % ctx["ipopt_options"]
     if ctx.get("library_build_type") == "debug":
         extra = ("\nNote: Debian's libbenchmark reports itself as a debug build; that affects the harness, "
                  "not the code under test (built Release).\n")

@@ -560,6 +560,15 @@ MpcSummary Mpc::solve(const MpcInput& input, const std::atomic<bool>* abort) {
   return solveProblem(abort);
 }
 
+std::vector<Mpc::HalfSpace> Mpc::contractionHalfSpaces(const MpcInput& input) {
+  prepare(input);
+  std::vector<HalfSpace> out;
+  for (const Shared::ContractionRow& c : shared_->rows) {
+    if (c.active) out.push_back({c.a_unit, c.a_dot_uomega});
+  }
+  return out;
+}
+
 bool Mpc::evaluate(const MpcInput& input, Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian) {
   prepare(input);
   Tiny::Function fn;

@@ -150,6 +150,16 @@ class Mpc {
   const MpcOptions& options() const { return options_; }
   int thrusters() const { return n_; }
 
+  // (18) on the first move as the half-spaces normal^T u_0 <= offset that
+  // this input makes active (N; the normals are unit vectors), without the
+  // penalty's back-off: what an exact constraint check or a peer solver with
+  // hard constraints uses.
+  struct HalfSpace {
+    ThrustVec normal;
+    double offset = 0.0;
+  };
+  std::vector<HalfSpace> contractionHalfSpaces(const MpcInput& input);
+
   // All residuals and their Jacobian (rows x N n, column-major) at the
   // current plan for this input: for tests and diagnostics.
   bool evaluate(const MpcInput& input, Eigen::VectorXd* residuals, Eigen::MatrixXd* jacobian);

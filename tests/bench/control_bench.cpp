@@ -4,6 +4,7 @@
 // reported figures are per-step distributions: p50 and p99 as counters.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <string>
@@ -15,6 +16,9 @@
 #include "common/nav/eskf.h"
 #include "common/sim/closed_loop.h"
 #include "common/sim/metrics.h"
+#ifdef HOLDFAST_HAVE_IPOPT
+#include "tests/bench/ipopt_peer.h"
+#endif
 
 namespace {
 
@@ -75,26 +79,24 @@ void report(benchmark::State& state, std::vector<double> ms) {
   state.counters["solves"] = static_cast<double>(ms.size());
 }
 
-// Solve the MPC problem at each recorded state; warm: from the previous
-// solve's shifted plan (as the controller does), cold: from the secondary
-// law's thrust held over the horizon.
-void solverBench(benchmark::State& state, const std::string& controller, bool warm, const std::string& variant) {
-  const int horizon = static_cast<int>(state.range(0));
-  double iters = 0, accepted = 0, final_cost = 0;
-  const double duration = horizon >= 20 ? 6.0 : 10.0;
-  const auto& steps = trajectory(controller, horizon, duration);
-  const config::LoadedConfig lc = load(controller, horizon, duration, variant);
-  control::ControllerOptions o = config::controllerOptions(lc.merged);
-  o.mpc.contraction = controller != "mpc";
-  control::SecondaryLawOptions law = o.law;
-  law.integral = controller != "lmpc";
-  const ThrustVec lo = ThrustVec::Constant(o.s.cols(), -o.u_max), hi = ThrustVec::Constant(o.s.cols(), o.u_max);
-  std::vector<double> ms, per_iteration_ms;
-  long long over_model = 0;
-  for (auto _ : state) {
-    control::Mpc mpc(o.model, static_cast<int>(o.s.cols()), o.mpc);
+// The recorded states of one controller and horizon, as the solver's
+// inputs: the secondary law's thrust (18) integrated along them.
+struct Replay {
+  Replay(const std::string& controller, int horizon, const std::string& variant)
+      : duration(horizon >= 20 ? 6.0 : 10.0),
+        steps(trajectory(controller, horizon, duration)),
+        o(config::controllerOptions(load(controller, horizon, duration, variant).merged)) {
+    o.mpc.contraction = controller != "mpc";
+    law = o.law;
+    law.integral = controller != "lmpc";
+    lo = ThrustVec::Constant(o.s.cols(), -o.u_max);
+    hi = ThrustVec::Constant(o.s.cols(), o.u_max);
+  }
+  int thrusters() const { return static_cast<int>(o.s.cols()); }
+  // Calls f(input, step) for every recorded state, in order.
+  template <typename F>
+  void each(F&& f) const {
     control::SecondaryLaw sl(o.model, law);
-    bool first = true;
     for (const auto& s : steps) {
       control::MpcInput in;
       in.x0 = s.x;
@@ -104,6 +106,31 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
       in.lower = lo;
       in.upper = hi;
       in.s = o.s;
+      f(in, s);
+      sl.integrate(s.x, s.eta_d, o.sample_period_s, false);
+    }
+  }
+  double duration;
+  const std::vector<sim::StepRecord>& steps;
+  control::ControllerOptions o;
+  control::SecondaryLawOptions law;
+  ThrustVec lo, hi;
+};
+
+// Solve the MPC problem at each recorded state; warm: from the previous
+// solve's shifted plan (as the controller does), cold: from the secondary
+// law's thrust held over the horizon.
+void solverBench(benchmark::State& state, const std::string& controller, bool warm, const std::string& variant) {
+  const int horizon = static_cast<int>(state.range(0));
+  const Replay replay(controller, horizon, variant);
+  const control::ControllerOptions& o = replay.o;
+  double iters = 0, accepted = 0, final_cost = 0;
+  std::vector<double> ms, per_iteration_ms;
+  long long over_model = 0;
+  for (auto _ : state) {
+    control::Mpc mpc(o.model, replay.thrusters(), o.mpc);
+    bool first = true;
+    replay.each([&](const control::MpcInput& in, const sim::StepRecord&) {
       if (!warm || first) {
         mpc.setWarmStart(in.u_omega);
       } else {
@@ -118,10 +145,9 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
       final_cost += sum.cost;
       if (sum.iterations > 0) per_iteration_ms.push_back(ms.back() / sum.iterations);
       // The lockstep deadline's model of this solve (docs/sil.md): how often the machine is slower.
-      if (ms.back() > 1e3 * o.solve_time_model.at(sum.iterations, horizon, static_cast<int>(o.s.cols()))) ++over_model;
+      if (ms.back() > 1e3 * o.solve_time_model.at(sum.iterations, horizon, replay.thrusters())) ++over_model;
       benchmark::DoNotOptimize(sum.cost);
-      sl.integrate(s.x, s.eta_d, o.sample_period_s, false);
-    }
+    });
   }
   report(state, ms);
   const double solves = static_cast<double>(ms.size());
@@ -130,9 +156,89 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
   state.counters["cost_mean"] = final_cost / solves;
   state.counters["iter_p50_ms"] = sim::percentile(per_iteration_ms, 50);
   state.counters["iter_p90_ms"] = sim::percentile(per_iteration_ms, 90);
-  state.counters["model_iter_ms"] = 1e3 * o.solve_time_model.at(1, horizon, static_cast<int>(o.s.cols()));
+  state.counters["model_iter_ms"] = 1e3 * o.solve_time_model.at(1, horizon, replay.thrusters());
   state.counters["slower_than_model_pct"] = ms.empty() ? 0.0 : 100.0 * static_cast<double>(over_model) / static_cast<double>(ms.size());
 }
+
+#ifdef HOLDFAST_HAVE_IPOPT
+// Issue #14's peer: IPOPT on the same NLP with the box and (18) as hard
+// constraints, from the same states and the same warm start (Holdfast's
+// shifted previous plan), in the same run. Holdfast is the shipped LBMPC.
+void BM_IpoptPeer(benchmark::State& state) {
+  const int horizon = static_cast<int>(state.range(0));
+  const Replay replay("lbmpc", horizon, "");
+  const control::ControllerOptions& o = replay.o;
+  std::vector<double> ours_ms, ipopt_ms, cost_ratio, ipopt_iterations;
+  bench::IpoptPeer::Violation worst;
+  double ipopt_worst_violation = 0.0;
+  std::map<std::string, int> statuses;
+  long long failed = 0, first_move_violations = 0;
+  for (auto _ : state) {
+    control::Mpc mpc(o.model, replay.thrusters(), o.mpc);
+    bench::IpoptPeer peer(o.model, replay.thrusters(), o.mpc);
+    bool first = true;
+    replay.each([&](const control::MpcInput& in, const sim::StepRecord&) {
+      if (first) {
+        mpc.setWarmStart(in.u_omega);
+      } else {
+        mpc.shiftWarmStart();
+      }
+      first = false;
+      const std::vector<double> start = mpc.plan();
+      auto t0 = Clock::now();
+      const control::MpcSummary sum = mpc.solve(in, nullptr);
+      ours_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      t0 = Clock::now();
+      const bench::IpoptPeer::Result r = peer.solve(in, start);
+      ipopt_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      benchmark::DoNotOptimize(sum.cost);
+      ++statuses[r.status];
+      // Holdfast's plan whatever IPOPT did: the penalties' price.
+      const bench::IpoptPeer::Violation v = peer.violation(in, mpc.plan());
+      worst.box_first = std::max(worst.box_first, v.box_first);
+      worst.box_later = std::max(worst.box_later, v.box_later);
+      worst.contraction = std::max(worst.contraction, v.contraction);
+      if (v.box_first > 1e-9 || v.contraction > 1e-9) ++first_move_violations;
+      if (!r.ok) {
+        ++failed;
+        return;
+      }
+      ipopt_iterations.push_back(r.iterations);
+      cost_ratio.push_back(peer.cost(in, mpc.plan()) / r.cost);
+      ipopt_worst_violation = std::max(ipopt_worst_violation, peer.violation(in, r.plan).worst());
+    });
+  }
+  const double p50 = sim::percentile(ours_ms, 50), p99 = sim::percentile(ours_ms, 99);
+  const double i50 = sim::percentile(ipopt_ms, 50), i99 = sim::percentile(ipopt_ms, 99);
+  state.counters["p50_ms"] = p50;
+  state.counters["p99_ms"] = p99;
+  state.counters["ipopt_p50_ms"] = i50;
+  state.counters["ipopt_p99_ms"] = i99;
+  state.counters["ceres_over_ipopt_p50"] = p50 / i50;
+  state.counters["ceres_over_ipopt_p99"] = p99 / i99;
+  state.counters["ipopt_iterations_p50"] = sim::percentile(ipopt_iterations, 50);
+  state.counters["cost_ratio_p50"] = sim::percentile(cost_ratio, 50);
+  state.counters["cost_ratio_p99"] = sim::percentile(cost_ratio, 99);
+  long long within = 0;
+  for (double c : cost_ratio) within += c <= 1.01 ? 1 : 0;
+  state.counters["cost_within_1pct_pct"] = cost_ratio.empty() ? 0.0 : 100.0 * static_cast<double>(within) / static_cast<double>(cost_ratio.size());
+  state.counters["cost_ratio_max"] = cost_ratio.empty() ? 0.0 : *std::max_element(cost_ratio.begin(), cost_ratio.end());
+  state.counters["violation_max_n"] = worst.worst();
+  state.counters["violation_first_box_n"] = worst.box_first;
+  state.counters["violation_later_box_n"] = worst.box_later;
+  state.counters["violation_contraction_n"] = worst.contraction;
+  // Solves whose first move the controller's exact check would refuse (the
+  // secondary law is applied instead: docs/controllers.md).
+  state.counters["first_move_violations"] = static_cast<double>(first_move_violations);
+  std::string label;
+  for (const auto& [st, count] : statuses) label += (label.empty() ? "ipopt_status:" : ",") + st + "x" + std::to_string(count);
+  state.SetLabel(label);
+  state.counters["ipopt_violation_max_n"] = ipopt_worst_violation;
+  state.counters["ipopt_failed"] = static_cast<double>(failed);
+  state.counters["solves"] = static_cast<double>(ours_ms.size());
+}
+BENCHMARK(BM_IpoptPeer)->Arg(5)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
+#endif
 
 void BM_LbmpcSolveWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, ""); }
 void BM_LbmpcSolveCold(benchmark::State& s) { solverBench(s, "lbmpc", false, ""); }
@@ -194,7 +300,16 @@ BENCHMARK(BM_Sim60s)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+#ifdef HOLDFAST_HAVE_IPOPT
+  benchmark::AddCustomContext("ipopt_options", holdfast::bench::kIpoptOptions);
+#endif
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
 
 // The navigation filter's cost (issue #11): 60 s of a recorded closed loop
 // (sensors realistic, T200), every control step's frame fed to a fresh
