@@ -69,9 +69,9 @@ def table_from_benchmark(data):
     if ctx.get("ipopt_options"):
         extra += "\nIPOPT's options (BM_IpoptPeer): %s.\n" % ctx["ipopt_options"]
     if ctx.get("library_build_type") == "debug":
-        extra = ("\nNote: Debian's libbenchmark reports itself as a debug build; that affects the harness, "
+        extra += ("\nNote: Debian's libbenchmark reports itself as a debug build; that affects the harness, "
                  "not the code under test (built Release).\n")
-    return "\n".join(rows) + "\n" + solver_ratios(data) + extra
+    return "\n".join(rows) + "\n" + solver_ratios(data) + ipopt_peer(data) + extra
 
 
 # Issue #14's targets for the warm LBMPC solve, p99 in ms, by horizon.
@@ -104,6 +104,32 @@ def solver_ratios(data):
             "(BM_LbmpcSolveTiny*, the baseline), same states, same run:\n\n"
             "| N | start | Riccati p50 / p99 [ms] | TinySolver p50 / p99 [ms] | speed-up p50 / p99 | iterations (mean) | target p99 [ms] | met |\n"
             "|---|---|---|---|---|---|---|---|")
+    return head + "\n" + "\n".join(rows) + "\n"
+
+
+def ipopt_peer(data):
+    """BM_IpoptPeer/N as one row each: issue #14's goals beside the figures."""
+    rows = []
+    for b in data.get("benchmarks", []):
+        m = re.match(r"BM_IpoptPeer/(\d+)", b["name"])
+        if not m or "ipopt_p50_ms" not in b:
+            continue
+        rows.append("| %s | %s / %s | %s / %s | %.0fx / %.0fx | %s / %s / %s | %s %% | %s | %d of %d | %d of %d |" % (
+            m.group(1), fmt(b["p50_ms"]), fmt(b["p99_ms"]), fmt(b["ipopt_p50_ms"]), fmt(b["ipopt_p99_ms"]),
+            b["ipopt_p50_ms"] / b["p50_ms"], b["ipopt_p99_ms"] / b["p99_ms"],
+            fmt(b["cost_ratio_p50"]), fmt(b["cost_ratio_p99"]), fmt(b["cost_ratio_max"]), fmt(b["cost_within_1pct_pct"]),
+            fmt(b["violation_max_n"]), int(b["first_move_violations"]), int(b["solves"]),
+            int(b["ipopt_failed"]), int(b["solves"])))
+    if not rows:
+        return ""
+    head = ("\nIPOPT peer (BM_IpoptPeer): Holdfast's shipped LBMPC against IPOPT on the same NLP, same states, same warm "
+            "start, same run. Goals: Holdfast >= 10x faster, cost within 1 %, violation below 1e-3 N. Cost ratio: "
+            "Holdfast's cost over IPOPT's on the common cost (solves IPOPT finished). Violation: Holdfast's worst, box "
+            "and (18) without back-off, N; a first move that violates is refused by the controller's exact check "
+            "(the secondary law is applied).\n\n"
+            "| N | Holdfast p50 / p99 [ms] | IPOPT p50 / p99 [ms] | speed-up p50 / p99 | cost ratio p50 / p99 / max | "
+            "cost within 1 % | worst violation [N] | first moves refused | IPOPT failed |\n"
+            "|---|---|---|---|---|---|---|---|---|")
     return head + "\n" + "\n".join(rows) + "\n"
 
 
