@@ -49,6 +49,20 @@ def clean_figures(cases, stdout, secure):
     return c["figures"]
 
 
+NOTE = ("deploy/netns/split-test clean case: 40 s of real-time LBMPC on the vehicle side (plant, disturbance, "
+        "controller, allocator, vehicle logger, the sil supervisor's recorder; vehicle.xml, shared memory among "
+        "them; holdfast-link their one participant on the link) and the station and monitor across a veth pair "
+        "(topside.xml, UDPv4), one operator "
+        "setpoint. Secure: every participant on both sides with DDS Security (PKI-DH, Access-Permissions, "
+        "AES-GCM-GMAC; make-pki's governance since issue #14: the link topics' submessages encrypted, their discovery "
+        "and liveliness on the secure built-in endpoints, the vehicle's control topics authenticated and "
+        "access-controlled but not encrypted; until then every RTPS message was encrypted whole, the vehicle's "
+        "shared memory included). Plain and secure runs "
+        "alternate in one invocation. Latency: the plant's state publish to the allocator's actuator command "
+        "arriving back, per step. CPU: user + system time of each vehicle process over its whole life (wait4; "
+        "discovery, the handshakes and shutdown included), divided by the 40 s of stepping, in % of one core.")
+
+
 def main():
     root, bin_dir = sys.argv[1], sys.argv[2]
     rounds = int(sys.argv[3]) if len(sys.argv) > 3 else 2
@@ -66,21 +80,22 @@ def main():
                 if name in cpu:
                     figures[p + "%s CPU [%% of one core]" % name] = 100.0 * cpu[name] / wall
             figures[p + "settle [s]"] = f["settle_s"]
+    # Issue #14's target: secure latency p99 at most 1.3x plain inside the vehicle (same invocation).
+    def mean(mode, key):
+        vals = [f[key] for f in runs[mode]]
+        return sum(vals) / len(vals)
+    for key, label in (("latency_ms_p50", "latency p50"), ("latency_ms_p99", "latency p99")):
+        figures["secure / plain: %s, mean of the runs" % label] = mean("secure", key) / mean("plain", key)
+    cpu_mean = {m: sum(sum(f["vehicle_cpu_s"].values()) / (f.get("vehicle_wall_s") or 40.0) for f in runs[m]) / len(runs[m])
+                for m in ("plain", "secure")}
+    figures["secure / plain: vehicle CPU, mean of the runs"] = cpu_mean["secure"] / cpu_mean["plain"]
+    figures["target: secure / plain latency p99 at most"] = 1.3
     out = os.path.join(tempfile.gettempdir(), "holdfast-bench-security.json")
     with open(out, "w") as fh:
         json.dump(figures, fh)
-    note = ("deploy/netns/split-test clean case: 40 s of real-time LBMPC on the vehicle side (plant, disturbance, "
-            "controller, allocator, vehicle logger, the sil supervisor's recorder; vehicle.xml, shared memory among "
-            "them; holdfast-link their one participant on the link) and the station and monitor across a veth pair "
-            "(topside.xml, UDPv4), one operator "
-            "setpoint. Secure: every participant on both sides with DDS Security (PKI-DH, Access-Permissions, "
-            "AES-GCM-GMAC; make-pki's governance: every RTPS message encrypted whole, issue #13). Plain and secure runs "
-            "alternate in one invocation. Latency: the plant's state publish to the allocator's actuator command "
-            "arriving back, per step. CPU: user + system time of each vehicle process over its whole life (wait4; "
-            "discovery, the handshakes and shutdown included), divided by the 40 s of stepping, in % of one core.")
     subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"),
                     os.path.join(root, "bench", "results.md"), "security",
-                    "DDS Security: cost on the split run (tools/holdfast bench security)", out, note], check=True)
+                    "DDS Security: cost on the split run (tools/holdfast bench security)", out, NOTE], check=True)
 
 
 if __name__ == "__main__":
