@@ -121,19 +121,9 @@ TEST(Mpc, AnalyticJacobianMatchesAutomaticDifferentiation) {
     config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
     lc.merged.mutable_control()->mutable_mpc()->set_terminal_cost(terminal);
     const control::ControllerOptions co = config::controllerOptions(lc.merged);
-    State x = State::Zero();
-    x.head<6>() << 1.0, -0.5, 0.8, 0.1, -0.05, 0.6;
-    x.tail<6>() << 0.2, 0.1, -0.1, 0.05, 0.02, -0.1;
-    control::MpcInput in;
-    in.x0 = x;
-    in.s = co.s;
-    in.lower = ThrustVec::Constant(6, -8.0);
-    in.upper = ThrustVec::Constant(6, 8.0);
-    in.tau_e_body << 0.5, -0.2, 0.3, 0, 0, 0.01;
-    control::SecondaryLaw law(co.model, co.law);
-    in.u_omega = model::allocateBounded(co.s, law.wrench(x, Vec6::Zero(), Vec6::Zero()), in.lower, in.upper).u;
-    std::vector<double> plan(static_cast<size_t>(co.mpc.horizon * 6));
-    for (size_t i = 0; i < plan.size(); ++i) plan[i] = 7.5 * std::sin(1.0 + static_cast<double>(i));  // some at the bounds
+    const testing::TransientProblem p = testing::transientProblem(co, co.mpc.horizon);
+    const control::MpcInput& in = p.in;
+    const std::vector<double>& plan = p.warm;
     Eigen::VectorXd r[2];
     Eigen::MatrixXd j[2];
     for (int d = 0; d < 2; ++d) {

@@ -34,22 +34,10 @@ TEST_P(RiccatiStep, TakesTheSameIteratesAsTinySolver) {
   const control::ControllerOptions co = config::controllerOptions(lc.merged);
   control::MpcOptions mo = co.mpc;
   if (c.lag) mo.thruster_time_constant_s = 0.15;
-  // A transient state, a disturbance, and a warm start with moves at the bounds.
-  State x = State::Zero();
-  x.head<6>() << 1.0, -0.5, 0.8, 0.1, -0.05, 0.6;
-  x.tail<6>() << 0.2, 0.1, -0.1, 0.05, 0.02, -0.1;
-  control::MpcInput in;
-  in.x0 = x;
-  in.s = co.s;
-  in.lower = ThrustVec::Constant(6, -8.0);
-  in.upper = ThrustVec::Constant(6, 8.0);
-  in.tau_e_body << 0.5, -0.2, 0.3, 0, 0, 0.01;
+  testing::TransientProblem p = testing::transientProblem(co, c.horizon);
+  control::MpcInput& in = p.in;
+  const std::vector<double>& warm = p.warm;
   if (c.lag) in.thrust_now = ThrustVec::Constant(6, 1.5);
-  control::SecondaryLaw law(co.model, co.law);
-  in.u_omega = model::allocateBounded(co.s, law.wrench(x, Vec6::Zero(), Vec6::Zero()), in.lower, in.upper).u;
-  std::vector<double> warm(static_cast<size_t>(c.horizon * 6));
-  for (size_t i = 0; i < warm.size(); ++i) warm[i] = 7.5 * std::sin(1.0 + static_cast<double>(i));
-
   control::MpcSummary sum[2];
   std::vector<double> plan[2];
   for (int b = 0; b < 2; ++b) {

@@ -1,9 +1,13 @@
 // Closed-loop runs from the shipped profiles, for tests.
 #pragma once
 
+#include <cmath>
 #include <string>
+#include <vector>
 
 #include "common/config/overrides.h"
+#include "common/control/secondary_law.h"
+#include "common/model/allocation.h"
 #include "common/sim/closed_loop.h"
 #include "tests/support/process.h"
 
@@ -27,6 +31,31 @@ inline config::RunOverrides overrides(const std::string& controller, const std::
   o.sensors = "ideal";
   o.thrusters = "ideal";
   return o;
+}
+
+// One receding-horizon problem of the shipped vehicle in a transient: a
+// state away from the setpoint and moving, a disturbance, the secondary
+// law's thrust; and a warm start of N x 6 moves, some at the bounds.
+struct TransientProblem {
+  control::MpcInput in;
+  std::vector<double> warm;
+};
+inline TransientProblem transientProblem(const control::ControllerOptions& co, int horizon) {
+  TransientProblem p;
+  model::State x = model::State::Zero();
+  x.head<6>() << 1.0, -0.5, 0.8, 0.1, -0.05, 0.6;
+  x.tail<6>() << 0.2, 0.1, -0.1, 0.05, 0.02, -0.1;
+  p.in.x0 = x;
+  p.in.s = co.s;
+  p.in.lower = model::ThrustVec::Constant(6, -8.0);
+  p.in.upper = model::ThrustVec::Constant(6, 8.0);
+  p.in.tau_e_body << 0.5, -0.2, 0.3, 0, 0, 0.01;
+  control::SecondaryLaw law(co.model, co.law);
+  p.in.u_omega = model::allocateBounded(co.s, law.wrench(x, model::Vec6::Zero(), model::Vec6::Zero()), p.in.lower,
+                                        p.in.upper).u;
+  p.warm.resize(static_cast<size_t>(horizon * 6));
+  for (size_t i = 0; i < p.warm.size(); ++i) p.warm[i] = 7.5 * std::sin(1.0 + static_cast<double>(i));
+  return p;
 }
 
 }  // namespace holdfast::testing
