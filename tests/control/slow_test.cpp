@@ -35,14 +35,21 @@ TEST(Watchdog, AtHorizonTwentyTheFallbackCarriesTheVehicleThroughTheTransient) {
   ASSERT_TRUE(r.metrics.settle_time_s.has_value()) << "final error " << r.metrics.final_pos_err_m;
 }
 
-TEST(ModelledDeadline, AtHorizonTwentyLockstepFallsBackEveryStepAndStillSettles) {
-  // Lockstep: 21 iterations of a 120-variable problem are modelled at about
-  // 60 ms (sasuv6.pbtxt), far over the 10 ms deadline, as on this machine in
-  // real time (bench/results.md): every step is the secondary law's, the
-  // same in every run, and the vehicle settles on it.
+TEST(ModelledDeadline, AtHorizonTwentyTinySolverFallsBackEveryStepAndStillSettles) {
+  // Lockstep with TinySolver's dense step and its cubic solve-time model
+  // (solver "tiny", modelled_size_exponent 3): 21 iterations of a
+  // 120-variable problem are modelled at about 60 ms, far over the 10 ms
+  // deadline, as that solver is on this machine in real time
+  // (bench/results.md, BM_LbmpcSolveTiny*): every step is the secondary
+  // law's, the same in every run, and the vehicle settles on it. (The
+  // shipped Riccati step is modelled linear in N: 3.8 ms at N = 20.)
   config::RunOverrides o = testing::overrides("lbmpc", "3,-2,2,0,0,1.0", 25.0, /*deadline_ms=*/10.0);
   o.horizon = 20;
-  const sim::RunResult r = sim::runClosedLoop(testing::setupFor(o));
+  config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+  lc.merged.mutable_control()->mutable_mpc()->set_solver("tiny");
+  lc.merged.mutable_control()->mutable_mpc()->set_modelled_size_exponent(3);
+  config::validate(lc);
+  const sim::RunResult r = sim::runClosedLoop(sim::makeRunSetup(lc.merged));
   for (const auto& s : r.steps) {
     ASSERT_EQ(s.status, control::StepStatus::kDeadlineMissed) << s.step;
     ASSERT_EQ(s.law, control::ActiveLaw::kSecondary) << s.step;

@@ -164,7 +164,11 @@ TEST(BadInput, AConfigWhoseWorkIsTooLargeIsRefusedNamingTheField) {
             std::string::npos) << r.output;
   r = run("sim --config " + tiny + " --no-plot");
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  r = run("sim --horizon 200 --no-plot");
+  // TinySolver's dense step and its cubic solve-time model at the largest
+  // horizon (the Riccati step's linear model keeps N = 200 inside the limit).
+  const std::string dense =
+      dir.write("dense.pbtxt", "base: \"sasuv6\"\ncontrol { mpc { solver: \"tiny\" modelled_size_exponent: 3 } }\n");
+  r = run("sim --config " + dense + " --horizon 200 --no-plot");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("control.mpc.max_iterations = 20: with horizon 200, one solve can take up to 57.6 s"),
             std::string::npos) << r.output;
