@@ -248,18 +248,6 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
 
   MpcSummary out;
   for (size_t i = 0; i < plan_.size(); ++i) q.x(static_cast<Eigen::Index>(i)) = plan_[i];
-  if (!evaluate(q.x, &q.r, false)) {
-    out.aborted = aborted();
-    out.termination = "FAILURE (warm start does not evaluate)";
-    return out;
-  }
-  // TinySolver's options as solveTiny sets them.
-  const double cost0 = 0.5 * q.r.squaredNorm();
-  const int max_iterations = options_.max_iterations + 1;
-  const double function_tolerance = options_.function_tolerance * (1.0 + cost0);
-  const double gradient_tolerance = 1e-10, parameter_tolerance = 1e-10;
-  const double cost_threshold = std::numeric_limits<double>::epsilon();
-
   // TinySolver::Update: the linearisation, the scaled gradient's norm, the cost.
   int iterations = 0;
   double cost = 0.0, gradient_max_norm = 0.0;
@@ -270,12 +258,18 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
     cost = 0.5 * q.r.squaredNorm();
     return true;
   };
-  const char* termination = "NO_CONVERGENCE";
   if (!update()) {
     out.aborted = aborted();
     out.termination = "FAILURE (warm start does not evaluate)";
     return out;
   }
+  // TinySolver's options as solveTiny sets them; the warm start's cost scales
+  // the function tolerance.
+  const int max_iterations = options_.max_iterations + 1;
+  const double function_tolerance = options_.function_tolerance * (1.0 + cost);
+  const double gradient_tolerance = 1e-10, parameter_tolerance = 1e-10;
+  const double cost_threshold = std::numeric_limits<double>::epsilon();
+  const char* termination = "NO_CONVERGENCE";
   out.initial_cost = cost;
   bool done = false;
   if (gradient_max_norm < gradient_tolerance) {
