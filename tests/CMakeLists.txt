@@ -34,13 +34,18 @@ holdfast_test(holdfast_control_test LABEL unit
   LIBS holdfast_config holdfast_control holdfast_sim)
 
 holdfast_test(holdfast_transport_test LABEL unit
-  SOURCES transport/domain_test.cpp
+  SOURCES transport/domain_test.cpp transport/notifier_test.cpp
   LIBS holdfast_transport)
 
 # Real Fast DDS participants in one process: the QoS profiles' promises.
 holdfast_test(holdfast_transport_qos_test LABEL integration
   SOURCES transport/lockstep_qos_test.cpp
   LIBS holdfast_transport)
+# Two processes alone in a network namespace: the real-time profile's samples
+# go by shared memory, not UDP on loopback (issue #14).
+add_test(NAME Transport.RealtimeSamplesTakeSharedMemory
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/transport/realtime_path_test.py ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(Transport.RealtimeSamplesTakeSharedMemory PROPERTIES LABELS integration SKIP_RETURN_CODE 77 TIMEOUT 180)
 
 holdfast_test(holdfast_nav_test LABEL unit
   SOURCES nav/nav_test.cpp
@@ -125,6 +130,12 @@ else()
 endif()
 add_executable(holdfast_bench_flood bench/flood_main.cpp)
 target_link_libraries(holdfast_bench_flood PRIVATE holdfast_transport holdfast_warnings)
+# The bare bus (issue #14): the SIL's traffic without its compute, on Fast DDS directly.
+add_executable(holdfast_bench_bus bench/bus_main.cpp)
+target_link_libraries(holdfast_bench_bus PRIVATE holdfast_transport holdfast_warnings)
+add_test(NAME BareBus.EveryHopOfEveryStepIsAnsweredAndTimed
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_bus_test.py ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(BareBus.EveryHopOfEveryStepIsAnsweredAndTimed PROPERTIES LABELS integration TIMEOUT 180)
 
 holdfast_test(holdfast_slow_test LABEL slow
   SOURCES control/slow_test.cpp

@@ -1,22 +1,35 @@
 #!/usr/bin/python3
-"""`tools/holdfast bench sil`: the distributed SIL's speed and latency.
+"""`tools/holdfast bench sil`: the distributed SIL's speed and latency, against
+the bare bus measured in the same run (issue #14, part 1).
 
 Runs, with the built binaries:
-  * lockstep `holdfast sil --no-plot --json` (nominal LBMPC, 60 s simulated):
-    the stepping's realtime_factor and the whole command's wall time;
-  * `holdfast sil --realtime --duration 60` twice, with normal scheduling and
-    with --rt-priority 20 (when allowed): state -> actuator command latency,
-    p50 / p99, measured by the plant;
-and writes the `sil` section of bench/results.md.
+  * the bare bus (holdfast_bench_bus through tools/bench_bus.py): the SIL's
+    seven participants, topics, types, QoS profiles and per-step samples with
+    no compute, each answer written from the listener callback; lockstep
+    (3000 steps, three runs, and once with Fast DDS data-sharing on) and real
+    time (50 Hz, 3000 steps, normal scheduling and SCHED_FIFO 20);
+  * `holdfast sim` three times: the in-process compute per step;
+  * lockstep `holdfast sil --no-plot --json` three times (nominal LBMPC, 60 s);
+  * `holdfast sil --realtime --duration 60` with normal scheduling and with
+    --rt-priority 20 (when allowed), and once with PID;
+and writes the `sil` section of bench/results.md: the lockstep floor (the
+bare bus plus the in-process compute), Holdfast against it, and Holdfast's
+state -> actuator latency as a ratio of the bare bus's.
 
 usage: bench_sil.py ROOT BIN_DIR
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import bench_bus  # noqa: E402
+
+STEPS = 3000  # 60 s at 50 Hz, as the sil runs
 
 
 def sil(bin_dir, runs, args):
@@ -31,40 +44,105 @@ def sil(bin_dir, runs, args):
     return json.loads(out.stdout), wall
 
 
+def sim(bin_dir, runs):
+    env = dict(os.environ, HOLDFAST_RUNS_DIR=runs)
+    out = subprocess.run([os.path.join(bin_dir, "holdfast-cli"), "sim", "--json"], capture_output=True, text=True, env=env)
+    if out.returncode != 0:
+        sys.stderr.write(out.stderr[-2000:])
+        raise SystemExit("bench_sil.py: holdfast sim exited %d" % out.returncode)
+    return json.loads(out.stdout)
+
+
+def data_sharing_profiles(root, tmp):
+    """deploy/dds with every endpoint's data sharing AUTOMATIC (Fast DDS uses
+    it wherever the type and QoS allow)."""
+    d = os.path.join(tmp, "dds-data-sharing")
+    shutil.copytree(os.path.join(root, "deploy", "dds"), d)
+    q = os.path.join(d, "qos.xml")
+    with open(q) as f:
+        text = f.read()
+    with open(q, "w") as f:
+        f.write(text.replace("<data_sharing><kind>OFF</kind></data_sharing>",
+                             "<data_sharing><kind>AUTOMATIC</kind></data_sharing>"))
+    return os.path.join(d, "sil.xml")
+
+
+def hops(figures, prefix, d):
+    for k, v in d.items():
+        if isinstance(v, dict) and "->" in k and k != "state->actuator":
+            figures["%s: hop %s p50 / p99 [us]" % (prefix, k)] = "%.0f / %.0f" % (v["p50_us"], v["p99_us"])
+
+
 def main():
     root, bin_dir = sys.argv[1], sys.argv[2]
+    profiles = os.path.join(root, "deploy", "dds", "sil.xml")
+    rt = os.geteuid() == 0
     figures = {}
     with tempfile.TemporaryDirectory() as runs:
+        # The bare bus, lockstep: the best of three (the floor may not be
+        # made slower than Fast DDS can be), and with data sharing.
+        bare = [bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS) for _ in range(3)]
+        shared = bench_bus.bare_bus(bin_dir, data_sharing_profiles(root, runs), "lockstep", STEPS)
+        for i, d in enumerate(bare):
+            figures["bare bus: lockstep run %d: step [us]" % (i + 1)] = d["step_us"]
+        figures["bare bus: lockstep, data sharing on: step [us]"] = shared["step_us"]
+        best = min(bare + [shared], key=lambda d: d["step_us"])
+        hops(figures, "bare bus: lockstep", best)
+        # The in-process compute per step: `holdfast sim`, the best of three.
+        compute_us = min(sim(bin_dir, runs)["wall_s"] for _ in range(3)) / STEPS * 1e6
+        figures["in-process compute (holdfast sim): per step [us]"] = compute_us
+        floor = 0.02 / ((best["step_us"] + compute_us) * 1e-6)
+        figures["lockstep floor: realtime factor"] = floor
+        figures["lockstep target: realtime factor at least (floor / 1.5; the issue's 40 where the floor allows)"] = \
+            min(40.0, floor / 1.5)
+        rtf = []
         for i in range(3):
             d, wall = sil(bin_dir, runs, [])
+            rtf.append(d["realtime_factor"])
             figures["lockstep run %d: realtime_factor (stepping)" % (i + 1)] = d["realtime_factor"]
             figures["lockstep run %d: whole command, start to exit [s]" % (i + 1)] = wall
             figures["lockstep run %d: settle_time_s" % (i + 1)] = d["settle_time_s"]
+        figures["lockstep: realtime_factor, mean of the runs / floor"] = sum(rtf) / len(rtf) / floor
         figures["lockstep: simulated time [s]"] = d["sim_s"]
-        figures["lockstep: target, whole command at most a fifth of simulated [s]"] = d["sim_s"] / 5
-        d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60"])
-        figures["realtime, normal scheduling: latency p50 [ms]"] = d["latency_ms_p50"]
-        figures["realtime, normal scheduling: latency p99 [ms]"] = d["latency_ms_p99"]
-        figures["realtime, normal scheduling: deadline misses"] = d["deadline_misses"]
-        figures["realtime, normal scheduling: late commands"] = d["dds"]["late_commands"]
-        if os.geteuid() == 0:
-            d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--rt-priority", "20"])
-            figures["realtime, SCHED_FIFO 20: latency p50 [ms]"] = d["latency_ms_p50"]
-            figures["realtime, SCHED_FIFO 20: latency p99 [ms]"] = d["latency_ms_p99"]
-            figures["realtime, SCHED_FIFO 20: deadline misses"] = d["deadline_misses"]
-            figures["realtime, SCHED_FIFO 20: late commands"] = d["dds"]["late_commands"]
+
+        # Real time: the bare bus and Holdfast, normal scheduling and SCHED_FIFO.
+        cases = [("normal scheduling", 0, [])]
+        if rt:
+            cases.append(("SCHED_FIFO 20", 20, ["--rt-priority", "20"]))
+        for name, prio, args in cases:
+            b = bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio)
+            lat = b["state->actuator"]
+            figures["bare bus: realtime, %s: latency p50 [ms]" % name] = lat["p50_us"] / 1000
+            figures["bare bus: realtime, %s: latency p99 [ms]" % name] = lat["p99_us"] / 1000
+            figures["bare bus: realtime, %s: unanswered states" % name] = b["unanswered"]
+            hops(figures, "bare bus: realtime, %s" % name, b)
+            d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60"] + args)
+            figures["realtime, %s: latency p50 [ms]" % name] = d["latency_ms_p50"]
+            figures["realtime, %s: latency p99 [ms]" % name] = d["latency_ms_p99"]
+            figures["realtime, %s: deadline misses" % name] = d["deadline_misses"]
+            figures["realtime, %s: late commands" % name] = d["dds"]["late_commands"]
+            figures["realtime, %s: latency p99 / bare bus p99" % name] = d["latency_ms_p99"] / (lat["p99_us"] / 1000)
+            absolute = 1.0 if prio else 1.5
+            figures["realtime, %s: target latency p99 [ms] (%.1f, or 1.5 x the bare bus where it is above)" % (name, absolute)] = \
+                max(absolute, 1.5 * lat["p99_us"] / 1000)
         d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--controller", "pid"])
         figures["realtime, PID (no solve), normal scheduling: latency p50 [ms]"] = d["latency_ms_p50"]
         figures["realtime, PID (no solve), normal scheduling: latency p99 [ms]"] = d["latency_ms_p99"]
     out = os.path.join(tempfile.gettempdir(), "holdfast-bench-sil.json")
     with open(out, "w") as f:
         json.dump(figures, f)
-    note = ("Five processes plus the supervisor on this machine, Fast DDS 2.9.1 shared memory (deploy/dds/sil.xml), "
-            "nominal scenario, LBMPC unless noted. Latency: from the plant publishing a state to the plant "
-            "receiving the actuator command for it, over the 60 s run (3000 samples), including the solve. "
-            "Targets: realtime_factor >= 10, whole command <= a fifth of the simulated time, latency p99 <= 2 ms.")
+    note = ("Five processes plus the navigator and the supervisor on this machine, Fast DDS 2.9.1 shared memory "
+            "(deploy/dds/sil.xml), nominal scenario, realistic sensors, T200 thrusters, LBMPC unless noted. Latency: "
+            "from the plant publishing a state to the plant receiving the actuator command for it, over the 60 s run "
+            "(3000 samples), including the solve. The bare bus (tests/bench/bus_main.cpp) is the same seven "
+            "participants, topics, types, QoS profiles, fan-out and samples per step (imu 4, attitude 1, depth 0.4, "
+            "dvl 1/6, position fix 1/50, state, health, sync; disturbance; navigation state; command and status; "
+            "actuator command and status) with no compute, each answer written from the listener callback; the "
+            "sender's steady clock travels in sim_time_s, so each hop's latency is measured where it arrives. The "
+            "lockstep floor is 0.02 s over the bare bus's best step plus the in-process compute per step.")
     subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"), os.path.join(root, "bench", "results.md"),
-                    "sil", "Distributed SIL: speed and latency (tools/holdfast bench sil)", out, note], check=True)
+                    "sil", "Distributed SIL: speed and latency against the bare bus (tools/holdfast bench sil)", out, note],
+                   check=True)
 
 
 if __name__ == "__main__":

@@ -203,6 +203,15 @@ void Notifier::notify() {
   cv_.notify_all();
 }
 
+void Notifier::notifyData() {
+  if (data_wakeups_.load(std::memory_order_relaxed)) {
+    notify();
+    return;
+  }
+  std::lock_guard<std::mutex> lock(m_);
+  pending_ = true;  // for the loop's next look; no wake
+}
+
 bool Notifier::waitUntil(std::chrono::steady_clock::time_point deadline) {
   std::unique_lock<std::mutex> lock(m_);
   const bool got = cv_.wait_until(lock, deadline, [&] { return pending_; });
@@ -571,7 +580,7 @@ struct Reader<T>::Impl : public dds::DataReaderListener {
       ++counters.accepted;
       any = true;
     }
-    if (any && notifier != nullptr) notifier->notify();
+    if (any && notifier != nullptr) notifier->notifyData();
   }
   void on_subscription_matched(dds::DataReader*, const dds::SubscriptionMatchedStatus& st) override {
     matched = st.current_count;

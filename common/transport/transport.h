@@ -10,6 +10,7 @@
 // NavigationState.
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <memory>
@@ -56,6 +57,12 @@ inline constexpr const char* kAllocatorStatusLink = "rt/holdfast/allocator_statu
 class Notifier {
  public:
   void notify();
+  // A reader has a sample: notify(), unless data wake-ups are off.
+  void notifyData();
+  // Off: a sample does not wake the loop, which then drains on its own
+  // period (the logger: one wake per 20 ms instead of one per sample; a
+  // match or a liveliness change still wakes it). Issue #14.
+  void setDataWakeups(bool on) { data_wakeups_ = on; }
   // Returns true if notified (or already pending) before the deadline.
   bool waitUntil(std::chrono::steady_clock::time_point deadline);
 
@@ -63,6 +70,7 @@ class Notifier {
   std::mutex m_;
   std::condition_variable cv_;
   bool pending_ = false;
+  std::atomic<bool> data_wakeups_{true};
 };
 
 struct ReaderCounters {

@@ -124,13 +124,20 @@
       </times>
     </data_reader>
 
-    <!-- Real-time control topics: the newest sample only. -->
+    <!-- Real-time control topics: the newest sample only. The readers are
+         best effort, so the delivery is; the writer is RELIABLE because
+         Fast DDS 2.9.1's best-effort (stateless) writer sends a reader on
+         this host its samples over UDP on loopback, not shared memory
+         (issue #14: strace shows one sendto per best-effort sample; 10,810
+         UDP datagrams in a 10 s real-time sil, 529 with this writer, whose
+         samples to a best-effort reader go by shared memory). KEEP_LAST 1
+         never blocks a reliable writer either. -->
     <data_writer profile_name="realtime">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
       </topic>
       <qos>
-        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>

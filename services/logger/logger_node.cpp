@@ -110,6 +110,9 @@ int runLogger(const LoggerNodeOptions& o) {
       return stopRequested() ? 0 : 1;
     }
   }
+  // The loop below drains every 20 ms (and before each flush): a wake per
+  // sample would cost the control processes a core's share for nothing.
+  notifier.setDataWakeups(false);
   std::printf("LOG %s\n", o.out.c_str());
   std::fflush(stdout);
   announceReady(name);

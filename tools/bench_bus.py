@@ -1,0 +1,82 @@
+#!/usr/bin/python3
+"""The bare bus (issue #14, part 1): holdfast_bench_bus's seven roles as seven
+processes on a free DDS domain, the SIL's traffic without its compute.
+
+  bare_bus(bin_dir, profiles, mode, steps, rt_priority=0) -> dict
+    mode "lockstep": the plant waits for each step's answers; the result has
+    step_us and realtime_factor. mode "realtime": the plant at 50 Hz; the
+    result has the state -> actuator latency. Either way, every hop's latency
+    (p50/p99 in us) from the role it goes into.
+
+usage (by hand): bench_bus.py BIN_DIR PROFILE_XML lockstep|realtime STEPS [RT_PRIORITY]
+"""
+import json
+import os
+import signal
+import subprocess
+import sys
+
+import domainlock
+
+ROLES = ["disturbance", "navigator", "controller", "allocator", "logger", "recorder"]
+# The roles Holdfast's --rt-priority gives SCHED_FIFO (all but the logger and
+# the supervisor's recorder: services/cli/sil_command.cpp).
+RT_ROLES = {"plant", "disturbance", "navigator", "controller", "allocator"}
+
+
+def _start(bin_dir, role, domain, profiles, mode, steps, rt_priority):
+    cmd = [os.path.join(bin_dir, "holdfast_bench_bus"), role, str(domain), profiles, mode, str(steps)]
+    if rt_priority > 0 and role in RT_ROLES:
+        cmd = ["chrt", "-f", str(rt_priority)] + cmd
+    return subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def _ready(p, role):
+    line = p.stdout.readline()
+    if not line.startswith("READY"):
+        p.kill()
+        raise SystemExit("bench_bus.py: holdfast_bench_bus %s did not start: %s%s" % (role, line, p.stderr.read()[-2000:]))
+
+
+def bare_bus(bin_dir, profiles, mode, steps, rt_priority=0):
+    domain, lock = domainlock.reserve()
+    procs = {}
+    try:
+        for role in ROLES + ["plant"]:
+            procs[role] = _start(bin_dir, role, domain, profiles, mode, steps, rt_priority)
+        for role, p in procs.items():
+            _ready(p, role)
+        plant = procs["plant"]
+        plant.stdin.write("go\n")
+        plant.stdin.flush()
+        out, err = plant.communicate(timeout=max(120, steps * 0.05))
+        if plant.returncode != 0:
+            raise SystemExit("bench_bus.py: the plant exited %d: %s" % (plant.returncode, err[-2000:]))
+        result = json.loads(out.strip().splitlines()[-1])
+        for role in ROLES:
+            p = procs[role]
+            p.send_signal(signal.SIGINT)
+            o, e = p.communicate(timeout=30)
+            lines = [l for l in o.splitlines() if l.startswith("{")]
+            if p.returncode != 0 or not lines:
+                raise SystemExit("bench_bus.py: %s exited %d: %s" % (role, p.returncode, e[-2000:]))
+            for k, v in json.loads(lines[-1]).items():
+                if k != "role":
+                    result[k] = v
+        return result
+    finally:
+        for p in procs.values():
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+        os.close(lock)
+
+
+def main():
+    bin_dir, profiles, mode, steps = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+    prio = int(sys.argv[5]) if len(sys.argv) > 5 else 0
+    print(json.dumps(bare_bus(bin_dir, profiles, mode, steps, prio), indent=1))
+
+
+if __name__ == "__main__":
+    main()
