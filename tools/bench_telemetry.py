@@ -15,6 +15,7 @@ usage: bench_telemetry.py ROOT BIN_DIR [RATE SECONDS]
 """
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -24,12 +25,32 @@ import time
 import domainlock
 
 
-def logger_bench(root, bin_dir, tmp, rate, seconds):
+def best_effort_profiles(root, tmp):
+    """deploy/dds as it was before issue #14: best-effort realtime writers
+    (whose samples Fast DDS 2.9.1 sends over UDP on loopback)."""
+    d = os.path.join(tmp, "dds-best-effort")
+    shutil.copytree(os.path.join(root, "deploy", "dds"), d)
+    q = os.path.join(d, "qos.xml")
+    with open(q) as f:
+        text = f.read()
+    i = text.index('<data_writer profile_name="realtime">')
+    j = text.index("</data_writer>", i)
+    with open(q, "w") as f:
+        f.write(text[:i] + text[i:j].replace("<kind>RELIABLE</kind>", "<kind>BEST_EFFORT</kind>") + text[j:])
+    return os.path.join(d, "sil.xml")
+
+
+def logger_bench(root, bin_dir, tmp, rate, seconds, profiles=None, label=""):
+    profiles = profiles or os.path.join(root, "deploy", "dds", "sil.xml")
     domain, lock = domainlock.reserve()  # held until the bench's processes are gone
-    log = os.path.join(tmp, "flood.lcm")
+    # A stem of its own per case: the logger rolls over to flood-N.1.lcm,
+    # flood-N.2.lcm, ... after --max-mb, and `log info` reads the whole set.
+    stem = "flood-%d%s" % (rate, "-before" if label else "")
+    log = os.path.join(tmp, stem + ".lcm")
     logger = subprocess.Popen([os.path.join(bin_dir, "holdfast-logger"), "--config",
                                os.path.join(root, "deploy", "config", "sasuv6.pbtxt"), "--domain", str(domain),
-                               "--realtime", "--run-id", "bench-logger", "--mode", "bench", "--out", log],
+                               "--realtime", "--run-id", "bench-logger", "--mode", "bench", "--out", log,
+                               "--dds-profile", profiles],
                               stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
     for line in logger.stdout:
         if line.startswith("READY"):
@@ -37,7 +58,7 @@ def logger_bench(root, bin_dir, tmp, rate, seconds):
     else:
         raise SystemExit("bench_telemetry.py: holdfast-logger did not start")
     flood = subprocess.run([os.path.join(bin_dir, "holdfast_bench_flood"), str(domain),
-                            os.path.join(root, "deploy", "dds", "sil.xml"), str(rate), str(seconds)],
+                            profiles, str(rate), str(seconds)],
                            capture_output=True, text=True)
     logger.send_signal(signal.SIGINT)
     stats = None
@@ -54,17 +75,22 @@ def logger_bench(root, bin_dir, tmp, rate, seconds):
                                      capture_output=True, text=True, check=True).stdout)
     total_pub = sum(published["published"].values())
     total_log = sum(info["channels"].get(ch, {"events": 0})["events"] for ch in published["published"])
-    size = os.path.getsize(log) / 2**20
-    os.remove(log)
-    p = "logger at %d/s: " % rate
+    pieces = [os.path.join(tmp, f) for f in os.listdir(tmp) if f == stem + ".lcm" or
+              (f.startswith(stem + ".") and f.endswith(".lcm"))]
+    size = sum(os.path.getsize(f) for f in pieces) / 2**20
+    for f in pieces:
+        os.remove(f)
+    p = "logger at %d/s%s: " % (rate, label)
     return {
         p + "duration [s]": published["wall_s"],
+        p + "rate the publisher reached [messages/s]": total_pub / published["wall_s"],
         p + "messages published": total_pub,
         p + "messages in the log": total_log,
         p + "messages lost (published - in the log)": total_pub - total_log,
         p + "drops the logger counted": stats["dropped"] if stats else -1,
         p + "sustained rate written [messages/s]": total_log / published["wall_s"],
         p + "log size [MiB]": size,
+        p + "log files": len(pieces),
     }
 
 
@@ -91,25 +117,32 @@ def replay_bench(bin_dir, tmp):
         figures["replay run %d: max |du| [N]" % (i + 1)] = d["max_abs_du"]
     figures["replay: chunks (threads)"] = d["chunks"]
     figures["replay: steps"] = d["steps_compared"]
-    figures["replay: target, times real time"] = 100
+    figures["replay: target, times real time"] = 500
     return figures
 
 
 def main():
     root, bin_dir = sys.argv[1], sys.argv[2]
-    rates = [int(sys.argv[3])] if len(sys.argv) > 3 else [20000, 30000]
+    rates = [int(sys.argv[3])] if len(sys.argv) > 3 else [30000, 50000, 100000]
     seconds = float(sys.argv[4]) if len(sys.argv) > 4 else 60
-    figures = {"logger: target [messages/s for 60 s, zero drops]": 20000}
+    figures = {"logger: target [messages/s for 60 s, zero drops]": 100000}
     with tempfile.TemporaryDirectory() as tmp:
+        # The baseline, in the same run: the writers as they were.
+        figures.update(logger_bench(root, bin_dir, tmp, rates[-1], seconds, best_effort_profiles(root, tmp),
+                                    ", before (best-effort writers)"))
         for rate in rates:
             figures.update(logger_bench(root, bin_dir, tmp, rate, seconds))
         figures.update(replay_bench(bin_dir, tmp))
     out = os.path.join(tempfile.gettempdir(), "holdfast-bench-telemetry.json")
     with open(out, "w") as f:
         json.dump(figures, f)
-    note = ("Logger: one holdfast-logger process (real-time mode, as at sea: best-effort readers with a 1000-sample history, profile logger_realtime) and holdfast_bench_flood in another "
-            "process publishing vehicle_state, disturbance, thrust_command and controller_status (with a 30-value warm "
-            "start) in equal shares, over Fast DDS 2.9.1 shared memory, after 1 s for discovery to settle; losses are "
+    note = ("Logger: one holdfast-logger process (real-time mode, as at sea: best-effort readers with a 1000-sample history, profile logger_realtime; "
+            "it drains every 20 ms, not woken per sample) and holdfast_bench_flood, one process with one thread, "
+            "publishing vehicle_state, disturbance, thrust_command (the realtime writer profile) and controller_status "
+            "(lockstep profile, with a 30-value warm start) in equal shares, over Fast DDS 2.9.1 shared memory, after "
+            "1 s for discovery to settle; when the publisher cannot reach the rate, the duration grows and the rate it "
+            "reached is shown. 'Before' is the same case with the realtime writers best effort, as they were before "
+            "issue #14 (their samples went by UDP on loopback). Losses are "
             "counted from the log (published minus logged) and, separately, by the logger itself. Replay: a 60 s "
             "lockstep LBMPC SIL log (nominal scenario) replayed with the recorded configuration; the loop figure is "
             "the controller's work only, the whole-command figure includes process start and reading the log.")

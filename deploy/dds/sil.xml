@@ -30,7 +30,8 @@
     the transport dropping samples (Fast DDS warns "segment_size may be
     insufficient" when it has to). Data sharing
     is off: plain shared-memory transport, so a slow reader can never hold
-    a writer's buffers.
+    a writer's buffers (and, measured in issue #14, data sharing made the
+    lockstep run no faster: 9.1-9.3x against 9.8-10.3x real time).
   * Liveliness is automatic with a 1 s lease, so readers notice a dead writer.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
