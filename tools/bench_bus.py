@@ -12,6 +12,7 @@ usage (by hand): bench_bus.py BIN_DIR PROFILE_XML lockstep|realtime STEPS [RT_PR
 """
 import json
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -22,6 +23,19 @@ ROLES = ["disturbance", "navigator", "controller", "allocator", "logger", "recor
 # The roles Holdfast's --rt-priority gives SCHED_FIFO (all but the logger and
 # the supervisor's recorder: services/cli/sil_command.cpp).
 RT_ROLES = {"plant", "disturbance", "navigator", "controller", "allocator"}
+
+
+def variant_profiles(root, tmp, name, edit):
+    """A copy of deploy/dds in tmp/name whose qos.xml is edit(text); returns
+    its sil.xml (a candidate or a baseline measured beside the shipped one)."""
+    d = os.path.join(tmp, name)
+    shutil.copytree(os.path.join(root, "deploy", "dds"), d)
+    q = os.path.join(d, "qos.xml")
+    with open(q) as f:
+        text = f.read()
+    with open(q, "w") as f:
+        f.write(edit(text))
+    return os.path.join(d, "sil.xml")
 
 
 def _start(bin_dir, role, domain, profiles, mode, steps, rt_priority):

@@ -20,7 +20,6 @@ usage: bench_sil.py ROOT BIN_DIR
 """
 import json
 import os
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -56,15 +55,8 @@ def sim(bin_dir, runs):
 def data_sharing_profiles(root, tmp):
     """deploy/dds with every endpoint's data sharing AUTOMATIC (Fast DDS uses
     it wherever the type and QoS allow)."""
-    d = os.path.join(tmp, "dds-data-sharing")
-    shutil.copytree(os.path.join(root, "deploy", "dds"), d)
-    q = os.path.join(d, "qos.xml")
-    with open(q) as f:
-        text = f.read()
-    with open(q, "w") as f:
-        f.write(text.replace("<data_sharing><kind>OFF</kind></data_sharing>",
-                             "<data_sharing><kind>AUTOMATIC</kind></data_sharing>"))
-    return os.path.join(d, "sil.xml")
+    return bench_bus.variant_profiles(root, tmp, "dds-data-sharing", lambda text: text.replace(
+        "<data_sharing><kind>OFF</kind></data_sharing>", "<data_sharing><kind>AUTOMATIC</kind></data_sharing>"))
 
 
 def hops(figures, prefix, d):

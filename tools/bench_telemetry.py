@@ -15,29 +15,24 @@ usage: bench_telemetry.py ROOT BIN_DIR [RATE SECONDS]
 """
 import json
 import os
-import shutil
 import signal
 import subprocess
 import sys
 import tempfile
 import time
 
+import bench_bus
 import domainlock
 
 
 def best_effort_profiles(root, tmp):
     """deploy/dds as it was before issue #14: best-effort realtime writers
     (whose samples Fast DDS 2.9.1 sends over UDP on loopback)."""
-    d = os.path.join(tmp, "dds-best-effort")
-    shutil.copytree(os.path.join(root, "deploy", "dds"), d)
-    q = os.path.join(d, "qos.xml")
-    with open(q) as f:
-        text = f.read()
-    i = text.index('<data_writer profile_name="realtime">')
-    j = text.index("</data_writer>", i)
-    with open(q, "w") as f:
-        f.write(text[:i] + text[i:j].replace("<kind>RELIABLE</kind>", "<kind>BEST_EFFORT</kind>") + text[j:])
-    return os.path.join(d, "sil.xml")
+    def edit(text):
+        i = text.index('<data_writer profile_name="realtime">')
+        j = text.index("</data_writer>", i)
+        return text[:i] + text[i:j].replace("<kind>RELIABLE</kind>", "<kind>BEST_EFFORT</kind>") + text[j:]
+    return bench_bus.variant_profiles(root, tmp, "dds-best-effort", edit)
 
 
 def logger_bench(root, bin_dir, tmp, rate, seconds, profiles=None, label=""):
