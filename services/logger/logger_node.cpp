@@ -111,7 +111,7 @@ int runLogger(const LoggerNodeOptions& o) {
     }
   }
   // The loop below drains every 20 ms (and before each flush): a wake per
-  // sample would cost the control processes a core's share for nothing.
+  // sample cost the lockstep run about a tenth of its speed (issue #14).
   notifier.setDataWakeups(false);
   std::printf("LOG %s\n", o.out.c_str());
   std::fflush(stdout);
