@@ -116,7 +116,7 @@ def main():
             figures["realtime, %s: latency p99 / bare bus p99" % name] = d["latency_ms_p99"] / (lat["p99_us"] / 1000)
             absolute = 1.0 if prio else 1.5
             figures["realtime, %s: target latency p99 [ms] (%.1f, or 1.5 x the bare bus where it is above)" % (name, absolute)] = \
-                max(absolute, 1.5 * lat["p99_us"] / 1000)
+                1.5 * lat["p99_us"] / 1000 if lat["p99_us"] / 1000 > absolute else absolute
         d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--controller", "pid"])
         figures["realtime, PID (no solve), normal scheduling: latency p50 [ms]"] = d["latency_ms_p50"]
         figures["realtime, PID (no solve), normal scheduling: latency p99 [ms]"] = d["latency_ms_p99"]
