@@ -95,8 +95,12 @@ TEST(Modes, EstopOverDdsIsNeutralWithinTwoPeriodsAndStaysLatchedAcrossAControlle
   const int d = testing::freeDomain();
   const std::string dom = " --domain " + std::to_string(d);
   testing::CommandResult estop, arm_in_estop, monitor, stale1, stale2;
+  bool armed = false;
   const SilRun r = sil(runs, "--realtime --restart --duration 16" + dom, [&](const std::string& dir) {
-    std::this_thread::sleep_for(std::chrono::seconds(4));
+    // Timed from the run's progress, not its launch (start-up under load
+    // takes seconds).
+    armed = testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    std::this_thread::sleep_for(std::chrono::seconds(2));
     // A setpoint re-sent with the same source, epoch and sequence is refused.
     stale1 = runCommand(cli() + " setpoint 0.5,0,0,0,0,0 --epoch 42 --sequence 7 --linger 0" + dom);
     stale2 = runCommand(cli() + " setpoint 0.5,0,0,0,0,0 --epoch 42 --sequence 7 --linger 0" + dom);
@@ -106,6 +110,7 @@ TEST(Modes, EstopOverDdsIsNeutralWithinTwoPeriodsAndStaysLatchedAcrossAControlle
     std::this_thread::sleep_for(std::chrono::seconds(5));
     monitor = runCommand(cli() + " monitor --once --json" + dom, false);
   });
+  ASSERT_TRUE(armed) << "the controller never armed: " << r.report();
   EXPECT_EQ(r.exit_code, 1) << "the controller died, even if it came back: " << r.report();
   EXPECT_EQ(stale1.exit_code, 0) << stale1.output;
   EXPECT_EQ(stale2.exit_code, 2) << stale2.output;
@@ -147,8 +152,9 @@ TEST(Modes, ARefusedArmSaysWhyAndLeavesThrustAtZero) {
   // The vehicle profile starts DISARMED; the DVL and the fix never arrive.
   const SilRun r = sil(runs, "--realtime --duration 8 --config " + testing::sourcePath("deploy/config/vehicle.pbtxt") +
                                  " --inject nav@0" + dom,
-                       [&](const std::string&) {
-                         std::this_thread::sleep_for(std::chrono::seconds(4));
+                       [&](const std::string& dir) {
+                         testing::waitForLog(dir, "holdfast-controller", ": ready");  // start-up under load takes seconds
+                         std::this_thread::sleep_for(std::chrono::seconds(2));
                          arm = runCommand(cli() + " arm" + dom);
                        });
   ASSERT_EQ(r.exit_code, 0) << r.report();

@@ -30,8 +30,9 @@ TEST(Operator, SetpointIsEchoedHeldAndBadOnesRefused) {
   const int d = freshDomain();
   const std::string dom = " --domain " + std::to_string(d);
   testing::CommandResult ok, out_of_box, monitor;
-  const testing::SilRun r = sil(runs, "--realtime --duration 14" + dom, [&](const std::string&) {
-    std::this_thread::sleep_for(std::chrono::seconds(4));
+  const testing::SilRun r = sil(runs, "--realtime --duration 14" + dom, [&](const std::string& dir) {
+    testing::waitForLog(dir, "holdfast-controller", ": ready");  // start-up under load takes seconds
+    std::this_thread::sleep_for(std::chrono::seconds(2));
     ok = runCommand(cli() + " setpoint 1,-0.5,0.5,0,0,0.3 --json --linger 0.2" + dom, false);
     out_of_box = runCommand(cli() + " setpoint 0,0,500,0,0,0" + dom);
     // A raw publisher that skips the tool's checks: the vehicle refuses it.

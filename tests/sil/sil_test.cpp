@@ -185,8 +185,9 @@ TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
   // 8 s, not 5: a new participant's discovery (the injector) can stall the
   // control loop for up to 0.6 s on a 2-core machine (states skipped), and
   // at 5 s the vehicle is only just settling (ideal: 4.9 s).
-  const SilRun r = sil(runs, "--realtime --duration 8 --domain " + std::to_string(domain) + kIdeal, [&](const std::string&) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const SilRun r = sil(runs, "--realtime --duration 8 --domain " + std::to_string(domain) + kIdeal, [&](const std::string& dir) {
+    testing::waitForLog(dir, "holdfast-controller", ": ready");  // start-up under load takes seconds
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     injected = runCommand(binary("holdfast_test_inject") + " " + std::to_string(domain) + " " +
                           testing::sourcePath("deploy/dds/sil.xml") + " 10").output;
   });

@@ -295,12 +295,18 @@ TEST(LogReplay, ModelledDeadlineMissesReplayWithoutFlags) {
 TEST(LogFaults, KilledLoggerLeavesAReadableLogWithATornTail) {
   testing::TempDir runs;
   long long killed_us = 0;
+  bool armed = false;
   const testing::SilRun r = testing::sil(runs, "--realtime --duration 5", [&](const std::string& dir) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(2500));
+    // From the run's own progress, not from its launch: under load the
+    // start-up alone took 2.5 s, and a kill at a fixed time found a log of
+    // three records (CI, 2026-12-21).
+    armed = testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     killed_us = std::chrono::duration_cast<std::chrono::microseconds>(
                     std::chrono::system_clock::now().time_since_epoch()).count();
     ::kill(static_cast<pid_t>(testing::pidOf(dir, "holdfast-logger")), SIGKILL);
   });
+  ASSERT_TRUE(armed) << "the controller never armed: " << r.report();
   EXPECT_EQ(r.exit_code, 1) << r.report();  // a process died
   const std::string log = logOf(r);
   const auto info = runCommand(cli() + " log info " + log);
