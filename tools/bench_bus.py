@@ -25,6 +25,18 @@ ROLES = ["disturbance", "navigator", "controller", "allocator", "logger", "recor
 RT_ROLES = {"plant", "disturbance", "navigator", "controller", "allocator"}
 
 
+def pinned_like_sil(cpus):
+    """holdfast sil --pin auto's placement for the bare bus's roles: the
+    control chain dealt round the CPUs (services/cli/sil_command.cpp), the
+    recorder beside the logger. None on one CPU."""
+    if len(cpus) < 2:
+        return None
+    order = ["plant", "navigator", "controller", "allocator", "disturbance", "logger"]
+    out = {role: cpus[i % len(cpus)] for i, role in enumerate(order)}
+    out["recorder"] = out["logger"]
+    return out
+
+
 def variant_profiles(root, tmp, name, edit):
     """A copy of deploy/dds in tmp/name whose qos.xml is edit(text); returns
     its sil.xml (a candidate or a baseline measured beside the shipped one)."""
@@ -38,10 +50,12 @@ def variant_profiles(root, tmp, name, edit):
     return os.path.join(d, "sil.xml")
 
 
-def _start(bin_dir, role, domain, profiles, mode, steps, rt_priority):
+def _start(bin_dir, role, domain, profiles, mode, steps, rt_priority, cpus):
     cmd = [os.path.join(bin_dir, "holdfast_bench_bus"), role, str(domain), profiles, mode, str(steps)]
     if rt_priority > 0 and role in RT_ROLES:
         cmd = ["chrt", "-f", str(rt_priority)] + cmd
+    if cpus and role in cpus:
+        cmd = ["taskset", "-c", str(cpus[role])] + cmd
     return subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
@@ -52,12 +66,12 @@ def _ready(p, role):
         raise SystemExit("bench_bus.py: holdfast_bench_bus %s did not start: %s%s" % (role, line, p.stderr.read()[-2000:]))
 
 
-def bare_bus(bin_dir, profiles, mode, steps, rt_priority=0):
+def bare_bus(bin_dir, profiles, mode, steps, rt_priority=0, cpus=None):
     domain, lock = domainlock.reserve()
     procs = {}
     try:
         for role in ROLES + ["plant"]:
-            procs[role] = _start(bin_dir, role, domain, profiles, mode, steps, rt_priority)
+            procs[role] = _start(bin_dir, role, domain, profiles, mode, steps, rt_priority, cpus)
         for role, p in procs.items():
             _ready(p, role)
         plant = procs["plant"]

@@ -6,10 +6,12 @@ Runs, with the built binaries:
   * the bare bus (holdfast_bench_bus through tools/bench_bus.py): the SIL's
     seven participants, topics, types, QoS profiles and per-step samples with
     no compute, each answer written from the listener callback; lockstep
-    (3000 steps, three runs, and once with Fast DDS data-sharing on) and real
-    time (50 Hz, 3000 steps, normal scheduling and SCHED_FIFO 20);
+    (3000 steps, three runs unpinned, three pinned as `sil --pin auto` pins
+    the services, and once with Fast DDS data-sharing on) and real time (50 Hz,
+    3000 steps, normal scheduling and SCHED_FIFO 20, unpinned and pinned);
   * `holdfast sim` three times: the in-process compute per step;
-  * lockstep `holdfast sil --no-plot --json` three times (nominal LBMPC, 60 s);
+  * lockstep `holdfast sil --no-plot --json` three times (nominal LBMPC, 60 s),
+    and three times with --pin off (the services unpinned, as before);
   * `holdfast sil --realtime --duration 60` with normal scheduling and with
     --rt-priority 20 (when allowed), and once with PID;
 and writes the `sil` section of bench/results.md: the lockstep floor (the
@@ -73,12 +75,16 @@ def main():
     with tempfile.TemporaryDirectory() as runs:
         # The bare bus, lockstep: the best of three (the floor may not be
         # made slower than Fast DDS can be), and with data sharing.
+        pins = bench_bus.pinned_like_sil(sorted(os.sched_getaffinity(0)))
         bare = [bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS) for _ in range(3)]
+        pinned = [bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS, cpus=pins) for _ in range(3)] if pins else []
         shared = bench_bus.bare_bus(bin_dir, data_sharing_profiles(root, runs), "lockstep", STEPS)
         for i, d in enumerate(bare):
             figures["bare bus: lockstep run %d: step [us]" % (i + 1)] = d["step_us"]
+        for i, d in enumerate(pinned):
+            figures["bare bus: lockstep, pinned as sil --pin auto, run %d: step [us]" % (i + 1)] = d["step_us"]
         figures["bare bus: lockstep, data sharing on: step [us]"] = shared["step_us"]
-        best = min(bare + [shared], key=lambda d: d["step_us"])
+        best = min(bare + pinned + [shared], key=lambda d: d["step_us"])
         hops(figures, "bare bus: lockstep", best)
         # The in-process compute per step: `holdfast sim`, the best of three.
         compute_us = min(sim(bin_dir, runs)["wall_s"] for _ in range(3)) / STEPS * 1e6
@@ -96,13 +102,24 @@ def main():
             figures["lockstep run %d: settle_time_s" % (i + 1)] = d["settle_time_s"]
         figures["lockstep: realtime_factor, mean of the runs / floor"] = sum(rtf) / len(rtf) / floor
         figures["lockstep: simulated time [s]"] = d["sim_s"]
+        # The baseline in the same run: the services wherever the kernel puts them.
+        off = [sil(bin_dir, runs, ["--pin", "off"])[0]["realtime_factor"] for _ in range(3)]
+        for i, v in enumerate(off):
+            figures["lockstep, --pin off (before), run %d: realtime_factor" % (i + 1)] = v
+        figures["lockstep: mean realtime_factor, --pin auto / --pin off"] = sum(rtf) / sum(off)
 
         # Real time: the bare bus and Holdfast, normal scheduling and SCHED_FIFO.
         cases = [("normal scheduling", 0, [])]
         if rt:
             cases.append(("SCHED_FIFO 20", 20, ["--rt-priority", "20"]))
         for name, prio, args in cases:
-            b = bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio)
+            # The bare bus's best p99 of unpinned and pinned as sil pins.
+            tries = [bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio)]
+            if pins:
+                tries.append(bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio, cpus=pins))
+                figures["bare bus: realtime, %s: latency p99 [ms], unpinned / pinned" % name] = "%.3f / %.3f" % (
+                    tries[0]["state->actuator"]["p99_us"] / 1000, tries[1]["state->actuator"]["p99_us"] / 1000)
+            b = min(tries, key=lambda t: t["state->actuator"]["p99_us"])
             lat = b["state->actuator"]
             figures["bare bus: realtime, %s: latency p50 [ms]" % name] = lat["p50_us"] / 1000
             figures["bare bus: realtime, %s: latency p99 [ms]" % name] = lat["p99_us"] / 1000
@@ -117,6 +134,9 @@ def main():
             absolute = 1.0 if prio else 1.5
             figures["realtime, %s: target latency p99 [ms] (%.1f, or 1.5 x the bare bus where it is above)" % (name, absolute)] = \
                 1.5 * lat["p99_us"] / 1000 if lat["p99_us"] / 1000 > absolute else absolute
+        d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--pin", "off"])
+        figures["realtime, normal scheduling, --pin off (before): latency p50 [ms]"] = d["latency_ms_p50"]
+        figures["realtime, normal scheduling, --pin off (before): latency p99 [ms]"] = d["latency_ms_p99"]
         d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--controller", "pid"])
         figures["realtime, PID (no solve), normal scheduling: latency p50 [ms]"] = d["latency_ms_p50"]
         figures["realtime, PID (no solve), normal scheduling: latency p99 [ms]"] = d["latency_ms_p99"]

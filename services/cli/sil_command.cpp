@@ -2,12 +2,16 @@
 // only over Fast DDS. Starts them as its own children on a fresh domain,
 // waits for discovery, runs the scenario, stops them, and prints the same
 // summary as `sim` plus per-process exit status and DDS figures.
+#include <sched.h>
 #include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -90,11 +94,53 @@ struct SilFlags {
   bool no_operator = false;  // real time: the supervisor sends no heartbeat (the topside's operator does)
   double stall_timeout_s = 20.0;
   int rt_priority = 0;
+  std::string pin = "auto";  // issue #14: each service's threads on one CPU
   // Issue #13: the link to a topside, through holdfast-link (started when
   // an address is given here or in HOLDFAST_LINK_PEERS).
   std::vector<std::string> link_peers;
   std::vector<std::string> link_interfaces;
 };
+
+// The CPUs this process may run on.
+std::vector<int> allowedCpus() {
+  std::vector<int> out;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return out;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) out.push_back(c);
+  }
+  return out;
+}
+
+// --pin auto (issue #14): every thread of a service on one CPU, the services
+// dealt round the CPUs in the control chain's order, so that consecutive
+// hops alternate CPUs. A sample's wake of the service's own loop is then a
+// wake on the same CPU, not a cross-CPU one: lockstep 6.8 -> 7.8-8.4x on
+// this 2-CPU machine (docs/sil.md). One CPU: nothing pinned.
+std::map<std::string, int> servicesOnCpus(const std::vector<int>& cpus) {
+  std::map<std::string, int> out;
+  if (cpus.size() < 2) return out;
+  const char* order[] = {"holdfast-plant", "holdfast-navigator", "holdfast-controller", "holdfast-allocator",
+                         "holdfast-disturbance", "holdfast-logger", "holdfast-link"};
+  size_t i = 0;
+  for (const char* svc : order) out[svc] = cpus[i++ % cpus.size()];
+  return out;
+}
+
+// Every thread of this process on CPU `cpu` (threads made later inherit it).
+void pinThreads(int cpu) {
+  cpu_set_t one;
+  CPU_ZERO(&one);
+  CPU_SET(cpu, &one);
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    const pid_t tid = static_cast<pid_t>(std::atoll(e.path().filename().c_str()));
+    if (tid > 0 && sched_setaffinity(tid, sizeof one, &one) != 0) {
+      std::fprintf(stderr, "holdfast sil: warning: cannot pin thread %d to CPU %d: %s\n", static_cast<int>(tid), cpu, std::strerror(errno));
+    }
+  }
+}
 
 // A number from a child's STATS JSON ("key":value), or NaN.
 double statNumber(const std::string& json, const std::string& key) {
@@ -204,11 +250,13 @@ int runSil(const SilFlags& f) {
 
   Supervisor sup;
   const std::string bin = util::executableDirectory();
+  const std::map<std::string, int> cpu_of = f.pin == "auto" ? servicesOnCpus(allowedCpus()) : std::map<std::string, int>{};
   const auto common = [&](const std::string& svc) {
     std::vector<std::string> a{bin + "/" + svc, "--config", config_path, "--domain", std::to_string(domain),
                                "--dds-profile", po.profiles_file, "--run-id", info.run_id};
     if (f.realtime) a.push_back("--realtime");
     if (f.rt_priority > 0 && svc != "holdfast-logger" && svc != "holdfast-link") a.insert(a.end(), {"--rt-priority", std::to_string(f.rt_priority)});
+    if (const auto it = cpu_of.find(svc); it != cpu_of.end()) a.insert(a.end(), {"--cpu", std::to_string(it->second)});
     if (!f.secure_dir.empty()) {
       a.push_back("--secure");
       a.push_back(f.secure_dir);
@@ -271,6 +319,17 @@ int runSil(const SilFlags& f) {
   }
   std::fprintf(stderr, "holdfast sil: run %s on DDS domain %d, %s; logs in %s\n", info.run_id.c_str(), domain,
                f.realtime ? "real time (50 Hz)" : "lockstep", dir.c_str());
+  if (!cpu_of.empty()) {
+    std::string pins;
+    for (const auto& ch : sup.children()) {
+      if (const auto it = cpu_of.find(ch.name); it != cpu_of.end()) pins += (pins.empty() ? "" : ", ") + ch.name.substr(9) + " " + std::to_string(it->second);
+    }
+    // The supervisor (its recorder reads every step) beside the logger, off
+    // the plant's CPU: lockstep 7.3-7.8 -> 7.9-8.1x by hand (docs/sil.md).
+    const int own = cpu_of.at("holdfast-logger");
+    pinThreads(own);
+    std::fprintf(stderr, "holdfast sil: each service on one CPU (--pin off: anywhere): %s; supervisor %d\n", pins.c_str(), own);
+  }
 
   // Discovery: every child READY and the recorder matched.
   const auto ready_deadline = std::chrono::steady_clock::now() + std::chrono::seconds(40);
@@ -474,6 +533,11 @@ void addSilCommand(CLI::App& root, std::vector<Command>& out) {
   s->add_option("--rt-priority", f->rt_priority,
                 "SCHED_FIFO priority for plant, disturbance, controller and allocator (needs root or CAP_SYS_NICE)")
       ->check(CLI::Range(0, 99));
+  s->add_option("--pin", f->pin,
+                "auto: each service's threads on one CPU, the services dealt round the CPUs this process may use "
+                "(needs 2 or more); off: wherever the kernel puts them")
+      ->check(CLI::IsMember({"auto", "off"}))
+      ->capture_default_str();
   s->add_option("--link-peer", f->link_peers,
                  "Split deployment: the topside's IPv4 address; starts holdfast-link, the vehicle's one participant on "
                  "the link (default $HOLDFAST_LINK_PEERS; use with --dds-profile deploy/dds/vehicle.xml)")

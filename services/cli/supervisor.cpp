@@ -18,6 +18,15 @@ namespace holdfast::cli {
 
 Supervisor::~Supervisor() { stopAll(std::chrono::milliseconds(2000)); }
 
+cpu_set_t Supervisor::initialCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) {
+    for (int c = 0; c < CPU_SETSIZE; ++c) CPU_SET(c, &set);
+  }
+  return set;
+}
+
 Child& Supervisor::add(Child c) {
   children_.push_back(std::move(c));
   return children_.back();
@@ -45,6 +54,7 @@ void Supervisor::start(Child* c) {
     // The child: die with the supervisor, stdout to the pipe, stderr to the log.
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);
+    sched_setaffinity(0, sizeof spawn_cpus_, &spawn_cpus_);
     dup2(out[1], STDOUT_FILENO);
     dup2(log, STDERR_FILENO);
     execv(args[0], args.data());

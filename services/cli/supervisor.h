@@ -4,6 +4,8 @@
 // services/common/service.h; their stderr goes to a log file.
 #pragma once
 
+#include <sched.h>
+
 #include <sys/types.h>
 
 #include <chrono>
@@ -50,6 +52,11 @@ class Supervisor {
   std::vector<const Child*> died() const;
 
  private:
+  // The CPUs the supervisor could use when it was made: a child gets them
+  // back before exec, so that pinning the supervisor afterwards (sil --pin)
+  // does not pin a service it restarts.
+  cpu_set_t spawn_cpus_ = initialCpus();
+  static cpu_set_t initialCpus();
   void reap();
   void readLines(Child* c);
   std::deque<Child> children_;  // stable references

@@ -74,6 +74,10 @@ void addCommonOptions(CLI::App* app, CommonOptions* o) {
   app->add_option("--run-id", o->run_id, "Run id (for logs)");
   app->add_option("--rt-priority", o->rt_priority, "SCHED_FIFO priority for all threads (0: normal scheduling)")
       ->check(CLI::Range(0, 99));
+  app->add_option("--cpu", o->cpu,
+                  "Run every thread of this service on this CPU (-1: wherever the kernel puts them). `holdfast sil` "
+                  "spreads the services over the CPUs it may use")
+      ->check(CLI::Range(-1, CPU_SETSIZE - 1));
   app->add_option("--ready-timeout", o->ready_timeout_s, "Seconds to wait for peers before giving up")
       ->capture_default_str();
 }
@@ -165,6 +169,29 @@ bool stopRequested() { return g_stop.load(); }
 bool startRequested() { return g_start.load(); }
 
 void applySchedulingOrWarn(const std::string& service, const CommonOptions& o) {
+  static bool applied = false;  // once per process (the controller calls it early)
+  if (applied) return;
+  applied = true;
+  if (o.cpu >= 0) {
+    cpu_set_t allowed;
+    CPU_ZERO(&allowed);
+    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0 || !CPU_ISSET(o.cpu, &allowed)) {
+      std::string list;
+      for (int c = 0; c < CPU_SETSIZE; ++c) {
+        if (CPU_ISSET(c, &allowed)) list += (list.empty() ? "" : ",") + std::to_string(c);
+      }
+      std::fprintf(stderr, "%s: --cpu %d: not a CPU this process may run on (allowed: %s)\n", service.c_str(), o.cpu,
+                   list.c_str());
+      std::exit(2);
+    }
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(o.cpu, &one);
+    if (sched_setaffinity(0, sizeof one, &one) != 0) {
+      std::fprintf(stderr, "%s: --cpu %d: %s\n", service.c_str(), o.cpu, std::strerror(errno));
+      std::exit(2);
+    }
+  }
   if (o.rt_priority <= 0) return;
   sched_param p{};
   p.sched_priority = o.rt_priority;

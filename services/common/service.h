@@ -44,10 +44,16 @@ struct CommonOptions : DdsOptions {
   std::string run_id;
   double ready_timeout_s = 30.0;
   int rt_priority = 0;       // > 0: SCHED_FIFO at this priority for every thread (needs CAP_SYS_NICE)
+  int cpu = -1;              // >= 0: every thread on this CPU (sched_setaffinity); issue #14
 };
 
-// Applies --rt-priority before any thread exists, so that the DDS threads and
-// the solver's worker inherit it. Warns (and carries on) without permission.
+// Applies --rt-priority and --cpu to the calling thread, which every thread
+// created after it inherits: call it before any thread exists (the DDS
+// threads, the solver's worker). Warns (and carries on) without permission
+// for SCHED_FIFO; a --cpu this process may not use exits 2, naming it.
+// makeParticipant calls it; the controller calls it earlier, before its
+// solver's worker starts (a worker started first ran SCHED_OTHER under
+// --rt-priority: found in issue #14).
 void applySchedulingOrWarn(const std::string& service, const CommonOptions& o);
 
 void addCommonOptions(CLI::App* app, CommonOptions* o);

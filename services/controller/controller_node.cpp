@@ -59,6 +59,9 @@ int runController(const ControllerNodeOptions& o) {
     spdlog::error("{}: {}", name, e.what());
     return 2;
   }
+  // Before the controller: its solver's worker thread must inherit
+  // --rt-priority and --cpu (makeParticipant, below, is too late for it).
+  applySchedulingOrWarn(name, o.common);
   control::Controller controller(co);
   const int n = controller.thrusters();
   const bool truth = co.feedforward == control::Feedforward::kTruth;

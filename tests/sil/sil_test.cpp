@@ -1,7 +1,9 @@
 // The distributed SIL with real processes: equality with the in-process
 // simulation, and the faults a vehicle must survive.
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -9,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -362,12 +365,104 @@ TEST(Residue, AKilledRunsSharedMemoryIsReclaimedAndALiveRunsIsKept) {
               killed_files.size(), left, live_files.size());
 }
 
+// What /proc says of every thread of `pid`: its CPU list and its
+// scheduling policy (0 SCHED_OTHER, 1 SCHED_FIFO).
+struct ThreadSched {
+  std::string cpus;
+  int policy = -1;
+};
+std::vector<ThreadSched> threadsOf(long long pid) {
+  std::vector<ThreadSched> out;
+  std::error_code ec;
+  for (const auto& t : std::filesystem::directory_iterator("/proc/" + std::to_string(pid) + "/task", ec)) {
+    ThreadSched ts;
+    std::ifstream status(t.path() / "status");
+    for (std::string line; std::getline(status, line);) {
+      if (line.rfind("Cpus_allowed_list:", 0) == 0) ts.cpus = line.substr(line.find_first_not_of(" \t", 18));
+    }
+    std::ifstream stat(t.path() / "stat");
+    const std::string text((std::istreambuf_iterator<char>(stat)), {});
+    std::istringstream fields(text.substr(text.rfind(')') + 2));  // field 3 on
+    std::string f;
+    for (int i = 3; i <= 41 && fields >> f; ++i) {
+      if (i == 41) ts.policy = std::stoi(f);
+    }
+    if (!ts.cpus.empty()) out.push_back(ts);
+  }
+  return out;
+}
+
+std::vector<int> allowedCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> out;
+  if (sched_getaffinity(0, sizeof set, &set) == 0) {
+    for (int c = 0; c < CPU_SETSIZE; ++c) {
+      if (CPU_ISSET(c, &set)) out.push_back(c);
+    }
+  }
+  return out;
+}
+
+// Issue #14: sil deals the services round the CPUs in the control chain's
+// order, every thread of a service on its one CPU (the DDS threads and the
+// controller's solver worker too).
+TEST(Sil, PinAutoPutsEveryThreadOfEachServiceOnItsCpu) {
+  const std::vector<int> cpus = allowedCpus();
+  if (cpus.size() < 2) GTEST_SKIP() << "one-cpu: this process may use " << cpus.size() << " CPU; --pin auto pins nothing";
+  testing::TempDir runs;
+  std::map<std::string, std::vector<ThreadSched>> seen;
+  const char* order[] = {"holdfast-plant", "holdfast-navigator", "holdfast-controller", "holdfast-allocator",
+                         "holdfast-disturbance", "holdfast-logger"};
+  const SilRun r = sil(runs, "--realtime --duration 4", [&](const std::string& dir) {
+    testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    for (const char* svc : order) seen[svc] = threadsOf(pidOf(dir, svc));
+  });
+  ASSERT_EQ(r.exit_code, 0) << r.report();
+  EXPECT_NE(r.stderr_text.find("each service on one CPU"), std::string::npos) << r.stderr_text;
+  for (size_t i = 0; i < 6; ++i) {
+    const std::string want = std::to_string(cpus[i % cpus.size()]);
+    ASSERT_GT(seen[order[i]].size(), 3u) << order[i] << ": its DDS threads";
+    for (const ThreadSched& t : seen[order[i]]) EXPECT_EQ(t.cpus, want) << order[i];
+  }
+}
+
+// --rt-priority reaches every thread of the controller, its solver's worker
+// too (which started before the DDS participant and ran SCHED_OTHER until
+// issue #14); --pin off leaves the CPUs to the kernel.
+TEST(Sil, RtPriorityReachesEveryControllerThreadAndPinOffPinsNothing) {
+  if (::geteuid() != 0) GTEST_SKIP() << "rt-needs-root: SCHED_FIFO needs root or CAP_SYS_NICE";
+  testing::TempDir runs;
+  std::vector<ThreadSched> ctl;
+  const SilRun r = sil(runs, "--realtime --duration 4 --rt-priority 20 --pin off", [&](const std::string& dir) {
+    testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    ctl = threadsOf(pidOf(dir, "holdfast-controller"));
+  });
+  ASSERT_EQ(r.exit_code, 0) << r.report();
+  EXPECT_EQ(r.stderr_text.find("each service on one CPU"), std::string::npos) << r.stderr_text;
+  ASSERT_GT(ctl.size(), 3u);
+  const std::string all = threadsOf(::getpid()).front().cpus;  // what this test, and so sil, may use
+  for (const ThreadSched& t : ctl) {
+    EXPECT_EQ(t.policy, 1) << "a controller thread not SCHED_FIFO";
+    EXPECT_EQ(t.cpus, all);
+  }
+}
+
 TEST(Sil, BadFlagsExitTwoAndStartNothing) {
   testing::TempDir runs;
   const auto r = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --fail-thruster 7@x");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--fail-thruster = '7@x'"), std::string::npos) << r.output;
+  const auto pin = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --pin sideways");
+  EXPECT_EQ(pin.exit_code, 2) << pin.output;
+  EXPECT_NE(pin.output.find("--pin"), std::string::npos) << pin.output;
+  EXPECT_NE(pin.output.find("sideways"), std::string::npos) << pin.output;
   EXPECT_TRUE(std::filesystem::is_empty(runs.path()));
+  // A service given a CPU it may not use says which, and which it may.
+  const auto cpu = runCommand(binary("holdfast-controller") + " --config " + testing::sourcePath("deploy/config/sasuv6.pbtxt") +
+                              " --cpu 1000");
+  EXPECT_EQ(cpu.exit_code, 2) << cpu.output;
+  EXPECT_NE(cpu.output.find("--cpu 1000: not a CPU this process may run on (allowed: "), std::string::npos) << cpu.output;
 }
 
 }  // namespace
