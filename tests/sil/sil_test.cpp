@@ -18,6 +18,7 @@
 
 #include "tests/support/process.h"
 #include "tests/support/sil_run.h"
+#include "tests/support/skip.h"
 #include "tests/support/temp_dir.h"
 
 namespace holdfast {
@@ -409,7 +410,7 @@ std::vector<int> allowedCpus() {
 // controller's solver worker too).
 TEST(Sil, PinAutoPutsEveryThreadOfEachServiceOnItsCpu) {
   const std::vector<int> cpus = allowedCpus();
-  if (cpus.size() < 2) GTEST_SKIP() << "one-cpu: this process may use " << cpus.size() << " CPU; --pin auto pins nothing";
+  if (cpus.size() < 2) HOLDFAST_SKIP("one-cpu", "this process may use " << cpus.size() << " CPU; --pin auto pins nothing");
   testing::TempDir runs;
   std::map<std::string, std::vector<ThreadSched>> seen;
   const char* order[] = {"holdfast-plant", "holdfast-navigator", "holdfast-controller", "holdfast-allocator",
@@ -431,7 +432,7 @@ TEST(Sil, PinAutoPutsEveryThreadOfEachServiceOnItsCpu) {
 // too (which started before the DDS participant and ran SCHED_OTHER until
 // issue #14); --pin off leaves the CPUs to the kernel.
 TEST(Sil, RtPriorityReachesEveryControllerThreadAndPinOffPinsNothing) {
-  if (::geteuid() != 0) GTEST_SKIP() << "rt-needs-root: SCHED_FIFO needs root or CAP_SYS_NICE";
+  if (::geteuid() != 0) HOLDFAST_SKIP("rt-no-root", "SCHED_FIFO needs root or CAP_SYS_NICE");
   testing::TempDir runs;
   std::vector<ThreadSched> ctl;
   const SilRun r = sil(runs, "--realtime --duration 4 --rt-priority 20 --pin off", [&](const std::string& dir) {
