@@ -116,7 +116,7 @@ std::vector<int> allowedCpus() {
 // --pin auto (issue #14): every thread of a service on one CPU, the services
 // dealt round the CPUs in the control chain's order, so that consecutive
 // hops alternate CPUs. A sample's wake of the service's own loop is then a
-// wake on the same CPU, not a cross-CPU one: lockstep 6.4-6.9 -> 7.7-8.0x on
+// wake on the same CPU, not a cross-CPU one (the likely reason): lockstep 6.4-6.9 -> 7.7-8.0x on
 // this 2-CPU machine (docs/sil.md). One CPU: nothing pinned.
 std::map<std::string, int> servicesOnCpus(const std::vector<int>& cpus) {
   std::map<std::string, int> out;
