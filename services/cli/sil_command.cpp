@@ -32,6 +32,7 @@
 #include "services/cli/recorder.h"
 #include "services/cli/run_common.h"
 #include "services/cli/supervisor.h"
+#include "services/common/service.h"
 
 namespace holdfast::cli {
 
@@ -100,18 +101,6 @@ struct SilFlags {
   std::vector<std::string> link_peers;
   std::vector<std::string> link_interfaces;
 };
-
-// The CPUs this process may run on.
-std::vector<int> allowedCpus() {
-  std::vector<int> out;
-  cpu_set_t set;
-  CPU_ZERO(&set);
-  if (sched_getaffinity(0, sizeof set, &set) != 0) return out;
-  for (int c = 0; c < CPU_SETSIZE; ++c) {
-    if (CPU_ISSET(c, &set)) out.push_back(c);
-  }
-  return out;
-}
 
 // --pin auto (issue #14): every thread of a service on one CPU, the services
 // dealt round the CPUs in the control chain's order, so that consecutive
@@ -250,7 +239,7 @@ int runSil(const SilFlags& f) {
 
   Supervisor sup;
   const std::string bin = util::executableDirectory();
-  const std::map<std::string, int> cpu_of = f.pin == "auto" ? servicesOnCpus(allowedCpus()) : std::map<std::string, int>{};
+  const std::map<std::string, int> cpu_of = f.pin == "auto" ? servicesOnCpus(service::allowedCpus()) : std::map<std::string, int>{};
   const auto common = [&](const std::string& svc) {
     std::vector<std::string> a{bin + "/" + svc, "--config", config_path, "--domain", std::to_string(domain),
                                "--dds-profile", po.profiles_file, "--run-id", info.run_id};

@@ -2,6 +2,7 @@
 
 #include <sched.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -168,18 +169,26 @@ void installSignalHandlers() {
 bool stopRequested() { return g_stop.load(); }
 bool startRequested() { return g_start.load(); }
 
+std::vector<int> allowedCpus() {
+  std::vector<int> out;
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return out;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) out.push_back(c);
+  }
+  return out;
+}
+
 void applySchedulingOrWarn(const std::string& service, const CommonOptions& o) {
   static bool applied = false;  // once per process (the controller calls it early)
   if (applied) return;
   applied = true;
   if (o.cpu >= 0) {
-    cpu_set_t allowed;
-    CPU_ZERO(&allowed);
-    if (sched_getaffinity(0, sizeof allowed, &allowed) != 0 || !CPU_ISSET(o.cpu, &allowed)) {
+    const std::vector<int> allowed = allowedCpus();
+    if (std::find(allowed.begin(), allowed.end(), o.cpu) == allowed.end()) {
       std::string list;
-      for (int c = 0; c < CPU_SETSIZE; ++c) {
-        if (CPU_ISSET(c, &allowed)) list += (list.empty() ? "" : ",") + std::to_string(c);
-      }
+      for (int c : allowed) list += (list.empty() ? "" : ",") + std::to_string(c);
       std::fprintf(stderr, "%s: --cpu %d: not a CPU this process may run on (allowed: %s)\n", service.c_str(), o.cpu,
                    list.c_str());
       std::exit(2);

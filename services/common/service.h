@@ -56,6 +56,9 @@ struct CommonOptions : DdsOptions {
 // --rt-priority: found in issue #14).
 void applySchedulingOrWarn(const std::string& service, const CommonOptions& o);
 
+// The CPUs the calling thread may run on (sched_getaffinity), ascending.
+std::vector<int> allowedCpus();
+
 void addCommonOptions(CLI::App* app, CommonOptions* o);
 
 // Every numeric option of `app` and its subcommands (CLI11 type INT, UINT or
