@@ -58,47 +58,71 @@ Mat3T<T> skew(const Vec3T<T>& a) {
   return s;
 }
 
+// The trigonometry of an attitude (phi, theta, psi), computed once where
+// several functions of it are evaluated at one point (issue #14: the
+// rollout's derivative and Jacobian at each RK4 stage share one). The values
+// are the ones each function computed for itself before, so the results are
+// the same to the last bit.
+template <typename T>
+struct Trig {
+  T cf, sf, ct, st, cp, sp, tt;
+  Trig(const T& phi, const T& theta, const T& psi)
+      : cf(cos_(phi)), sf(sin_(phi)), ct(cos_(theta)), st(sin_(theta)), cp(cos_(psi)), sp(sin_(psi)),
+        tt(tan_(theta)) {}
+
+ private:
+  static T cos_(const T& a) { using std::cos; return cos(a); }
+  static T sin_(const T& a) { using std::sin; return sin(a); }
+  static T tan_(const T& a) { using std::tan; return tan(a); }
+};
+
 // Body-to-inertial rotation, zyx convention: R = Rz(psi) Ry(theta) Rx(phi).
 // The printed R1 (5) has typos (paper R1) and so does K(eta2) in (12)
 // (docs/paper-errata.md E14); this is the standard form.
 template <typename T>
-Mat3T<T> rotation(const T& phi, const T& theta, const T& psi) {
-  using std::cos;
-  using std::sin;
-  const T cf = cos(phi), sf = sin(phi), ct = cos(theta), st = sin(theta), cp = cos(psi),
-          sp = sin(psi);
+Mat3T<T> rotation(const Trig<T>& a) {
+  const T &cf = a.cf, &sf = a.sf, &ct = a.ct, &st = a.st, &cp = a.cp, &sp = a.sp;
   Mat3T<T> r;
   r << cp * ct, -sp * cf + cp * st * sf, sp * sf + cp * cf * st,  //
       sp * ct, cp * cf + sf * st * sp, -cp * sf + st * sp * cf,   //
       -st, ct * sf, ct * cf;
   return r;
 }
+template <typename T>
+Mat3T<T> rotation(const T& phi, const T& theta, const T& psi) {
+  return rotation(Trig<T>(phi, theta, psi));
+}
 
 // Euler-angle rate matrix T(Theta) of (7); singular at theta = +-pi/2.
 template <typename T>
-Mat3T<T> eulerRate(const T& phi, const T& theta) {
-  using std::cos;
-  using std::sin;
-  using std::tan;
-  const T cf = cos(phi), sf = sin(phi), ct = cos(theta), tt = tan(theta);
+Mat3T<T> eulerRate(const Trig<T>& a) {
+  const T &cf = a.cf, &sf = a.sf, &ct = a.ct, &tt = a.tt;
   Mat3T<T> t;
   t << T(1), sf * tt, cf * tt,  //
       T(0), cf, -sf,            //
       T(0), sf / ct, cf / ct;
   return t;
 }
+template <typename T>
+Mat3T<T> eulerRate(const T& phi, const T& theta) {
+  return eulerRate(Trig<T>(phi, theta, T(0)));
+}
 
 // eta_dot = J(eta) nu.
 template <typename T>
-Vec6T<T> etaDot(Kinematics kinematics, const Vec6T<T>& eta, const Vec6T<T>& nu) {
+Vec6T<T> etaDot(Kinematics kinematics, const Trig<T>& a, const Vec6T<T>& nu) {
   Vec6T<T> d;
-  d.template head<3>() = rotation(eta(3), eta(4), eta(5)) * nu.template head<3>();
+  d.template head<3>() = rotation(a) * nu.template head<3>();
   if (kinematics == Kinematics::kFull) {
-    d.template tail<3>() = eulerRate(eta(3), eta(4)) * nu.template tail<3>();
+    d.template tail<3>() = eulerRate(a) * nu.template tail<3>();
   } else {
     d.template tail<3>() = nu.template tail<3>();  // (12)
   }
   return d;
+}
+template <typename T>
+Vec6T<T> etaDot(Kinematics kinematics, const Vec6T<T>& eta, const Vec6T<T>& nu) {
+  return etaDot(kinematics, Trig<T>(eta(3), eta(4), eta(5)), nu);
 }
 
 // C(V) V with C(V) = [[0, -S(M1 V1)], [-S(M1 V1), -S(M2 V2)]] (paper E3):
@@ -141,12 +165,10 @@ T submergedFraction(const T& z, double r) {
 // Restoring forces g(eta), Fossen (2011) eq. (4.6) (paper E10). The paper sets
 // g = 0; restoring_forces = false reproduces that.
 template <typename T>
-Vec6T<T> restoringForce(const VehicleParams& p, const Vec6T<T>& eta) {
-  using std::cos;
-  using std::sin;
+Vec6T<T> restoringForce(const VehicleParams& p, const Vec6T<T>& eta, const Trig<T>& a) {
   Vec6T<T> g = Vec6T<T>::Zero();
   if (!p.restoring_forces) return g;
-  const T sf = sin(eta(3)), cf = cos(eta(3)), st = sin(eta(4)), ct = cos(eta(4));
+  const T &sf = a.sf, &cf = a.cf, &st = a.st, &ct = a.ct;
   const double w = p.weight_n;
   T b = T(p.buoyancy_n);
   if (p.free_surface_radius_m > 0.0) b = b * submergedFraction(eta(2), p.free_surface_radius_m);
@@ -160,6 +182,10 @@ Vec6T<T> restoringForce(const VehicleParams& p, const Vec6T<T>& eta) {
   g(4) = zs * st + xs * ct * cf;
   g(5) = -xs * ct * sf - ys * st;
   return g;
+}
+template <typename T>
+Vec6T<T> restoringForce(const VehicleParams& p, const Vec6T<T>& eta) {
+  return restoringForce(p, eta, Trig<T>(eta(3), eta(4), eta(5)));
 }
 
 // A force and moment given in the inertial frame (a current pushing the
@@ -176,15 +202,19 @@ Vec6T<T> inertialToBody(const Vec6T<T>& eta, const Vec6T<T>& tau_inertial) {
 // f of (13): lambda_dot for a total body-frame generalised force tau_body
 // (thrust S u plus disturbance), M V_dot = tau - C(V)V - D(V)V - g(eta).
 template <typename T>
-StateT<T> derivative(const VehicleParams& p, const StateT<T>& x, const Vec6T<T>& tau_body) {
+StateT<T> derivative(const VehicleParams& p, const StateT<T>& x, const Vec6T<T>& tau_body, const Trig<T>& a) {
   const Vec6T<T> eta = x.template head<6>();
   const Vec6T<T> nu = x.template tail<6>();
   const Vec6T<T> rhs =
-      tau_body - coriolisForce(p, nu) - dampingForce(p, nu) - restoringForce(p, eta);
+      tau_body - coriolisForce(p, nu) - dampingForce(p, nu) - restoringForce(p, eta, a);
   StateT<T> xd;
-  xd.template head<6>() = etaDot(p.kinematics, eta, nu);
+  xd.template head<6>() = etaDot(p.kinematics, a, nu);
   for (int i = 0; i < 6; ++i) xd(6 + i) = rhs(i) / T(p.inertia(i));
   return xd;
+}
+template <typename T>
+StateT<T> derivative(const VehicleParams& p, const StateT<T>& x, const Vec6T<T>& tau_body) {
+  return derivative(p, x, tau_body, Trig<T>(x(3), x(4), x(5)));
 }
 
 // Matrix forms, for tests and analysis (the hot paths use the vector forms).

@@ -20,24 +20,20 @@ void dRotation(double cf, double sf, double ct, double st, double cp, double sp,
       0, 0, 0;
 }
 
-}  // namespace
-
-Mat12 stateJacobian(const VehicleParams& p, const State& x) {
-  const double phi = x(3), theta = x(4), psi = x(5);
+// df/dx at x, whose attitude's trigonometry is `a`.
+Mat12 stateJacobian(const VehicleParams& p, const State& x, const Trig<double>& a) {
   const Vec3 v1 = x.segment<3>(6), v2 = x.segment<3>(9);
   Mat12 j = Mat12::Zero();
 
   // Kinematics: d(R v1)/dTheta and R; d(T v2)/dTheta and T.
-  const double cf0 = std::cos(phi), sf0 = std::sin(phi), ct0 = std::cos(theta), st0 = std::sin(theta),
-               cp0 = std::cos(psi), sp0 = std::sin(psi);
   Mat3 dphi, dtheta, dpsi;
-  dRotation(cf0, sf0, ct0, st0, cp0, sp0, &dphi, &dtheta, &dpsi);
+  dRotation(a.cf, a.sf, a.ct, a.st, a.cp, a.sp, &dphi, &dtheta, &dpsi);
   j.block<3, 1>(0, 3) = dphi * v1;
   j.block<3, 1>(0, 4) = dtheta * v1;
   j.block<3, 1>(0, 5) = dpsi * v1;
-  j.block<3, 3>(0, 6) = rotation(phi, theta, psi);
+  j.block<3, 3>(0, 6) = rotation(a);
   if (p.kinematics == Kinematics::kFull) {
-    const double sf = std::sin(phi), cf = std::cos(phi), ct = std::cos(theta), tt = std::tan(theta);
+    const double sf = a.sf, cf = a.cf, ct = a.ct, tt = a.tt;
     const double sec2 = 1.0 / (ct * ct);
     Mat3 dtf, dtt;
     dtf << 0, cf * tt, -sf * tt,  //
@@ -48,7 +44,7 @@ Mat12 stateJacobian(const VehicleParams& p, const State& x) {
         0, sf * tt / ct, cf * tt / ct;
     j.block<3, 1>(3, 3) = dtf * v2;
     j.block<3, 1>(3, 4) = dtt * v2;
-    j.block<3, 3>(3, 9) = eulerRate(phi, theta);
+    j.block<3, 3>(3, 9) = eulerRate(a);
   } else {
     j.block<3, 3>(3, 9) = Mat3::Identity();
   }
@@ -56,7 +52,7 @@ Mat12 stateJacobian(const VehicleParams& p, const State& x) {
   // Dynamics: nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta)).
   Eigen::Matrix<double, 6, 12> dn = Eigen::Matrix<double, 6, 12>::Zero();
   if (p.restoring_forces) {
-    const double sf = std::sin(phi), cf = std::cos(phi), st = std::sin(theta), ct = std::cos(theta);
+    const double sf = a.sf, cf = a.cf, st = a.st, ct = a.ct;
     const double w = p.weight_n, b = p.buoyancy_n, wb = w - b;
     const double xs = p.cg_m(0) * w - p.cb_m(0) * b;
     const double ys = p.cg_m(1) * w - p.cb_m(1) * b;
@@ -88,23 +84,33 @@ Mat12 stateJacobian(const VehicleParams& p, const State& x) {
   return j;
 }
 
+Trig<double> trigOf(const State& x) { return Trig<double>(x(3), x(4), x(5)); }
+
+}  // namespace
+
+Mat12 stateJacobian(const VehicleParams& p, const State& x) { return stateJacobian(p, x, trigOf(x)); }
+
 State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const State& x,
                            const ThrustVec& u, const Vec6& tau_body, double h, Mat12* phi,
                            Mat12xN* gamma) {
   const Vec6 tau = s * u + tau_body;
-  const auto f = [&](const State& xs) { return derivative<double>(p, xs, tau); };
-  const State k1 = f(x);
+  // Each stage's trigonometry once, for its derivative and its Jacobian.
+  const Trig<double> a1 = trigOf(x);
+  const State k1 = derivative<double>(p, x, tau, a1);
   const State x2 = x + 0.5 * h * k1;
-  const State k2 = f(x2);
+  const Trig<double> a2 = trigOf(x2);
+  const State k2 = derivative<double>(p, x2, tau, a2);
   const State x3 = x + 0.5 * h * k2;
-  const State k3 = f(x3);
+  const Trig<double> a3 = trigOf(x3);
+  const State k3 = derivative<double>(p, x3, tau, a3);
   const State x4 = x + h * k3;
-  const State k4 = f(x4);
+  const Trig<double> a4 = trigOf(x4);
+  const State k4 = derivative<double>(p, x4, tau, a4);
   const State next = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   if (phi == nullptr && gamma == nullptr) return next;
 
-  const Mat12 f1 = stateJacobian(p, x), f2 = stateJacobian(p, x2), f3 = stateJacobian(p, x3),
-              f4 = stateJacobian(p, x4);
+  const Mat12 f1 = stateJacobian(p, x, a1), f2 = stateJacobian(p, x2, a2), f3 = stateJacobian(p, x3, a3),
+              f4 = stateJacobian(p, x4, a4);
   if (phi != nullptr) {
     const Mat12 i12 = Mat12::Identity();
     const Mat12 k1x = f1;
