@@ -114,22 +114,25 @@ def ipopt_peer(data):
         m = re.match(r"BM_IpoptPeer/(\d+)", b["name"])
         if not m or "ipopt_p50_ms" not in b:
             continue
-        rows.append("| %s | %s / %s | %s / %s | %.0fx / %.0fx | %s / %s / %s | %s %% | %s | %d of %d | %d of %d |" % (
+        rows.append("| %s | %s / %s | %s / %s | %.0fx / %.0fx | %s / %s / %s | %s %% | %s | %s / %s | %d of %d | %d of %d |" % (
             m.group(1), fmt(b["p50_ms"]), fmt(b["p99_ms"]), fmt(b["ipopt_p50_ms"]), fmt(b["ipopt_p99_ms"]),
             b["ipopt_p50_ms"] / b["p50_ms"], b["ipopt_p99_ms"] / b["p99_ms"],
             fmt(b["cost_ratio_p50"]), fmt(b["cost_ratio_p99"]), fmt(b["cost_ratio_max"]), fmt(b["cost_within_1pct_pct"]),
-            fmt(b["violation_max_n"]), int(b["first_move_violations"]), int(b["solves"]),
+            fmt(b["violation_max_n"]), fmt(b.get("feasibility_shift_p99_n", float("nan"))),
+            fmt(b.get("feasibility_shift_max_n", float("nan"))), int(b["first_move_violations"]), int(b["solves"]),
             int(b["ipopt_failed"]), int(b["solves"])))
     if not rows:
         return ""
     head = ("\nIPOPT peer (BM_IpoptPeer): Holdfast's shipped LBMPC against IPOPT on the same NLP, same states, same warm "
             "start, same run. Goals: Holdfast >= 10x faster, cost within 1 %, violation below 1e-3 N. Cost ratio: "
             "Holdfast's cost over IPOPT's on the common cost (solves IPOPT finished). Violation: Holdfast's worst, box "
-            "and (18) without back-off, N; a first move that violates is refused by the controller's exact check "
-            "(the secondary law is applied).\n\n"
+            "and (18) without back-off, N, of the plan solve() hands out; a first move that violates is refused by "
+            "the controller's exact check (the secondary law is applied). Since issue #14 solve() moves its solution "
+            "into the backed-off box and blends its first move toward u_omega until (18) holds, as it does the warm "
+            "start; the penalties' price is then how far that moved a move (restoration shift, p99 / max).\n\n"
             "| N | Holdfast p50 / p99 [ms] | IPOPT p50 / p99 [ms] | speed-up p50 / p99 | cost ratio p50 / p99 / max | "
-            "cost within 1 % | worst violation [N] | first moves refused | IPOPT failed |\n"
-            "|---|---|---|---|---|---|---|---|---|")
+            "cost within 1 % | worst violation [N] | restoration shift p99 / max [N] | first moves refused | IPOPT failed |\n"
+            "|---|---|---|---|---|---|---|---|---|---|")
     return head + "\n" + "\n".join(rows) + "\n"
 
 

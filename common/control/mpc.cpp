@@ -551,13 +551,20 @@ void Mpc::prepare(const MpcInput& input) {
 
 MpcSummary Mpc::solve(const MpcInput& input, const std::atomic<bool>* abort) {
   prepare(input);
-  makeWarmStartFeasible();
+  makePlanFeasible();
+  MpcSummary out;
   switch (options_.backend) {
-    case SolverBackend::kTiny: return solveTiny(abort);
-    case SolverBackend::kRiccati: return solveRiccati(abort);
-    case SolverBackend::kProblem: break;
+    case SolverBackend::kTiny: out = solveTiny(abort); break;
+    case SolverBackend::kRiccati: out = solveRiccati(abort); break;
+    case SolverBackend::kProblem: out = solveProblem(abort); break;
   }
-  return solveProblem(abort);
+  // The solution leaves the same way the warm start came in: every move in
+  // the backed-off box, the first move blended toward u_omega until (18)
+  // holds. The penalties let the optimum sit a little outside both (their
+  // price); without this the controller's exact check refuses such a first
+  // move and applies all of u_omega instead (docs/controllers.md).
+  if (out.usable && options_.restore_feasibility) out.feasibility_shift_n = makePlanFeasible();
+  return out;
 }
 
 std::vector<Mpc::HalfSpace> Mpc::contractionHalfSpaces(const MpcInput& input) {
@@ -590,10 +597,19 @@ bool Mpc::evaluate(const MpcInput& input, Eigen::VectorXd* residuals, Eigen::Mat
   return fn(plan_.data(), residuals->data(), jacobian->data());
 }
 
-void Mpc::makeWarmStartFeasible() {
-  // Start every stage inside the backed-off box and the first move on the
-  // right side of (18): the penalties start at zero, and LM only has to
-  // improve (after the vehicle moves, (18)'s direction is a new one).
+double Mpc::makePlanFeasible() {
+  // Every stage inside the backed-off box and the first move on the right
+  // side of (18). For the warm start: the penalties start at zero, and LM
+  // only has to improve (after the vehicle moves, (18)'s direction is a new
+  // one). For the solution: see solve().
+  const std::vector<double> before = plan_;
+  const auto shift = [&] {
+    double m = 0.0;
+    for (size_t k = 0; k < plan_.size(); ++k) {
+      if (std::isfinite(before[k])) m = std::max(m, std::abs(plan_[k] - before[k]));
+    }
+    return m;
+  };
   const Shared& s = *shared_;
   const MpcInput& in = s.in;
   ThrustVec lo(n_), hi(n_);
@@ -606,7 +622,7 @@ void Mpc::makeWarmStartFeasible() {
     const Eigen::Index i = static_cast<Eigen::Index>(k % static_cast<size_t>(n_));
     plan_[k] = std::isfinite(plan_[k]) ? std::clamp(plan_[k], lo(i), hi(i)) : 0.5 * (lo(i) + hi(i));
   }
-  if (!s.contraction_active) return;
+  if (!s.contraction_active) return shift();
   const ThrustVec v = firstMove();
   if (s.rows.size() > 1) {
     // Per axis: the blend u(t) = u_omega + t (v - u_omega) stays in the box
@@ -621,7 +637,7 @@ void Mpc::makeWarmStartFeasible() {
     }
     const ThrustVec u = uo + t * (v - uo);
     for (int i = 0; i < n_; ++i) plan_[static_cast<size_t>(i)] = u(i);
-    return;
+    return shift();
   }
   // Scalar: u(l) = clip(v - l a, box) is monotone in l along a: bisect for
   // the smallest l >= 0 with a^T (u(l) - u_omega) <= -backoff.
@@ -632,7 +648,7 @@ void Mpc::makeWarmStartFeasible() {
     return u;
   };
   const auto excess = [&](const ThrustVec& u) { return c.a_unit.dot(u) - c.a_dot_uomega + c.backoff; };
-  if (excess(at(0.0)) <= 0.0) return;
+  if (excess(at(0.0)) <= 0.0) return shift();
   double l_lo = 0.0, l_hi = 1.0;
   for (int it = 0; it < 60 && excess(at(l_hi)) > 0.0; ++it) l_hi *= 2.0;
   for (int it = 0; it < 60; ++it) {
@@ -641,6 +657,7 @@ void Mpc::makeWarmStartFeasible() {
   }
   const ThrustVec u = at(l_hi);
   for (int i = 0; i < n_; ++i) plan_[static_cast<size_t>(i)] = u(i);
+  return shift();
 }
 
 MpcSummary Mpc::solveTiny(const std::atomic<bool>* abort) {

@@ -83,6 +83,11 @@ struct MpcOptions {
   // thrust over stage k is the mean of the lagged response to the commands,
   // v_k = a_k T_0 + sum_j c_kj u_j (linear in the plan). 0: thrust at once.
   double thruster_time_constant_s = 0.0;
+  // solve() moves its solution into the backed-off box and its first move
+  // onto the right side of (18), as it does the warm start (issue #14).
+  // false: the solution as the solver left it (tests of the controller's
+  // exact check, which then refuses a first move outside either).
+  bool restore_feasibility = true;
 };
 
 // What one solve needs: the measured state and everything held over the horizon.
@@ -116,6 +121,9 @@ struct MpcSummary {
   bool usable = false;         // Ceres returned a solution that can be checked
   bool time_limit_hit = false; // max_solver_time_s ended the solve (not deterministic)
   bool aborted = false;        // the abort flag ended it
+  // How far the solution was moved into the backed-off box and onto the
+  // right side of (18) (solve()): the largest change of a move, N.
+  double feasibility_shift_n = 0.0;
 };
 
 // The factor T (12 x 12, acting on (e, eta_dot)) of the secondary law's
@@ -169,7 +177,9 @@ class Mpc {
 
  private:
   void prepare(const MpcInput& input);  // the per-solve data of the cost functions
-  void makeWarmStartFeasible();
+  // Moves the plan into the backed-off box and its first move onto the
+  // right side of (18); returns the largest change of a move, N.
+  double makePlanFeasible();
   MpcSummary solveTiny(const std::atomic<bool>* abort);
   MpcSummary solveProblem(const std::atomic<bool>* abort);
   MpcSummary solveRiccati(const std::atomic<bool>* abort);

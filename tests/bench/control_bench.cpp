@@ -168,7 +168,7 @@ void BM_IpoptPeer(benchmark::State& state) {
   const int horizon = static_cast<int>(state.range(0));
   const Replay replay("lbmpc", horizon, "");
   const control::ControllerOptions& o = replay.o;
-  std::vector<double> ours_ms, ipopt_ms, cost_ratio, ipopt_iterations;
+  std::vector<double> ours_ms, ipopt_ms, cost_ratio, ipopt_iterations, shift;
   bench::IpoptPeer::Violation worst;
   double ipopt_worst_violation = 0.0;
   std::map<std::string, int> statuses;
@@ -193,7 +193,9 @@ void BM_IpoptPeer(benchmark::State& state) {
       ipopt_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       benchmark::DoNotOptimize(sum.cost);
       ++statuses[r.status];
-      // Holdfast's plan whatever IPOPT did: the penalties' price.
+      // Holdfast's plan whatever IPOPT did; the penalties' price is how far
+      // solve() had to move the solution to make it feasible.
+      shift.push_back(sum.feasibility_shift_n);
       const bench::IpoptPeer::Violation v = peer.violation(in, mpc.plan());
       worst.box_first = std::max(worst.box_first, v.box_first);
       worst.box_later = std::max(worst.box_later, v.box_later);
@@ -224,6 +226,8 @@ void BM_IpoptPeer(benchmark::State& state) {
   state.counters["cost_within_1pct_pct"] = cost_ratio.empty() ? 0.0 : 100.0 * static_cast<double>(within) / static_cast<double>(cost_ratio.size());
   state.counters["cost_ratio_max"] = cost_ratio.empty() ? 0.0 : *std::max_element(cost_ratio.begin(), cost_ratio.end());
   state.counters["violation_max_n"] = worst.worst();
+  state.counters["feasibility_shift_p99_n"] = sim::percentile(shift, 99);
+  state.counters["feasibility_shift_max_n"] = shift.empty() ? 0.0 : *std::max_element(shift.begin(), shift.end());
   state.counters["violation_first_box_n"] = worst.box_first;
   state.counters["violation_later_box_n"] = worst.box_later;
   state.counters["violation_contraction_n"] = worst.contraction;

@@ -92,11 +92,12 @@ TEST(Contraction, PerAxisFormRefusesTradingPowerBetweenAxes) {  // paper E17
 }
 
 TEST(Contraction, AWeakPenaltyIsCaughtByTheExactCheck) {
-  // With almost no penalty the solver ignores (18); the exact check must
-  // catch it and apply the secondary law.
+  // With almost no penalty the solver ignores (18); without the restoration
+  // of solve() the exact check must catch it and apply the secondary law.
   ControllerOptions o = options("lbmpc");
   o.mpc.contraction_penalty_weight = 1e-12;
   o.mpc.contraction_backoff_n = 0.0;
+  o.mpc.restore_feasibility = false;
   Controller c(o);
   int violated = 0;
   State x = moving();
@@ -114,10 +115,32 @@ TEST(Contraction, AWeakPenaltyIsCaughtByTheExactCheck) {
   EXPECT_GT(violated, 0);
 }
 
+TEST(Contraction, AWeakPenaltyIsRepairedBySolveAndTheMoveApplied) {
+  // The same weak penalty with the restoration (the default): the solution's
+  // first move is blended toward u_omega until (18) holds, so the optimiser's
+  // move is applied, never refused, and it satisfies the exact check.
+  ControllerOptions o = options("lbmpc");
+  o.mpc.contraction_penalty_weight = 1e-12;
+  o.mpc.contraction_backoff_n = 0.0;
+  Controller c(o);
+  State x = moving();
+  int moved = 0;
+  for (int k = 0; k < 20; ++k) {
+    const ControlOutput out = c.step(input(k, x), Clock::now());
+    EXPECT_EQ(out.status, StepStatus::kOk) << k << ": " << out.detail;
+    EXPECT_EQ(out.law, ActiveLaw::kOptimizer) << k;
+    EXPECT_TRUE(Controller::contractionHolds(o.mpc, o.s, x, out.thrust, out.u_secondary)) << k;
+    if (out.solve.feasibility_shift_n > 1e-6) ++moved;
+    x.tail<6>() *= -1.0;
+  }
+  EXPECT_GT(moved, 0) << "the weak penalty left no first move to repair: the test shows nothing";
+}
+
 TEST(Bounds, AWeakPenaltyIsCaughtByTheExactCheck) {
   ControllerOptions o = options("mpc");
   o.mpc.bound_penalty_weight = 1e-9;
   o.mpc.bound_backoff_n = 0.0;
+  o.mpc.restore_feasibility = false;
   Controller c(o);
   State x = moving();
   x.head<3>() << 40, -40, 30;  // far away: the unconstrained optimum is far outside the box
@@ -125,6 +148,26 @@ TEST(Bounds, AWeakPenaltyIsCaughtByTheExactCheck) {
   EXPECT_EQ(out.status, StepStatus::kBoundViolated) << out.detail;
   EXPECT_EQ(out.law, ActiveLaw::kSecondary);
   EXPECT_LE(out.thrust.cwiseAbs().maxCoeff(), 8.0);
+}
+
+TEST(Bounds, AWeakPenaltyIsRepairedBySolveAndEveryMoveOfThePlanIsInTheBox) {
+  ControllerOptions o = options("mpc");
+  o.mpc.bound_penalty_weight = 1e-9;
+  o.mpc.bound_backoff_n = 0.0;
+  Mpc mpc(o.model, static_cast<int>(o.s.cols()), o.mpc);
+  State x = moving();
+  x.head<3>() << 40, -40, 30;
+  MpcInput in;
+  in.x0 = x;
+  in.u_omega = ThrustVec::Zero(o.s.cols());
+  in.lower = ThrustVec::Constant(o.s.cols(), -o.u_max);
+  in.upper = ThrustVec::Constant(o.s.cols(), o.u_max);
+  in.s = o.s;
+  mpc.setWarmStart(in.u_omega);
+  const MpcSummary sum = mpc.solve(in, nullptr);
+  ASSERT_TRUE(sum.usable);
+  EXPECT_GT(sum.feasibility_shift_n, 1.0) << "the unconstrained optimum is far outside the box";
+  for (double u : mpc.plan()) EXPECT_LE(std::abs(u), o.u_max);
 }
 
 TEST(Bounds, TheDefaultPenaltyKeepsEveryMoveInsideTheBox) {

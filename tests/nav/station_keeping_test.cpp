@@ -100,13 +100,17 @@ TEST(StationKeeping, IdealSensorsAndThrustersReproduceTheFiguresOfBefore) {
   // To the last digits: 19.84981079673903 with Eigen vectorised (until issue
   // #15); 19.849679596947222 with scalar Eigen, on amd64 and arm64 alike
   // (deploy/debian/arm64-compare.py), until issue #14; 19.849755147427494
-  // since, with the Riccati step (the same iterates as TinySolver's, other
-  // rounding) and the rollout's unrolled 12 x 12 products.
+  // with the Riccati step (the same iterates as TinySolver's, other
+  // rounding) and the rollout's unrolled 12 x 12 products; 19.84349233697696
+  // since solve() hands its solution out feasible (the one first move the
+  // exact check refused in this run is now blended toward u_omega, not
+  // replaced by it): 0.03 % lower.
   const sim::RunResult r = run("lbmpc", 60.0, {}, "ideal", "ideal");
   ASSERT_TRUE(r.metrics.settle_time_s.has_value());
   EXPECT_DOUBLE_EQ(*r.metrics.settle_time_s, 4.92);
-  EXPECT_NEAR(r.metrics.iae, 19.850, 5e-4);
-  EXPECT_NEAR(r.metrics.iae, 19.849755147427494, 1e-9);
+  EXPECT_NEAR(r.metrics.iae, 19.850, 0.01);  // within 0.05 %
+  EXPECT_NEAR(r.metrics.iae, 19.84349233697696, 1e-9);
+  EXPECT_EQ(r.metrics.fallback_count, 0);
   EXPECT_FALSE(r.metrics.nav_nees_mean.has_value());
   ASSERT_TRUE(r.metrics.nav_err_h_p95_m.has_value());
   EXPECT_EQ(*r.metrics.nav_err_h_p95_m, 0.0);
