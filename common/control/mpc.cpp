@@ -602,7 +602,8 @@ double Mpc::makePlanFeasible() {
   // side of (18). For the warm start: the penalties start at zero, and LM
   // only has to improve (after the vehicle moves, (18)'s direction is a new
   // one). For the solution: see solve().
-  const std::vector<double> before = plan_;
+  std::vector<double>& before = plan_before_;  // the plan's size: no allocation after the first call
+  before = plan_;
   const auto shift = [&] {
     double m = 0.0;
     for (size_t k = 0; k < plan_.size(); ++k) {

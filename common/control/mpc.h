@@ -187,6 +187,7 @@ class Mpc {
   int n_;
   MpcOptions options_;
   std::vector<double> plan_;
+  std::vector<double> plan_before_;  // makePlanFeasible's copy
   std::unique_ptr<Shared> shared_;
   std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
   std::vector<std::vector<int>> cost_blocks_;  // stage indices each cost reads
