@@ -70,12 +70,13 @@ const std::vector<sim::StepRecord>& trajectory(const std::string& controller, in
   return it->second;
 }
 
+// The largest of non-negative figures; 0 for none.
+double maxOf(const std::vector<double>& v) { return v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()); }
+
 void report(benchmark::State& state, std::vector<double> ms) {
   state.counters["p50_ms"] = sim::percentile(ms, 50);
   state.counters["p99_ms"] = sim::percentile(ms, 99);
-  double mx = 0;
-  for (double v : ms) mx = std::max(mx, v);
-  state.counters["max_ms"] = mx;
+  state.counters["max_ms"] = maxOf(ms);
   state.counters["solves"] = static_cast<double>(ms.size());
 }
 
@@ -224,10 +225,10 @@ void BM_IpoptPeer(benchmark::State& state) {
   long long within = 0;
   for (double c : cost_ratio) within += c <= 1.01 ? 1 : 0;
   state.counters["cost_within_1pct_pct"] = cost_ratio.empty() ? 0.0 : 100.0 * static_cast<double>(within) / static_cast<double>(cost_ratio.size());
-  state.counters["cost_ratio_max"] = cost_ratio.empty() ? 0.0 : *std::max_element(cost_ratio.begin(), cost_ratio.end());
+  state.counters["cost_ratio_max"] = maxOf(cost_ratio);
   state.counters["violation_max_n"] = worst.worst();
   state.counters["feasibility_shift_p99_n"] = sim::percentile(shift, 99);
-  state.counters["feasibility_shift_max_n"] = shift.empty() ? 0.0 : *std::max_element(shift.begin(), shift.end());
+  state.counters["feasibility_shift_max_n"] = maxOf(shift);
   state.counters["violation_first_box_n"] = worst.box_first;
   state.counters["violation_later_box_n"] = worst.box_later;
   state.counters["violation_contraction_n"] = worst.contraction;
@@ -354,9 +355,7 @@ void BM_NavigatorPerImuSample(benchmark::State& state) {
   }
   state.counters["per_imu_p50_us"] = sim::percentile(per_imu_us, 50);
   state.counters["per_imu_p99_us"] = sim::percentile(per_imu_us, 99);
-  double mx = 0;
-  for (double v : per_imu_us) mx = std::max(mx, v);
-  state.counters["per_imu_max_us"] = mx;
+  state.counters["per_imu_max_us"] = maxOf(per_imu_us);
   state.counters["late_fix_step_p99_us"] = sim::percentile(late_us, 99);
 }
 BENCHMARK(BM_NavigatorPerImuSample)->Iterations(1)->Unit(benchmark::kMillisecond);
