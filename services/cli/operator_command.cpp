@@ -99,6 +99,12 @@ int stationOutcome(const std::string& tool, const station::StationInfo& s, const
                    "try --no-station\n", tool.c_str(), station::stationFile(s.domain).c_str());
       return 2;
     case 504:
+      if (jsonField(r.body, "echoed") == "true" && jsonField(r.body, "allocator_latched") == "false") {
+        std::fprintf(stderr, "holdfast %s: the controller is %s, but the allocator did not report its own latch in time, "
+                     "%s: send it again, or cut the thrusters' power\n", tool.c_str(),
+                     jsonField(r.body, "vehicle_mode").c_str(), via.c_str());
+        return 1;
+      }
       std::fprintf(stderr, "holdfast %s: the vehicle did not echo it in time (link lost?), %s\n", tool.c_str(), via.c_str());
       return 1;
     default:
@@ -219,11 +225,13 @@ int runSetpoint(const SetpointFlags& f) {
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(timeout));
   // The vehicle's current setpoint sequence, so that ours is newer, and its
   // refusal count, so that a refusal of ours can be told. With --sequence
-  // the status is waited for 1 s at most, then the setpoint is sent anyway
-  // (a tool without permission to read the status still publishes).
+  // the status is waited for 3 s at most, then the setpoint is sent anyway
+  // (a tool without permission to read the status still publishes). The
+  // link status comes at 2 Hz, after discovery: 1 s was too short under
+  // load, and without it a repeat cannot be told from its echo.
   msg::ControllerStatus st;
   bool have_status = false;
-  const auto status_deadline = f.sequence > 0 ? std::min(deadline, t0 + std::chrono::seconds(1)) : deadline;
+  const auto status_deadline = f.sequence > 0 ? std::min(deadline, t0 + std::chrono::seconds(3)) : deadline;
   while (!have_status && !g_stop && Clock::now() < status_deadline) {
     notifier.waitUntil(std::min(status_deadline, Clock::now() + std::chrono::milliseconds(50)));
     while (takeStatus(*status_in, &st)) have_status = true;
@@ -279,8 +287,10 @@ int runSetpoint(const SetpointFlags& f) {
     return 1;
   }
   std::fprintf(stderr, "holdfast setpoint: #%u (%.3f, %.3f, %.3f m; %.3f, %.3f, %.3f rad) in use on the vehicle, "
-               "echoed %.0f ms after sending\n", sp.sequence_number(), (*eta)(0), (*eta)(1), (*eta)(2), (*eta)(3),
-               (*eta)(4), (*eta)(5), rtt * 1e3);
+               "echoed %.0f ms after sending%s\n", sp.sequence_number(), (*eta)(0), (*eta)(1), (*eta)(2), (*eta)(3),
+               (*eta)(4), (*eta)(5), rtt * 1e3,
+               before ? "" : " (no vehicle status was seen before sending: a repeat of the setpoint already in use "
+                             "cannot be told from its echo)");
   return 0;
 }
 
@@ -305,9 +315,13 @@ int runModeCommand(const ModeCommandFlags& f) {
   transport::Notifier notifier;
   std::unique_ptr<transport::Writer<msg::OperatorCommand>> writer;
   std::unique_ptr<transport::Reader<msg::LinkControllerStatus>> status_in;
+  std::unique_ptr<transport::Reader<msg::LinkAllocatorStatus>> alloc_in;  // an E-stop's second latch
   try {
     writer = participant->writer<msg::OperatorCommand>(t::kOperatorCommand, "operator");
     status_in = participant->reader<msg::LinkControllerStatus>(t::kControllerStatusLink, "link", &notifier, transport::Ordering::kAny);
+    if (f.kind == ops::CommandKind::kEstop) {
+      alloc_in = participant->reader<msg::LinkAllocatorStatus>(t::kAllocatorStatusLink, "link", &notifier, transport::Ordering::kAny);
+    }
   } catch (const transport::TransportError& e) {
     std::fprintf(stderr, "holdfast %s: %s\n", tool.c_str(), e.what());
     return 2;
@@ -317,7 +331,8 @@ int runModeCommand(const ModeCommandFlags& f) {
   service::CommandEcho echo(f.kind, "operator", f.epoch > 0 ? f.epoch : service::bootEpoch());
   uint64_t sequence = f.sequence > 0 ? static_cast<uint64_t>(f.sequence) : 1;
   msg::ControllerStatus st;
-  while (!echo.echoed() && !g_stop && Clock::now() < deadline) {
+  msg::AllocatorStatus as;
+  while (!echo.done() && !g_stop && Clock::now() < deadline) {
     if (const auto c = echo.due(Clock::now(), writer->matchedReaders() > 0, &sequence)) {
       if (!writer->write(*c)) {
         std::fprintf(stderr, "holdfast %s: writing %s failed\n", tool.c_str(), t::kOperatorCommand);
@@ -326,8 +341,12 @@ int runModeCommand(const ModeCommandFlags& f) {
     }
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(20)));
     while (takeStatus(*status_in, &st)) echo.observe(st);
+    while (alloc_in && takeStatus(*alloc_in, &as)) echo.observeAllocator(as);
   }
+  // Every matched reader has the last one before this participant goes.
+  if (echo.sent()) writer->waitForAcknowledgments(1.0);
   const bool sent = echo.sent(), echoed = echo.echoed(), applied = echo.applied();
+  const bool unlatched = echo.estop() && echoed && applied && !echo.allocatorLatched();
   const Clock::time_point sent_at = echo.firstSentAt();
   st = echo.status();
   const double rtt = since(sent_at);
@@ -341,6 +360,7 @@ int runModeCommand(const ModeCommandFlags& f) {
     j.field("field", echoed && !applied ? st.refusal_field().to_string() : std::string(""));
     j.field("reason", echoed && !applied ? st.refusal_reason().to_string() : std::string(""));
     j.field("ack_s", echoed ? rtt : std::nan(""));
+    if (echo.estop()) j.field("allocator_latched", echo.allocatorLatched());
     j.endObject();
     std::cout << j.str() << "\n";
   }
@@ -354,14 +374,20 @@ int runModeCommand(const ModeCommandFlags& f) {
                  f.timeout_s);
     return 1;
   }
+  if (unlatched) {
+    std::fprintf(stderr, "holdfast %s: the controller is %s (echoed %.0f ms after sending), but the allocator did not "
+                 "report its own latch on %s within %.1f s: send it again, or cut the thrusters' power\n", tool.c_str(),
+                 mode.c_str(), rtt * 1e3, t::kAllocatorStatusLink, f.timeout_s);
+    return 1;
+  }
   if (!applied) {
     std::fprintf(stderr, "holdfast %s: refused: %s (%s): %s; the vehicle is %s\n", tool.c_str(),
                  st.refusal_code().to_string().c_str(), st.refusal_field().to_string().c_str(),
                  st.refusal_reason().to_string().c_str(), mode.c_str());
     return 2;
   }
-  std::fprintf(stderr, "holdfast %s: applied; the vehicle is %s (echoed %.0f ms after sending)\n", tool.c_str(), mode.c_str(),
-               rtt * 1e3);
+  std::fprintf(stderr, "holdfast %s: applied; the vehicle is %s (echoed %.0f ms after sending%s)\n", tool.c_str(), mode.c_str(),
+               rtt * 1e3, echo.estop() ? "; the allocator latched it too" : "");
   return 0;
 }
 

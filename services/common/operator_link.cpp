@@ -13,13 +13,17 @@ CommandEcho::CommandEcho(ops::CommandKind kind, const std::string& source, uint6
 }
 
 std::optional<msg::OperatorCommand> CommandEcho::due(Clock::time_point now, bool matched, uint64_t* sequence) {
-  if (echoed_ || !have_status_ || !matched || now < next_send_) return std::nullopt;
+  if (done() || !have_status_ || !matched || now < next_send_) return std::nullopt;
   c_.sequence_number(*sequence);
   c_.stamp_ns(wallNanos());
   if (sent_sequences_.empty()) first_sent_ = now;
   sent_sequences_.push_back((*sequence)++);
   next_send_ = now + std::chrono::milliseconds(estop() ? 200 : 1000);
   return c_;
+}
+
+void CommandEcho::observeAllocator(const msg::AllocatorStatus& a) {
+  if (a.estop_latched()) allocator_latched_ = true;
 }
 
 void CommandEcho::observe(const msg::ControllerStatus& st) {

@@ -20,7 +20,7 @@ using Clock = std::chrono::steady_clock;
 
 // arm, disarm, estop or reset from (source, epoch). The topic is volatile,
 // and the reader that matched first may be a logger's, so a command not yet
-// echoed is written again (an E-stop every 200 ms, anything else every
+// echoed (an E-stop: not yet latched by the allocator too) is written again (an E-stop every 200 ms, anything else every
 // second), each time with a new sequence: never a repeat the vehicle would
 // refuse as stale.
 class CommandEcho {
@@ -33,9 +33,19 @@ class CommandEcho {
   std::optional<msg::OperatorCommand> due(Clock::time_point now, bool matched, uint64_t* sequence);
   // Reads one controller status: the echo of one of ours, if it is.
   void observe(const msg::ControllerStatus& st);
+  // Reads one allocator status. An E-stop has two latches on the vehicle,
+  // the controller's mode and the allocator's own (neutral output whatever
+  // the controller says, across a controller restart), and the topic is
+  // volatile: an allocator whose reader matched after the controller's had
+  // none of it. So an E-stop is written again until both have it.
+  void observeAllocator(const msg::AllocatorStatus& a);
   bool sent() const { return !sent_sequences_.empty(); }
   bool echoed() const { return echoed_; }
   bool applied() const { return applied_; }
+  bool allocatorLatched() const { return allocator_latched_; }
+  // Answered: echoed (applied or refused), and an applied E-stop latched by
+  // the allocator too.
+  bool done() const { return echoed_ && (!estop() || !applied_ || allocator_latched_); }
   bool estop() const { return kind_ == ops::CommandKind::kEstop; }
   ops::CommandKind kind() const { return kind_; }
   Clock::time_point firstSentAt() const { return first_sent_; }
@@ -47,7 +57,7 @@ class CommandEcho {
   ops::CommandKind kind_;
   msg::OperatorCommand c_;
   bool have_status_;
-  bool echoed_ = false, applied_ = false;
+  bool echoed_ = false, applied_ = false, allocator_latched_ = false;
   std::vector<uint64_t> sent_sequences_;
   Clock::time_point first_sent_{}, next_send_{};
   msg::ControllerStatus status_;

@@ -235,11 +235,19 @@ int runController(const ControllerNodeOptions& o) {
       restored = true;
       // The allocator's last status, if it has one (a restart): its
       // transient-local history may arrive a moment after the match. At a
-      // first start there is none and nothing is resumed.
-      const auto until = Clock::now() + std::chrono::milliseconds(500);
-      while (heard_mode.latest() == nullptr && health_in->matchedWriters() > 0 && Clock::now() < until && !stopRequested()) {
+      // first start there is none and nothing is resumed. In real time the
+      // allocator publishes at least once a command timeout, so it is waited
+      // for even before it matched (discovery under load takes seconds, and
+      // a restart that missed an E-stop would auto-arm: CI saw it).
+      const bool realtime = o.common.realtime;
+      const auto until = Clock::now() + std::chrono::milliseconds(realtime ? 3000 : 500);
+      while (heard_mode.latest() == nullptr && (realtime || health_in->matchedWriters() > 0) && Clock::now() < until &&
+             !stopRequested()) {
         notifier.waitUntil(std::min(until, Clock::now() + std::chrono::milliseconds(20)));
         drainInputs();
+      }
+      if (realtime && heard_mode.latest() == nullptr) {
+        spdlog::warn("{}: no allocator status within 3 s: starting in the configured mode", name);
       }
       // A restarted controller resumes the mode the allocator last heard
       // (an E-stop stays latched across a restart), not the configured one.

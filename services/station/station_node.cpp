@@ -124,6 +124,7 @@ std::string commandReply(const service::CommandEcho& e, const std::string& name)
   j.field("reason", refused ? st.refusal_reason().to_string() : std::string(""));
   j.field("ack_s", e.echoed() ? std::chrono::duration<double>(Clock::now() - e.firstSentAt()).count() : std::nan(""));
   j.field("sequence", static_cast<long long>(e.lastSequence()));
+  if (e.estop()) j.field("allocator_latched", e.allocatorLatched());
   j.endObject();
   return j.str();
 }
@@ -413,11 +414,13 @@ int runStation(const StationOptions& o) {
     const auto now = Clock::now();
     std::vector<msg::ControllerStatus> statuses;
     std::optional<msg::ControllerStatus> last;
+    std::optional<msg::AllocatorStatus> alloc;
     bool link_ok = false;
     {
       std::lock_guard<std::mutex> l(view_mu);
       statuses.swap(fresh_statuses);
       last = view.status;
+      alloc = view.alloc;
       link_ok = std::string(view.link(now)) == "ok";
     }
     for (auto& [cmd, body, reply] : items) accept(cmd, body, std::move(reply), last);
@@ -426,11 +429,12 @@ int runStation(const StationOptions& o) {
       bool done = false;
       if (p.command) {
         for (const auto& s : statuses) p.command->observe(s);
+        if (alloc && p.command->sent()) p.command->observeAllocator(*alloc);
         // An E-stop delivered late still stops the vehicle.
         if (link_ok || p.command->estop()) {
           if (const auto c = p.command->due(now, command_out->matchedReaders() > 0, &command_sequence)) command_out->write(*c);
         }
-        if (p.command->echoed()) {
+        if (p.command->done()) {
           p.reply({p.command->applied() ? 200 : 409, commandReply(*p.command, p.name)});
           spdlog::info("{}: {} #{} {}", name, p.name, p.command->lastSequence(), p.command->applied() ? "applied" : "refused");
           done = true;

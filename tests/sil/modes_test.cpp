@@ -108,7 +108,7 @@ TEST(Modes, EstopOverDdsIsNeutralWithinTwoPeriodsAndStaysLatchedAcrossAControlle
     arm_in_estop = runCommand(cli() + " arm" + dom);
     ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
     std::this_thread::sleep_for(std::chrono::seconds(5));
-    monitor = runCommand(cli() + " monitor --once --json" + dom, false);
+    monitor = runCommand(cli() + " monitor --once --json --wait 20" + dom, false);
   });
   ASSERT_TRUE(armed) << "the controller never armed: " << r.report();
   EXPECT_EQ(r.exit_code, 1) << "the controller died, even if it came back: " << r.report();

@@ -318,6 +318,43 @@ TEST(CommandEcho, AStatusBeforeAnythingWasSentIsNotTheEcho) {
   EXPECT_FALSE(c.echoed());
 }
 
+// CI saw it: the controller echoed an E-stop before the allocator's reader had
+// matched the tool's volatile writer, the tool left, and the allocator never
+// latched; a restarted controller then armed and thrust came back.
+TEST(CommandEcho, AnEstopEchoedByTheControllerIsWrittenAgainUntilTheAllocatorLatchesIt) {
+  service::CommandEcho c(ops::CommandKind::kEstop, "station", 7);
+  uint64_t seq = 5;
+  const Clock::time_point t0 = Clock::now();
+  ASSERT_TRUE(c.due(t0, true, &seq).has_value());  // sequence 5
+  c.observe(commandStatus("station", 7, ops::CommandKind::kEstop, 5, true));
+  EXPECT_TRUE(c.echoed());
+  EXPECT_FALSE(c.done()) << "the controller has it, the allocator does not";
+  msg::AllocatorStatus a;
+  a.estop_latched(false);
+  c.observeAllocator(a);
+  EXPECT_FALSE(c.allocatorLatched());
+  const auto again = c.due(t0 + 200ms, true, &seq);
+  ASSERT_TRUE(again.has_value()) << "written again after the controller's echo";
+  EXPECT_EQ(again->sequence_number(), 6u);
+  a.estop_latched(true);
+  c.observeAllocator(a);
+  EXPECT_TRUE(c.allocatorLatched());
+  EXPECT_TRUE(c.done());
+  EXPECT_FALSE(c.due(t0 + 400ms, true, &seq).has_value()) << "both latches have it: not written again";
+}
+
+TEST(CommandEcho, AnArmOrARefusedEstopIsDoneAtTheEchoWithoutTheAllocator) {
+  service::CommandEcho arm(ops::CommandKind::kArm, "station", 7);
+  arm.observe(msg::ControllerStatus{});
+  uint64_t seq = 3;
+  ASSERT_TRUE(arm.due(Clock::now(), true, &seq).has_value());
+  arm.observe(commandStatus("station", 7, ops::CommandKind::kArm, 3, true));
+  EXPECT_TRUE(arm.done());
+  service::CommandEcho estop(ops::CommandKind::kEstop, "station", 7);
+  ASSERT_TRUE(estop.due(Clock::now(), true, &seq).has_value());
+  estop.observe(commandStatus("station", 7, ops::CommandKind::kEstop, 4, false));
+  EXPECT_TRUE(estop.done()) << "not applied: nothing for the allocator to latch";
+}
 // ----------------------------------------------------------- setpoint echo
 
 msg::ControllerStatus setpointStatus(uint64_t epoch, uint32_t sequence, long long refusals,

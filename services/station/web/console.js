@@ -49,7 +49,11 @@ async function command(name, body) {
   } else if (r.status === 403) {
     showResult(name + ": forbidden (no or wrong token: open the address the station printed)", false);
   } else {
-    showResult(name + ": " + (b.error || (b.echoed === false ? "not echoed in time (link lost?)" : "HTTP " + r.status)), false);
+    const why = b.error || (b.echoed === false ? "not echoed in time (link lost?)"
+                            : b.allocator_latched === false ? "the controller is " + b.vehicle_mode +
+                                  ", but the allocator did not report its own latch: send it again, or cut the thrusters' power"
+                            : "HTTP " + r.status);
+    showResult(name + ": " + why, false);
   }
   return r;
 }
