@@ -73,11 +73,29 @@ def main():
     rt = os.geteuid() == 0
     figures = {}
     with tempfile.TemporaryDirectory() as runs:
-        # The bare bus, lockstep: the best of three (the floor may not be
-        # made slower than Fast DDS can be), and with data sharing.
+        # The bare bus, lockstep: the best of its runs (the floor may not be
+        # made slower than Fast DDS can be), and with data sharing. Three
+        # rounds, each a bare bus run unpinned, one pinned as sil pins, and a
+        # Holdfast run, so that a slow spell of the host (a factor 1.3 between
+        # runs minutes apart on this VM) falls on both sides alike.
         pins = bench_bus.pinned_like_sil(sorted(os.sched_getaffinity(0)))
-        bare = [bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS) for _ in range(3)]
-        pinned = [bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS, cpus=pins) for _ in range(3)] if pins else []
+        compute_us = min(sim(bin_dir, runs)["wall_s"] for _ in range(3)) / STEPS * 1e6
+        bare, pinned, rtf, rounds = [], [], [], []
+        for i in range(3):
+            round_bare = [bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS)]
+            bare.append(round_bare[-1])
+            if pins:
+                round_bare.append(bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS, cpus=pins))
+                pinned.append(round_bare[-1])
+            d, wall = sil(bin_dir, runs, [])
+            sim_s = d["sim_s"]
+            rtf.append(d["realtime_factor"])
+            figures["lockstep run %d: realtime_factor (stepping)" % (i + 1)] = d["realtime_factor"]
+            figures["lockstep run %d: whole command, start to exit [s]" % (i + 1)] = wall
+            figures["lockstep run %d: settle_time_s" % (i + 1)] = d["settle_time_s"]
+            round_floor = 0.02 / ((min(b["step_us"] for b in round_bare) + compute_us) * 1e-6)
+            rounds.append(d["realtime_factor"] / round_floor)
+            figures["lockstep run %d / the floor of its round (its own bare bus runs)" % (i + 1)] = rounds[-1]
         shared = bench_bus.bare_bus(bin_dir, data_sharing_profiles(root, runs), "lockstep", STEPS)
         for i, d in enumerate(bare):
             figures["bare bus: lockstep run %d: step [us]" % (i + 1)] = d["step_us"]
@@ -87,21 +105,13 @@ def main():
         best = min(bare + pinned + [shared], key=lambda d: d["step_us"])
         hops(figures, "bare bus: lockstep", best)
         # The in-process compute per step: `holdfast sim`, the best of three.
-        compute_us = min(sim(bin_dir, runs)["wall_s"] for _ in range(3)) / STEPS * 1e6
         figures["in-process compute (holdfast sim): per step [us]"] = compute_us
         floor = 0.02 / ((best["step_us"] + compute_us) * 1e-6)
         figures["lockstep floor: realtime factor"] = floor
         figures["lockstep target: realtime factor at least (floor / 1.5; the issue's 40 where the floor allows)"] = \
             min(40.0, floor / 1.5)
-        rtf = []
-        for i in range(3):
-            d, wall = sil(bin_dir, runs, [])
-            rtf.append(d["realtime_factor"])
-            figures["lockstep run %d: realtime_factor (stepping)" % (i + 1)] = d["realtime_factor"]
-            figures["lockstep run %d: whole command, start to exit [s]" % (i + 1)] = wall
-            figures["lockstep run %d: settle_time_s" % (i + 1)] = d["settle_time_s"]
         figures["lockstep: realtime_factor, mean of the runs / floor"] = sum(rtf) / len(rtf) / floor
-        figures["lockstep: simulated time [s]"] = d["sim_s"]
+        figures["lockstep: simulated time [s]"] = sim_s
         # The baseline in the same run: the services wherever the kernel puts them.
         off = [sil(bin_dir, runs, ["--pin", "off"])[0]["realtime_factor"] for _ in range(3)]
         for i, v in enumerate(off):
@@ -151,7 +161,8 @@ def main():
             "dvl 1/6, position fix 1/50, state, health, sync; disturbance; navigation state; command and status; "
             "actuator command and status) with no compute, each answer written from the listener callback; the "
             "sender's steady clock travels in sim_time_s, so each hop's latency is measured where it arrives. The "
-            "lockstep floor is 0.02 s over the bare bus's best step plus the in-process compute per step.")
+            "lockstep floor is 0.02 s over the bare bus's best step plus the in-process compute per step. The lockstep runs "
+            "alternate with the bare bus's: three rounds of a bare bus run, a pinned one and a Holdfast run.")
     subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"), os.path.join(root, "bench", "results.md"),
                     "sil", "Distributed SIL: speed and latency against the bare bus (tools/holdfast bench sil)", out, note],
                    check=True)
