@@ -332,6 +332,7 @@ int runModeCommand(const ModeCommandFlags& f) {
   uint64_t sequence = f.sequence > 0 ? static_cast<uint64_t>(f.sequence) : 1;
   msg::ControllerStatus st;
   msg::AllocatorStatus as;
+  Clock::time_point echoed_at{};  // the controller's echo (an E-stop may wait longer for the allocator's)
   while (!echo.done() && !g_stop && Clock::now() < deadline) {
     if (const auto c = echo.due(Clock::now(), writer->matchedReaders() > 0, &sequence)) {
       if (!writer->write(*c)) {
@@ -342,6 +343,7 @@ int runModeCommand(const ModeCommandFlags& f) {
     notifier.waitUntil(std::min(deadline, Clock::now() + std::chrono::milliseconds(20)));
     while (takeStatus(*status_in, &st)) echo.observe(st);
     while (alloc_in && takeStatus(*alloc_in, &as)) echo.observeAllocator(as);
+    if (echo.echoed() && echoed_at == Clock::time_point{}) echoed_at = Clock::now();
   }
   // Every matched reader has the last one before this participant goes.
   if (echo.sent()) writer->waitForAcknowledgments(1.0);
@@ -349,7 +351,7 @@ int runModeCommand(const ModeCommandFlags& f) {
   const bool unlatched = echo.estop() && echoed && applied && !echo.allocatorLatched();
   const Clock::time_point sent_at = echo.firstSentAt();
   st = echo.status();
-  const double rtt = since(sent_at);
+  const double rtt = std::chrono::duration<double>((echoed_at == Clock::time_point{} ? Clock::now() : echoed_at) - sent_at).count();
   const std::string mode = st.vehicle_mode_label().to_string();
   if (f.json) {
     JsonWriter j;

@@ -117,6 +117,8 @@ TEST(Modes, EstopOverDdsIsNeutralWithinTwoPeriodsAndStaysLatchedAcrossAControlle
   EXPECT_NE(stale2.output.find("stale_sequence (sequence)"), std::string::npos) << stale2.output;
   ASSERT_EQ(estop.exit_code, 0) << estop.output;
   EXPECT_NE(estop.output.find("\"vehicle_mode\":\"ESTOP\""), std::string::npos) << estop.output;
+  // Applied means both latches have it: the controller's mode and the allocator's own.
+  EXPECT_NE(estop.output.find("\"allocator_latched\":true"), std::string::npos) << estop.output;
   EXPECT_EQ(arm_in_estop.exit_code, 2) << arm_in_estop.output;
   EXPECT_NE(arm_in_estop.output.find("estop_latched"), std::string::npos) << arm_in_estop.output;
   // The restarted controller took the E-stop up again from the allocator,

@@ -323,6 +323,8 @@ TEST(Station, ToolsGoThroughTheStationAndItRecordsTheLink) {
   EXPECT_NE(sp.output.find("through the station"), std::string::npos) << sp.output;
   EXPECT_EQ(estop.exit_code, 0) << estop.output;
   EXPECT_NE(estop.output.find("\"vehicle_mode\":\"ESTOP\""), std::string::npos) << estop.output;
+  // Applied means both latches have it: the controller's mode and the allocator's own.
+  EXPECT_NE(estop.output.find("\"allocator_latched\":true"), std::string::npos) << estop.output;
   EXPECT_EQ(arm.exit_code, 2) << arm.output;  // refused: the E-stop is latched
   EXPECT_NE(arm.output.find("estop_latched"), std::string::npos) << arm.output;
   EXPECT_EQ(reset.exit_code, 0) << reset.output;
