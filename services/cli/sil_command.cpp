@@ -29,6 +29,7 @@
 #include "common/util/json.h"
 #include "services/cli/commands.h"
 #include "common/sim/operator.h"
+#include "services/cli/log_data.h"
 #include "services/cli/recorder.h"
 #include "services/cli/run_common.h"
 #include "services/cli/supervisor.h"
@@ -94,6 +95,7 @@ struct SilFlags {
   std::string secure_dir;
   bool no_operator = false;  // real time: the supervisor sends no heartbeat (the topside's operator does)
   double stall_timeout_s = 20.0;
+  std::string records_from = "auto";  // auto | supervisor | log: where the summary's records come from
   int rt_priority = 0;
   std::string pin = "auto";  // issue #14: each service's threads on one CPU
   // Issue #13: the link to a topside, through holdfast-link (started when
@@ -406,14 +408,43 @@ int runSil(const SilFlags& f) {
 
   model::State final_state;
   bool have_final = false;
-  const auto records = recorder->steps().records(total, setup.scenario.setpoint_eta, control::usesOptimizer(setup.controller.kind),
-                                         &final_state, &have_final);
+  const bool optimizer = control::usesOptimizer(setup.controller.kind);
+  auto records = recorder->steps().records(total, setup.scenario.setpoint_eta, optimizer, &final_state, &have_final);
+  std::vector<ops::Event> events = recorder->events();
+  // The supervisor's own view can fall behind on a loaded machine: its
+  // readers do not hold up the loop, and what the writers no longer keep is
+  // gone (CI, under a CPU hog on every core: 1066 of 3000 steps, while the
+  // logger had every sample). Then the logger's log, whole, gives the records.
+  const Child* logger = sup.find("holdfast-logger");
+  const bool from_log_wanted = f.records_from == "log" ||
+                               (f.records_from == "auto" && static_cast<long long>(records.size()) != total);
+  if (from_log_wanted && logger != nullptr && logger->exit_code == 0 && logger->restarts == 0) {
+    const std::string log_path = dir + "/holdfast.lcm";
+    try {
+      const LogData d = readLog(log_path);
+      model::State log_final;
+      bool log_have_final = false;
+      auto from_log = d.steps->records(total, setup.scenario.setpoint_eta, optimizer, &log_final, &log_have_final);
+      if (from_log.size() > records.size() || f.records_from == "log") {
+        std::fprintf(stderr, "holdfast sil: the supervisor's own view has %zu of %lld steps%s; the summary is from the "
+                     "logger's %s, which has %zu\n", records.size(), total,
+                     f.records_from == "log" ? " (--records-from log)" : " (it fell behind)", log_path.c_str(), from_log.size());
+        records = std::move(from_log);
+        final_state = log_final;
+        have_final = log_have_final;
+        events = d.vehicle_events;
+      }
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "holdfast sil: the supervisor's own view is incomplete, and %s cannot be read: %s\n",
+                   log_path.c_str(), e.what());
+    }
+  }
   const Child* plant = sup.find("holdfast-plant");
   const double wall = statNumber(plant->stats, "wall_s");
   sim::Metrics m = sim::computeMetrics(records, final_state, dt, setup.tolerances,
                                        std::isfinite(wall) ? wall : std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count());
   sim::addNavigationMetrics(&m, records, dt, setup.holdWindow());
-  m.events = recorder->events();
+  m.events = events;
   if (!records.empty()) {
     const sim::StepRecord& last = records.back();
     m.vehicle_mode_final = ops::modeLabel(static_cast<ops::VehicleMode>(last.vehicle_mode),
@@ -534,6 +565,11 @@ void addSilCommand(CLI::App& root, std::vector<Command>& out) {
   s->add_option("--link-interface", f->link_interfaces,
                 "This computer's IPv4 address on the link (default $HOLDFAST_LINK_INTERFACE)")
       ->delimiter(',');
+  s->add_option("--records-from", f->records_from,
+                 "Where the summary, CSV and plot come from: auto (the supervisor's own view, or the logger's log "
+                 "when that view missed samples), supervisor, log")
+      ->check(CLI::IsMember({"auto", "supervisor", "log"}))
+      ->capture_default_str();
   s->add_option("--stall-timeout", f->stall_timeout_s, "Stop when no step completes for this long, s")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();

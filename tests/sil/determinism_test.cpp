@@ -74,19 +74,9 @@ TEST(Determinism, ADefaultRunUnderACpuHogOnEveryCoreEqualsOneOnAQuietMachine) {
 
   // sim.csv: every column but the wall-clock ones (*_ms), every step.
   const Csv a = readCsv(quiet.csv), b = readCsv(loaded.csv);
-  ASSERT_EQ(a.header, b.header);
   ASSERT_EQ(a.rows.size(), 3000u);
-  ASSERT_EQ(b.rows.size(), a.rows.size());
-  long long compared = 0;
-  for (size_t c = 0; c < a.header.size(); ++c) {
-    const std::string& h = a.header[c];
-    if (h.size() > 3 && h.compare(h.size() - 3, 3, "_ms") == 0) continue;
-    for (size_t k = 0; k < a.rows.size(); ++k) {
-      ASSERT_EQ(a.rows[k][c], b.rows[k][c]) << "column " << h << " differs at step " << k;
-      ++compared;
-    }
-  }
-  EXPECT_GT(compared, 3000 * 40);
+  std::string why;
+  EXPECT_GT(testing::compareCsvButTimings(a, b, &why), 3000 * 40) << why;
 
   // The summary: every field but wall time, timing percentiles, ids and paths.
   const auto fa = testing::JsonFlattener::flatten(quiet.json), fb = testing::JsonFlattener::flatten(loaded.json);

@@ -250,6 +250,23 @@ TEST(Sil, TwoRunsAtOnceEachFinishWithTheirOwnResults) {
   EXPECT_FALSE(std::isnan(number(b.json, "settle_time_s")));
 }
 
+// The fallback for a supervisor that fell behind on a loaded machine (CI saw
+// 1066 of 3000 steps): the records from the logger's log are the
+// supervisor's own, value for value.
+TEST(Sil, RecordsFromTheLoggersLogAreTheSupervisorsOwn) {
+  testing::TempDir runs;
+  const SilRun own = sil(runs, "--duration 10 --records-from supervisor");
+  ASSERT_EQ(own.exit_code, 0) << own.report();
+  const SilRun log = sil(runs, "--duration 10 --records-from log");
+  ASSERT_EQ(log.exit_code, 0) << log.report();
+  EXPECT_NE(log.stderr_text.find("the summary is from the logger's"), std::string::npos) << log.stderr_text;
+  const testing::Csv a = testing::readCsv(own.csv), b = testing::readCsv(log.csv);
+  ASSERT_EQ(a.rows.size(), 500u);
+  std::string why;
+  EXPECT_GT(testing::compareCsvButTimings(a, b, &why), 500 * 40) << why;
+  EXPECT_EQ(number(own.json, "iae"), number(log.json, "iae"));
+}
+
 bool alive(long long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) == 0; }
 
 std::vector<long long> servicePids(const std::string& dir) {
@@ -454,6 +471,10 @@ TEST(Sil, BadFlagsExitTwoAndStartNothing) {
   const auto r = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --fail-thruster 7@x");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("--fail-thruster = '7@x'"), std::string::npos) << r.output;
+  const auto from = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --records-from disk");
+  EXPECT_EQ(from.exit_code, 2) << from.output;
+  EXPECT_NE(from.output.find("--records-from"), std::string::npos) << from.output;
+  EXPECT_NE(from.output.find("disk"), std::string::npos) << from.output;
   const auto pin = runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + cli() + " sil --pin sideways");
   EXPECT_EQ(pin.exit_code, 2) << pin.output;
   EXPECT_NE(pin.output.find("--pin"), std::string::npos) << pin.output;

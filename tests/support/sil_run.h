@@ -65,6 +65,29 @@ inline Csv readCsv(const std::string& path) {
   return c;
 }
 
+// Two runs' sim.csv, value for value, the wall-clock columns (*_ms) aside:
+// the number of values compared, or -1 with the first difference in *why
+// (also for a different header or row count).
+inline long long compareCsvButTimings(const Csv& a, const Csv& b, std::string* why) {
+  if (a.header != b.header || a.rows.size() != b.rows.size()) {
+    *why = "header or row count differs (" + std::to_string(a.rows.size()) + " vs " + std::to_string(b.rows.size()) + " rows)";
+    return -1;
+  }
+  long long compared = 0;
+  for (size_t c = 0; c < a.header.size(); ++c) {
+    const std::string& h = a.header[c];
+    if (h.size() > 3 && h.compare(h.size() - 3, 3, "_ms") == 0) continue;
+    for (size_t k = 0; k < a.rows.size(); ++k) {
+      if (a.rows[k][c] != b.rows[k][c]) {
+        *why = "column " + h + " differs at step " + std::to_string(k) + ": " + a.rows[k][c] + " vs " + b.rows[k][c];
+        return -1;
+      }
+      ++compared;
+    }
+  }
+  return compared;
+}
+
 inline std::string cli() { return binary("holdfast-cli"); }
 
 struct SilRun {
