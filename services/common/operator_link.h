@@ -20,9 +20,9 @@ using Clock = std::chrono::steady_clock;
 
 // arm, disarm, estop or reset from (source, epoch). The topic is volatile,
 // and the reader that matched first may be a logger's, so a command not yet
-// echoed (an E-stop: not yet latched by the allocator too) is written again (an E-stop every 200 ms, anything else every
-// second), each time with a new sequence: never a repeat the vehicle would
-// refuse as stale.
+// echoed (an E-stop: not yet latched by the allocator too) is written again,
+// an E-stop every 200 ms and anything else every second, each time with a new
+// sequence: never a repeat the vehicle would refuse as stale.
 class CommandEcho {
  public:
   CommandEcho(ops::CommandKind kind, const std::string& source, uint64_t epoch);

@@ -238,7 +238,7 @@ int runController(const ControllerNodeOptions& o) {
       // first start there is none and nothing is resumed. In real time the
       // allocator publishes at least once a command timeout, so it is waited
       // for even before it matched (discovery under load takes seconds, and
-      // a restart that missed an E-stop would auto-arm: CI saw it).
+      // a restart that missed an E-stop would auto-arm: seen under CPU hogs).
       const bool realtime = o.common.realtime;
       const auto until = Clock::now() + std::chrono::milliseconds(realtime ? 3000 : 500);
       while (heard_mode.latest() == nullptr && (realtime || health_in->matchedWriters() > 0) && Clock::now() < until &&
