@@ -438,6 +438,10 @@ int runSil(const SilFlags& f) {
       std::fprintf(stderr, "holdfast sil: the supervisor's own view is incomplete, and %s cannot be read: %s\n",
                    log_path.c_str(), e.what());
     }
+  } else if (from_log_wanted) {
+    std::fprintf(stderr, "holdfast sil: the summary is from the supervisor's own view (%zu of %lld steps): the logger %s, "
+                 "so its log is not whole\n", records.size(), total,
+                 logger == nullptr ? "did not run" : logger->restarts > 0 ? "was restarted" : "did not exit 0");
   }
   const Child* plant = sup.find("holdfast-plant");
   const double wall = statNumber(plant->stats, "wall_s");
