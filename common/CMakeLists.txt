@@ -35,6 +35,7 @@ add_library(holdfast_control STATIC
   control/controller.cpp
   control/mpc.cpp
   control/mpc_riccati.cpp
+  control/small_qp.cpp
   control/observer.cpp
   control/secondary_law.cpp
   control/types.cpp

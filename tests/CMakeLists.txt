@@ -62,7 +62,8 @@ holdfast_test(holdfast_ops_test LABEL unit
   LIBS holdfast_control)
 
 holdfast_test(holdfast_closed_loop_test LABEL unit
-  SOURCES control/closed_loop_test.cpp control/mpc_riccati_test.cpp sim/metrics_test.cpp
+  SOURCES control/closed_loop_test.cpp control/mpc_riccati_test.cpp control/constrained_step_test.cpp
+          sim/metrics_test.cpp
   LIBS holdfast_sim)
 
 # Modes, failsafes and guidance (issue #12) on closed loops in process.

@@ -272,6 +272,7 @@ control::ControllerOptions controllerOptions(const Config& c) {
   o.mpc.normal_cholesky = m.linear_solver() == "dense_normal_cholesky";
   o.mpc.backend = m.solver() == "problem"   ? control::SolverBackend::kProblem
                   : m.solver() == "riccati" ? control::SolverBackend::kRiccati
+                  : m.solver() == "riccati_qp" ? control::SolverBackend::kRiccatiQp
                                             : control::SolverBackend::kTiny;
   o.mpc.initial_trust_region_radius = m.initial_trust_region_radius();
   o.deadline_s = m.deadline_s();

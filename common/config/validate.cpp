@@ -199,17 +199,18 @@ void checkRelations(const LoadedConfig& lc) {
 
   // The Riccati step solves the penalty formulation with analytic sensitivities only.
   const auto& mpc = c.control().mpc();
-  if (mpc.solver() == "riccati") {
+  if (mpc.solver() == "riccati" || mpc.solver() == "riccati_qp") {
+    const std::string quoted = quoteValue(mpc.solver());
     const auto* fpath = field(dc, "control");
     const auto* fmpc = field(Control::descriptor(), "mpc");
     const auto* dm = Mpc::descriptor();
     if (mpc.has_bound_handling() && mpc.bound_handling() != "penalty") {
       fail(lc, {{fpath, -1}, {fmpc, -1}, {field(dm, "bound_handling"), -1}}, quoteValue(mpc.bound_handling()),
-           "solver \"riccati\" needs bound_handling \"penalty\" (or solver \"tiny\" / \"problem\")");
+           "solver " + quoted + " needs bound_handling \"penalty\" (or solver \"tiny\" / \"problem\")");
     }
     if (mpc.has_derivatives() && mpc.derivatives() != "analytic") {
       fail(lc, {{fpath, -1}, {fmpc, -1}, {field(dm, "derivatives"), -1}}, quoteValue(mpc.derivatives()),
-           "solver \"riccati\" needs derivatives \"analytic\" (or solver \"tiny\")");
+           "solver " + quoted + " needs derivatives \"analytic\" (or solver \"tiny\")");
     }
   }
 

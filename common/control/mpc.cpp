@@ -383,7 +383,7 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
   if (n_ < 1 || n_ > model::kMaxThrusters || options_.horizon < 1 || options_.substeps < 1) {
     throw std::invalid_argument("Mpc: thrusters 1..16, horizon >= 1, substeps >= 1");
   }
-  if (options_.backend == SolverBackend::kRiccati &&
+  if ((options_.backend == SolverBackend::kRiccati || options_.backend == SolverBackend::kRiccatiQp) &&
       (options_.bounds != BoundHandling::kPenalty || options_.derivatives != Derivatives::kAnalytic)) {
     throw std::invalid_argument("Mpc: the Riccati solver needs penalty bounds and analytic derivatives");
   }
@@ -449,7 +449,9 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
     costs_.push_back(std::make_unique<StageCost>(shared_.get(), penalty));
     cost_blocks_.push_back({k});
   }
-  if (options_.contraction) {
+  // With (18) in every step (kRiccatiQp) its penalty is not needed: it is
+  // zero outside the back-off and only curves the cost inside it.
+  if (options_.contraction && options_.backend != SolverBackend::kRiccatiQp) {
     costs_.push_back(std::make_unique<ContractionCost>(shared_.get()));
     cost_blocks_.push_back({0});
   }
@@ -479,7 +481,7 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
     tiny_->fn.du_dz.assign(static_cast<size_t>(nh * n_), 0.0);
     tiny_->x = Eigen::VectorXd::Zero(nh * n_);
   }
-  if (options_.backend == SolverBackend::kRiccati) makeRiccati();
+  if (options_.backend == SolverBackend::kRiccati || options_.backend == SolverBackend::kRiccatiQp) makeRiccati();
 }
 
 Mpc::~Mpc() = default;
@@ -555,7 +557,8 @@ MpcSummary Mpc::solve(const MpcInput& input, const std::atomic<bool>* abort) {
   MpcSummary out;
   switch (options_.backend) {
     case SolverBackend::kTiny: out = solveTiny(abort); break;
-    case SolverBackend::kRiccati: out = solveRiccati(abort); break;
+    case SolverBackend::kRiccati:
+    case SolverBackend::kRiccatiQp: out = solveRiccati(abort); break;
     case SolverBackend::kProblem: out = solveProblem(abort); break;
   }
   // The solution leaves the same way the warm start came in: every move in

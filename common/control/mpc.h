@@ -44,7 +44,11 @@ enum class Derivatives { kAnalytic, kAutodiff };
 // its dense normal equations replaced by a Riccati recursion over the stages
 // (mpc_riccati.cpp): the same iterates, at a cost linear in the horizon.
 // Penalty bounds and analytic derivatives only.
-enum class SolverBackend { kTiny, kProblem, kRiccati };
+// kRiccatiQp: the same iteration, but each step keeps the box (17) and the
+// rows of (18) as linear constraints (an active set over the Riccati sweeps,
+// a small dense QP for the first move), so that every iterate is feasible
+// and the penalties never see a trial step outside them.
+enum class SolverBackend { kTiny, kProblem, kRiccati, kRiccatiQp };
 // (18) as printed: one scalar inequality on the total Lyapunov power; or one
 // per axis, nu_i (S (u0 - u_omega))_i <= tol / 6, which implies it and keeps
 // the optimiser from trading power between axes (paper E17).
@@ -79,6 +83,9 @@ struct MpcOptions {
   SolverBackend backend = SolverBackend::kTiny;
   bool normal_cholesky = false;           // DENSE_NORMAL_CHOLESKY instead of DENSE_QR
   double initial_trust_region_radius = 1e4;
+  // kRiccatiQp: active-set passes per step (each one backward and one
+  // forward sweep). 1, 2 and 3 measured: 2 (docs/controllers.md).
+  int qp_passes = 2;
   // The thrusters' first-order response in the prediction (issue #11): the
   // thrust over stage k is the mean of the lagged response to the commands,
   // v_k = a_k T_0 + sum_j c_kj u_j (linear in the plan). 0: thrust at once.

@@ -124,22 +124,149 @@ struct Sweeps {
       pv = VZ(a.transpose() * pv + f.transpose() * feed);
       addStage(s, k, q.r, &p, &pv);
     }
-    // Forward: the moves, the states and the predicted decrease
-    // -(2 r^T J dx + |J dx|^2), term by term.
+    // Forward: the moves and the states; then the predicted decrease.
     VZ dz = VZ::Zero(q.nz);
-    double dec = 0.0;
     for (int k = 0; k < nh; ++k) {
       const VU du = TUZ(q.gain[static_cast<size_t>(k)]) * dz + VU(q.feed[static_cast<size_t>(k)]);
       q.dx.segment(k * n, n) = du;
-      dec -= 2.0 * q.gs[static_cast<size_t>(k)].dot(du) + du.dot(q.r0[static_cast<size_t>(k)] * du);
       dz = VZ(TZ(q.a[static_cast<size_t>(k)]) * dz + TZU(q.b[static_cast<size_t>(k)]) * du);
+    }
+    *model = predictedDecrease(s, q);
+    return q.dx.allFinite();
+  }
+
+  // The constrained step (solver "riccati_qp"): dx minimises the same damped
+  // model subject to the backed-off box on every move and the rows of (18)
+  // on the first, so that x + dx is feasible. The stages after the first
+  // hold only the box: an active set over them (a move at a bound is fixed
+  // there and eliminated from its stage's Hessian), one backward and one
+  // forward sweep per pass; moves that leave the box are fixed at the bound
+  // they cross, then moves held at a bound that pulls inward are released,
+  // until neither happens (the QP's optimum) or `max_passes` (then the later
+  // moves are clamped into the box; x + dx is still feasible). The first
+  // move's problem, with the later stages' cost-to-go, is a small dense QP.
+  static bool constrainedStep(const Mpc::Shared& s, Mpc::Riccati* qp, double* model, int max_passes) {
+    Mpc::Riccati& q = *qp;
+    const int n = q.n, nh = q.nh;
+    bool optimal = false;
+    for (int pass = 0; pass < max_passes; ++pass) {
+      TZ p;
+      VZ pv;
+      terminal(s, q, q.r, &p, &pv);
+      for (int k = nh - 1; k >= 0; --k) {
+        const size_t sk = static_cast<size_t>(k);
+        const TZ a = q.a[sk];
+        const TZU b = q.b[sk];
+        const TZU pb = p.lazyProduct(b);
+        TU h = q.r0[sk];
+        h += b.transpose().lazyProduct(pb);
+        h.diagonal() += q.damping.segment(k * n, n);
+        const TUZ f = pb.transpose().lazyProduct(a);
+        const VU g = q.gs[sk] + b.transpose() * pv;
+        q.hs[sk] = h;
+        q.fs[sk] = f;
+        q.gks[sk] = g;
+        if (k == 0) break;
+        // The fixed moves at their bounds, the free ones solved for.
+        VU val = VU::Zero(n);
+        for (int i = 0; i < n; ++i) {
+          const signed char st = q.act[static_cast<size_t>(k * n + i)];
+          if (st != 0) val(i) = st > 0 ? q.dhi(k * n + i) : q.dlo(k * n + i);
+        }
+        TU hm = h;
+        TUZ fm = f;
+        VU gm = g + h * val;
+        for (int i = 0; i < n; ++i) {
+          if (q.act[static_cast<size_t>(k * n + i)] == 0) continue;
+          hm.row(i).setZero();
+          hm.col(i).setZero();
+          hm(i, i) = 1.0;
+          fm.row(i).setZero();
+          gm(i) = -val(i);
+        }
+        const Eigen::LLT<TU> llt(hm);
+        if (llt.info() != Eigen::Success) return false;
+        const TUZ gain = -llt.solve(fm);
+        const VU feed = -llt.solve(gm);
+        q.gain[sk] = gain;
+        q.feed[sk] = feed;
+        // The cost-to-go with u = gain z + feed (gain's fixed rows are 0).
+        const TZ pa = p.lazyProduct(a);
+        TZ next = a.transpose().lazyProduct(pa);
+        next += f.transpose().lazyProduct(gain);
+        p = 0.5 * (next + next.transpose());
+        pv = VZ(a.transpose() * pv + f.transpose() * feed);
+        addStage(s, k, q.r, &p, &pv);
+      }
+      // The first move: box and (18) with the later stages' cost-to-go.
+      SmallQp& qp0 = q.qp0;
+      qp0.h = q.hs[0];
+      qp0.g = q.gks[0];
+      qp0.lo = q.dlo.head(n);
+      qp0.hi = q.dhi.head(n);
+      SmallQp::Vec d0 = SmallQp::Vec::Zero(n);
+      if (!solveSmallQp(qp0, &d0).ok) return false;
+      // Forward: the moves, and which of the later ones break the box or
+      // are held where they pull inward.
+      VZ dz = VZ::Zero(q.nz);
+      bool crossed = false, released = false;
+      for (int k = 0; k < nh; ++k) {
+        const size_t sk = static_cast<size_t>(k);
+        const VU du = k == 0 ? VU(d0) : VU(TUZ(q.gain[sk]) * dz + VU(q.feed[sk]));
+        q.dx.segment(k * n, n) = du;
+        if (k > 0) {
+          const VU grad = TU(q.hs[sk]) * du + TUZ(q.fs[sk]) * dz + VU(q.gks[sk]);
+          for (int i = 0; i < n; ++i) {
+            const int j = k * n + i;
+            signed char& st = q.act[static_cast<size_t>(j)];
+            if (st == 0) {
+              if (du(i) > q.dhi(j) + 1e-9) st = 1, crossed = true;
+              if (du(i) < q.dlo(j) - 1e-9) st = -1, crossed = true;
+            } else if ((st == 1 && grad(i) > 0.0) || (st == -1 && grad(i) < 0.0)) {
+              released = true;
+            }
+            q.qgrad(j) = grad(i);
+          }
+        }
+        dz = VZ(TZ(q.a[sk]) * dz + TZU(q.b[sk]) * du);
+      }
+      if (!crossed && !released) {
+        optimal = true;
+        break;
+      }
+      if (!crossed) {
+        // Only when no move broke the box: release those held where they pull inward.
+        for (int j = n; j < nh * n; ++j) {
+          signed char& st = q.act[static_cast<size_t>(j)];
+          if ((st == 1 && q.qgrad(j) > 0.0) || (st == -1 && q.qgrad(j) < 0.0)) st = 0;
+        }
+      }
+    }
+    q.optimal = optimal;
+    if (!optimal) {
+      for (int j = n; j < nh * n; ++j) q.dx(j) = std::clamp(q.dx(j), q.dlo(j), q.dhi(j));
+    }
+    *model = predictedDecrease(s, q);
+    return q.dx.allFinite();
+  }
+
+  // |r|^2 - |r + J dx|^2 = -(2 r^T J dx + |J dx|^2) for the step q.dx, term
+  // by term along the states it moves.
+  static double predictedDecrease(const Mpc::Shared& s, const Mpc::Riccati& q) {
+    const int n = q.n, nh = q.nh;
+    VZ dz = VZ::Zero(q.nz);
+    double dec = 0.0;
+    for (int k = 0; k < nh; ++k) {
+      const size_t sk = static_cast<size_t>(k);
+      const VU du = q.dx.segment(k * n, n);
+      dec -= 2.0 * q.gs[sk].dot(du) + du.dot(q.r0[sk] * du);
+      dz = VZ(TZ(q.a[sk]) * dz + TZU(q.b[sk]) * du);
       const State jx = s.sqrt_q.cwiseProduct(dz.template head<12>());
       dec -= 2.0 * q.r.template segment<12>(12 * k).dot(jx) + jx.squaredNorm();
     }
     const State jt = s.terminal_g * dz.template head<12>();
     dec -= 2.0 * q.r.template segment<12>(12 * nh).dot(jt) + jt.squaredNorm();
-    *model = dec;
-    return q.dx.allFinite();
+    return dec;
   }
 };
 
@@ -186,6 +313,14 @@ void Mpc::makeRiccati() {
   q.r.setZero(q.rows);
   q.r_new.setZero(q.rows);
   q.ptrs.assign(nh, nullptr);
+  q.hs.assign(nh, MatN::Zero(n_, n_));
+  q.fs.assign(nh, MatNZ::Zero(n_, q.nz));
+  q.gks.assign(nh, VecN::Zero(n_));
+  for (Eigen::VectorXd* v : {&q.lo, &q.hi, &q.dlo, &q.dhi, &q.qgrad}) v->setZero(p);
+  q.act.assign(static_cast<size_t>(p), 0);
+  q.qp0.h = SmallQp::Mat::Zero(n_, n_);
+  for (SmallQp::Vec* v : {&q.qp0.g, &q.qp0.lo, &q.qp0.hi}) v->setZero(n_);
+  for (SmallQp::Vec& c : q.qp0.c) c.setZero(n_);
   riccati_ = std::move(rc);
 }
 
@@ -244,7 +379,61 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
     dispatch(q, [&](auto k) { decltype(k)::gramian(s, &q, *res); });
     return true;
   };
-  const auto step = [&](double* model) { return dispatch(q, [&](auto k) { return decltype(k)::step(s, &q, model); }); };
+  const bool constrained = options_.backend == SolverBackend::kRiccatiQp;
+  // The constrained step's bounds: the backed-off box of makePlanFeasible()
+  // (a failed thruster: pinned at its one value).
+  if (constrained) {
+    for (int k = 0; k < nh; ++k) {
+      for (int i = 0; i < n; ++i) {
+        const double lo = s.in.lower(i), hi = s.in.upper(i);
+        const double back = std::min(options_.bound_backoff_n, 0.25 * (hi - lo));
+        q.lo(k * n + i) = lo + back;
+        q.hi(k * n + i) = std::max(lo + back, hi - back);
+      }
+    }
+  }
+  // Per iteration: the step's bounds from the plan (never excluding dx = 0,
+  // which the warm start's feasibility makes true up to rounding), the
+  // later stages' first active set (moves at a bound that the gradient
+  // pushes out of the box) and the first move's rows of (18).
+  const auto prepareStep = [&] {
+    for (Eigen::Index j = 0; j < q.x.size(); ++j) {
+      q.dlo(j) = std::min(0.0, q.lo(j) - q.x(j));
+      q.dhi(j) = std::max(0.0, q.hi(j) - q.x(j));
+      signed char st = 0;
+      if (q.hi(j) - q.lo(j) <= 0.0) {
+        st = 2;
+      } else if (j >= n && q.dhi(j) <= 1e-12 && q.grad(j) < 0.0) {
+        st = 1;
+      } else if (j >= n && q.dlo(j) >= -1e-12 && q.grad(j) > 0.0) {
+        st = -1;
+      }
+      q.act[static_cast<size_t>(j)] = st;
+      if (st == 2) q.dlo(j) = q.dhi(j) = q.lo(j) - q.x(j);
+    }
+    q.qp0.rows = 0;
+    for (const Shared::ContractionRow& c : s.rows) {
+      if (!c.active) continue;
+      const int r = q.qp0.rows++;
+      q.qp0.c[r] = c.a_unit;
+      q.qp0.e[r] = std::max(0.0, c.a_dot_uomega - c.backoff - c.a_unit.dot(q.x.head(n)));
+    }
+  };
+  const auto step = [&](double* model) {
+    if (!constrained) return dispatch(q, [&](auto k) { return decltype(k)::step(s, &q, model); });
+    prepareStep();
+    return dispatch(q, [&](auto k) { return decltype(k)::constrainedStep(s, &q, model, options_.qp_passes); });
+  };
+  // The gradient test: with the box in the step, the gradient's components
+  // that push a move out of the box at its bound do not count.
+  const auto projected = [&](Eigen::Index j) {
+    const double g = q.grad(j);
+    if (!constrained) return g;
+    if (q.hi(j) - q.lo(j) <= 0.0) return 0.0;
+    if (q.x(j) >= q.hi(j) - 1e-12 && g < 0.0) return 0.0;
+    if (q.x(j) <= q.lo(j) + 1e-12 && g > 0.0) return 0.0;
+    return g;
+  };
 
   MpcSummary out;
   for (size_t i = 0; i < plan_.size(); ++i) q.x(static_cast<Eigen::Index>(i)) = plan_[i];
@@ -254,7 +443,10 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
   const auto update = [&] {
     if (!evaluate(q.x, &q.r, true)) return false;
     if (iterations == 0) q.scaling = (1.0 + q.diag.array().sqrt()).inverse();
-    gradient_max_norm = (q.scaling.array() * q.grad.array()).abs().maxCoeff();
+    gradient_max_norm = 0.0;
+    for (Eigen::Index j = 0; j < q.grad.size(); ++j) {
+      gradient_max_norm = std::max(gradient_max_norm, std::abs(q.scaling(j) * projected(j)));
+    }
     cost = 0.5 * q.r.squaredNorm();
     return true;
   };
@@ -290,7 +482,18 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
         q.damping(i) = u * std::min(std::max(s2 * q.diag(i), 1e-6), 1e32) / s2;
       }
       double model_change = 0.0;
-      const bool solved = step(&model_change);
+      bool solved = step(&model_change);
+      if (constrained && solved && !(model_change > 0.0)) {
+        // The step problem's optimum is dx = 0: a stationary point of the
+        // constrained problem. A step whose active set did not settle is
+        // clamped into the box, which can leave it no descent at all:
+        // refused (more damping).
+        if (q.optimal) {
+          termination = "CONVERGENCE (step)";
+          break;
+        }
+        solved = false;
+      }
       if (solved && q.dx.norm() < parameter_tolerance * (q.x.norm() + parameter_tolerance)) {
         termination = "CONVERGENCE (step)";
         break;
@@ -298,6 +501,7 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
       double new_sq = std::numeric_limits<double>::infinity();
       if (solved) {
         q.x_new = q.x + q.dx;
+        if (constrained) q.x_new = q.x_new.cwiseMax(q.lo).cwiseMin(q.hi);
         if (evaluate(q.x_new, &q.r_new, false)) new_sq = q.r_new.squaredNorm();
         if (aborted()) break;
       }

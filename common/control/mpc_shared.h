@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/control/mpc.h"
+#include "common/control/small_qp.h"
 #include "common/model/jacobian.h"
 
 namespace holdfast::control {
@@ -112,6 +113,18 @@ struct Mpc::Riccati {
   Eigen::VectorXd diag, grad, scaling, damping, dx, x, x_new;
   Eigen::VectorXd r_new;
   std::vector<const double*> ptrs;
+  // The constrained step (solver "riccati_qp"): each stage's Hessian, cross
+  // term and gradient of the step problem (damped), the step's bounds per
+  // parameter (the backed-off box less the plan) and the active set of the
+  // stages after the first (0 free, -1 at its lower bound, +1 at its upper,
+  // 2 pinned: a failed thruster). The first move's QP (box and (18)).
+  std::vector<MatN> hs;
+  std::vector<MatNZ> fs;
+  std::vector<VecN> gks;
+  Eigen::VectorXd lo, hi, dlo, dhi, qgrad;
+  std::vector<signed char> act;
+  SmallQp qp0;
+  bool optimal = false;          // the last step's active set settled
 
 };
 

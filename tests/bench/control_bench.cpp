@@ -53,6 +53,7 @@ config::LoadedConfig load(const std::string& controller, int horizon, double dur
     if (mpc_extra.find("problem") != std::string::npos) m->set_solver("problem");
     if (mpc_extra.find("tiny") != std::string::npos) m->set_solver("tiny");
     if (mpc_extra.find("riccati") != std::string::npos) m->set_solver("riccati");
+    if (mpc_extra.find("riccati_qp") != std::string::npos) m->set_solver("riccati_qp");
     config::validate(lc);
   }
   return lc;
@@ -174,17 +175,37 @@ void BM_IpoptPeer(benchmark::State& state) {
   double ipopt_worst_violation = 0.0;
   std::map<std::string, int> statuses;
   long long failed = 0, first_move_violations = 0;
+  // The constrained step (solver "riccati_qp") on its own warm start, from
+  // the same states, against the same IPOPT solution.
+  control::MpcOptions qp_options = o.mpc;
+  qp_options.backend = control::SolverBackend::kRiccatiQp;
+  std::vector<double> qp_ms, qp_cost_ratio, qp_shift;
+  bench::IpoptPeer::Violation qp_worst;
   for (auto _ : state) {
     control::Mpc mpc(o.model, replay.thrusters(), o.mpc);
+    control::Mpc qp(o.model, replay.thrusters(), qp_options);
     bench::IpoptPeer peer(o.model, replay.thrusters(), o.mpc);
     bool first = true;
     replay.each([&](const control::MpcInput& in, const sim::StepRecord&) {
       if (first) {
         mpc.setWarmStart(in.u_omega);
+        qp.setWarmStart(in.u_omega);
       } else {
         mpc.shiftWarmStart();
+        qp.shiftWarmStart();
       }
       first = false;
+      {
+        const auto t0 = Clock::now();
+        const control::MpcSummary sum = qp.solve(in, nullptr);
+        qp_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        benchmark::DoNotOptimize(sum.cost);
+        qp_shift.push_back(sum.feasibility_shift_n);
+        const bench::IpoptPeer::Violation v = peer.violation(in, qp.plan());
+        qp_worst.box_first = std::max(qp_worst.box_first, v.box_first);
+        qp_worst.box_later = std::max(qp_worst.box_later, v.box_later);
+        qp_worst.contraction = std::max(qp_worst.contraction, v.contraction);
+      }
       const std::vector<double> start = mpc.plan();
       auto t0 = Clock::now();
       const control::MpcSummary sum = mpc.solve(in, nullptr);
@@ -208,6 +229,7 @@ void BM_IpoptPeer(benchmark::State& state) {
       }
       ipopt_iterations.push_back(r.iterations);
       cost_ratio.push_back(peer.cost(in, mpc.plan()) / r.cost);
+      qp_cost_ratio.push_back(peer.cost(in, qp.plan()) / r.cost);
       ipopt_worst_violation = std::max(ipopt_worst_violation, peer.violation(in, r.plan).worst());
     });
   }
@@ -238,6 +260,19 @@ void BM_IpoptPeer(benchmark::State& state) {
   std::string label;
   for (const auto& [st, count] : statuses) label += (label.empty() ? "ipopt_status:" : ",") + st + "x" + std::to_string(count);
   state.SetLabel(label);
+  state.counters["qp_p50_ms"] = sim::percentile(qp_ms, 50);
+  state.counters["qp_p99_ms"] = sim::percentile(qp_ms, 99);
+  state.counters["qp_over_ipopt_p50"] = sim::percentile(qp_ms, 50) / i50;
+  state.counters["qp_over_ipopt_p99"] = sim::percentile(qp_ms, 99) / i99;
+  state.counters["qp_cost_ratio_p50"] = sim::percentile(qp_cost_ratio, 50);
+  state.counters["qp_cost_ratio_p99"] = sim::percentile(qp_cost_ratio, 99);
+  state.counters["qp_cost_ratio_max"] = maxOf(qp_cost_ratio);
+  long long qp_within = 0;
+  for (double c : qp_cost_ratio) qp_within += c <= 1.01 ? 1 : 0;
+  state.counters["qp_cost_within_1pct_pct"] =
+      qp_cost_ratio.empty() ? 0.0 : 100.0 * static_cast<double>(qp_within) / static_cast<double>(qp_cost_ratio.size());
+  state.counters["qp_violation_max_n"] = qp_worst.worst();
+  state.counters["qp_feasibility_shift_max_n"] = maxOf(qp_shift);
   state.counters["ipopt_violation_max_n"] = ipopt_worst_violation;
   state.counters["ipopt_failed"] = static_cast<double>(failed);
   state.counters["solves"] = static_cast<double>(ours_ms.size());
@@ -256,6 +291,8 @@ void BM_LbmpcSolveCeresProblem(benchmark::State& s) { solverBench(s, "lbmpc", tr
 // The baseline of issue #14: TinySolver's dense step on the same iterates.
 void BM_LbmpcSolveTinyWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, "tiny"); }
 void BM_LbmpcSolveTinyCold(benchmark::State& s) { solverBench(s, "lbmpc", false, "tiny"); }
+// The constrained step (solver "riccati_qp"): the box and (18) in every step.
+void BM_LbmpcSolveQpWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, "riccati_qp"); }
 
 BENCHMARK(BM_LbmpcSolveWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveCold)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -267,6 +304,7 @@ BENCHMARK(BM_LbmpcSolveAutodiff)->Arg(5)->Iterations(1)->Unit(benchmark::kMillis
 BENCHMARK(BM_LbmpcSolveCeresProblem)->Arg(5)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveTinyWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveTinyCold)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LbmpcSolveQpWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // The whole controller step of the PID law (bounded allocation included).
 void BM_PidStep(benchmark::State& state) {
@@ -289,11 +327,15 @@ void BM_PidStep(benchmark::State& state) {
 }
 BENCHMARK(BM_PidStep)->Unit(benchmark::kMicrosecond);
 
-// One full 60 s `sim` run of LBMPC, nominal, with the default 10 ms deadline.
-void BM_Sim60s(benchmark::State& state) {
+// One full 60 s `sim` run of LBMPC, nominal, with the default 10 ms deadline:
+// the default job (realistic sensors, T200 thrusters and their lag in the
+// plan), with the shipped solver or (Qp) the constrained step.
+void sim60s(benchmark::State& state, const char* solver) {
   config::RunOverrides o;
   o.controller = "lbmpc";
-  const sim::RunSetup setup = sim::makeRunSetup(config::loadForRun(profile(), "", o).merged);
+  config::LoadedConfig lc = config::loadForRun(profile(), "", o);
+  if (solver != nullptr) lc.merged.mutable_control()->mutable_mpc()->set_solver(solver);
+  const sim::RunSetup setup = sim::makeRunSetup(lc.merged);
   for (auto _ : state) {
     const sim::RunResult r = sim::runClosedLoop(setup);
     state.counters["realtime_factor"] = r.metrics.realtime_factor;
@@ -301,7 +343,10 @@ void BM_Sim60s(benchmark::State& state) {
     state.counters["solve_p99_ms"] = r.metrics.solve_ms_p99.value_or(0.0);
   }
 }
+void BM_Sim60s(benchmark::State& s) { sim60s(s, nullptr); }
+void BM_Sim60sQp(benchmark::State& s) { sim60s(s, "riccati_qp"); }
 BENCHMARK(BM_Sim60s)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_Sim60sQp)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

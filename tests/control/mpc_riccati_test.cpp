@@ -114,11 +114,12 @@ TEST(RiccatiStep, TheClosedLoopIsTheSameAsTinySolvers) {
 }
 
 TEST(RiccatiStep, NeedsPenaltyBoundsAndAnalyticDerivatives) {
+  for (const std::string solver : {"riccati", "riccati_qp"}) {
   for (const char* field : {"bound_handling", "derivatives"}) {
     config::RunOverrides o = testing::overrides("lbmpc", "1,1,1,0,0,0", 1.0);
     config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
     auto* m = lc.merged.mutable_control()->mutable_mpc();
-    m->set_solver("riccati");
+    m->set_solver(solver);
     if (std::string(field) == "bound_handling") {
       m->set_bound_handling("saturation");
     } else {
@@ -130,8 +131,9 @@ TEST(RiccatiStep, NeedsPenaltyBoundsAndAnalyticDerivatives) {
     } catch (const config::ConfigError& e) {
       const std::string what = e.what();
       EXPECT_NE(what.find(std::string("control.mpc.") + field), std::string::npos) << what;
-      EXPECT_NE(what.find("riccati"), std::string::npos) << what;
+      EXPECT_NE(what.find("\"" + solver + "\""), std::string::npos) << what;
     }
+  }
   }
 }
 
