@@ -71,7 +71,7 @@ def table_from_benchmark(data):
     if ctx.get("library_build_type") == "debug":
         extra += ("\nNote: Debian's libbenchmark reports itself as a debug build; that affects the harness, "
                  "not the code under test (built Release).\n")
-    return "\n".join(rows) + "\n" + solver_ratios(data) + ipopt_peer(data) + extra
+    return "\n".join(rows) + "\n" + solver_ratios(data) + ipopt_peer(data) + constrained_step(data) + extra
 
 
 # Issue #14's targets for the warm LBMPC solve, p99 in ms, by horizon.
@@ -133,6 +133,54 @@ def ipopt_peer(data):
             "| N | Holdfast p50 / p99 [ms] | IPOPT p50 / p99 [ms] | speed-up p50 / p99 | cost ratio p50 / p99 / max | "
             "cost within 1 % | worst violation [N] | restoration shift p99 / max [N] | first moves refused | IPOPT failed |\n"
             "|---|---|---|---|---|---|---|---|---|---|")
+    return head + "\n" + "\n".join(rows) + "\n"
+
+
+def constrained_step(data):
+    """The constrained step (solver riccati_qp) beside the default, from the
+    same run: warm replays of the same states, the IPOPT peer's qp_* figures
+    and the default job's 60 s sim."""
+    bench = {b["name"].replace("/iterations:1", ""): b for b in data.get("benchmarks", [])}
+    rows = []
+    for n in (5, 10, 20, 40):
+        a, q = bench.get("BM_LbmpcSolveWarm/%d" % n), bench.get("BM_LbmpcSolveQpWarm/%d" % n)
+        if not a or not q:
+            continue
+        target = SOLVE_TARGET_P99_MS.get(n)
+        rows.append("| ideal-state replay, warm, N = %d | %s / %s, %s iterations, cost %s | %s / %s, %s iterations, cost %s | %s | %s |" % (
+            n, fmt(a["p50_ms"]), fmt(a["p99_ms"]), fmt(a["iters_mean"]), fmt(a["cost_mean"]),
+            fmt(q["p50_ms"]), fmt(q["p99_ms"]), fmt(q["iters_mean"]), fmt(q["cost_mean"]),
+            "" if target is None else "p99 <= %s ms" % fmt(target),
+            "" if target is None else ("yes" if q["p99_ms"] <= target else "no")))
+    for n in (5, 20):
+        b = bench.get("BM_IpoptPeer/%d" % n)
+        if not b or "qp_p50_ms" not in b:
+            continue
+        rows.append("| IPOPT peer, N = %d: p50 / p99 [ms], speed-up over IPOPT p50 / p99 | %s / %s, %.0fx / %.0fx | %s / %s, %.0fx / %.0fx | >= 10x | %s |" % (
+            n, fmt(b["p50_ms"]), fmt(b["p99_ms"]), 1.0 / b["ceres_over_ipopt_p50"], 1.0 / b["ceres_over_ipopt_p99"],
+            fmt(b["qp_p50_ms"]), fmt(b["qp_p99_ms"]), 1.0 / b["qp_over_ipopt_p50"], 1.0 / b["qp_over_ipopt_p99"],
+            "yes" if min(1.0 / b["qp_over_ipopt_p50"], 1.0 / b["qp_over_ipopt_p99"]) >= 10 else "no"))
+        rows.append("| IPOPT peer, N = %d: cost ratio p50 / p99 / max, within 1 %% | %s / %s / %s, %s %% | %s / %s / %s, %s %% | within 1 %% | %s |" % (
+            n, fmt(b["cost_ratio_p50"]), fmt(b["cost_ratio_p99"]), fmt(b["cost_ratio_max"]), fmt(b["cost_within_1pct_pct"]),
+            fmt(b["qp_cost_ratio_p50"]), fmt(b["qp_cost_ratio_p99"]), fmt(b["qp_cost_ratio_max"]),
+            fmt(b["qp_cost_within_1pct_pct"]), "yes" if b["qp_cost_within_1pct_pct"] >= 100 else "no"))
+        rows.append("| IPOPT peer, N = %d: worst violation, restoring shift max [N] | %s, %s | %s, %s | < 1e-3 N | %s |" % (
+            n, fmt(b["violation_max_n"]), fmt(b["feasibility_shift_max_n"]), fmt(b["qp_violation_max_n"]),
+            fmt(b["qp_feasibility_shift_max_n"]), "yes" if b["qp_violation_max_n"] < 1e-3 else "no"))
+    a, q = bench.get("BM_Sim60s"), bench.get("BM_Sim60sQp")
+    if a and q:
+        # Issue #14's 0.3 ms is the replay's (above); this row is beside it, not it.
+        rows.append("| the default job, 60 s sim: solve p99 [ms], times real time | %s, %s | %s, %s | | |" % (
+            fmt(a["solve_p99_ms"]), fmt(a["realtime_factor"]), fmt(q["solve_p99_ms"]), fmt(q["realtime_factor"])))
+    if not rows:
+        return ""
+    head = ("\nThe constrained step (`solver: \"riccati_qp\"`: the box and (18) as linear constraints in every step; "
+            "an option, not the default: docs/controllers.md) beside the default (`riccati`), same run. The replays "
+            "use the same states; in the IPOPT peer each solver has its own warm start and both are compared with "
+            "the same IPOPT solutions; the 60 s sim is the default job (realistic sensors, T200 thrusters, their lag "
+            "in the plan). The last column is for the constrained step.\n\n"
+            "| figure | riccati (default) | riccati_qp | target | met |\n"
+            "|---|---|---|---|---|")
     return head + "\n" + "\n".join(rows) + "\n"
 
 

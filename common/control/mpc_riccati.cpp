@@ -92,6 +92,20 @@ struct Sweeps {
     }
   }
 
+  // The cost-to-go of z_k (W, w) from that of z_{k+1} (*p, *pv) with the
+  // stage's move u = gain z + feed, f = B^T P A: W = A^T P A + f^T gain,
+  // w = A^T pv + f^T feed (valid for any gain whose free rows are optimal),
+  // plus the state cost of z_k.
+  static void costToGo(const Mpc::Shared& s, const Mpc::Riccati& q, int k, const TZ& a, const TUZ& f,
+                       const TUZ& gain, const VU& feed, TZ* p, VZ* pv) {
+    const TZ pa = p->lazyProduct(a);
+    TZ next = a.transpose().lazyProduct(pa);
+    next += f.transpose().lazyProduct(gain);
+    *p = 0.5 * (next + next.transpose());
+    *pv = VZ(a.transpose() * *pv + f.transpose() * feed);
+    addStage(s, k, q.r, p, pv);
+  }
+
   // The damped step: dx minimises |r + J dx|^2 + dx^T diag(damping) dx.
   // False when a stage's Hessian is not positive definite. `model`:
   // |r|^2 - |r + J dx|^2, the decrease the linear model predicts.
@@ -117,12 +131,7 @@ struct Sweeps {
       q.gain[static_cast<size_t>(k)] = gain;
       q.feed[static_cast<size_t>(k)] = feed;
       if (k == 0) break;
-      const TZ pa = p.lazyProduct(a);
-      TZ next = a.transpose().lazyProduct(pa);
-      next += f.transpose().lazyProduct(gain);
-      p = 0.5 * (next + next.transpose());
-      pv = VZ(a.transpose() * pv + f.transpose() * feed);
-      addStage(s, k, q.r, &p, &pv);
+      costToGo(s, q, k, a, f, gain, feed, &p, &pv);
     }
     // Forward: the moves and the states; then the predicted decrease.
     VZ dz = VZ::Zero(q.nz);
@@ -190,13 +199,7 @@ struct Sweeps {
         const VU feed = -llt.solve(gm);
         q.gain[sk] = gain;
         q.feed[sk] = feed;
-        // The cost-to-go with u = gain z + feed (gain's fixed rows are 0).
-        const TZ pa = p.lazyProduct(a);
-        TZ next = a.transpose().lazyProduct(pa);
-        next += f.transpose().lazyProduct(gain);
-        p = 0.5 * (next + next.transpose());
-        pv = VZ(a.transpose() * pv + f.transpose() * feed);
-        addStage(s, k, q.r, &p, &pv);
+        costToGo(s, q, k, a, f, gain, feed, &p, &pv);  // gain's fixed rows are 0
       }
       // The first move: box and (18) with the later stages' cost-to-go.
       SmallQp& qp0 = q.qp0;

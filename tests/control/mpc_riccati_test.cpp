@@ -89,27 +89,12 @@ TEST(RiccatiStep, AnAbortEndsTheSolveUnusable) {
 // realistic sensors and T200 thrusters (the lag in the plan) and on ideal ones.
 TEST(RiccatiStep, TheClosedLoopIsTheSameAsTinySolvers) {
   for (const bool ideal : {true, false}) {
-    double settle[2] = {0, 0}, iae[2] = {0, 0};
-    for (int b = 0; b < 2; ++b) {
-      config::RunOverrides o;
-      o.duration_s = 20.0;
-      o.deadline_ms = 0.0;
-      if (ideal) {
-        o.sensors = "ideal";
-        o.thrusters = "ideal";
-      }
-      config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
-      lc.merged.mutable_control()->mutable_mpc()->set_solver(b == 0 ? "tiny" : "riccati");
-      const sim::RunResult r = sim::runClosedLoop(sim::makeRunSetup(lc.merged));
-      ASSERT_FALSE(r.plant_failed) << r.plant_error;
-      ASSERT_TRUE(r.metrics.settle_time_s.has_value()) << (ideal ? "ideal" : "realistic") << " solver " << b;
-      settle[b] = *r.metrics.settle_time_s;
-      iae[b] = r.metrics.iae;
-    }
+    const testing::LoopFigures a = testing::closedLoopWithSolver("tiny", ideal);
+    const testing::LoopFigures b = testing::closedLoopWithSolver("riccati", ideal);
     std::printf("%s: settle %.2f / %.2f s, IAE %.9g / %.9g (tiny / riccati)\n", ideal ? "ideal" : "realistic",
-                settle[0], settle[1], iae[0], iae[1]);
-    EXPECT_NEAR(settle[1], settle[0], 0.01 * settle[0]);
-    EXPECT_NEAR(iae[1], iae[0], 0.01 * iae[0]);
+                a.settle_s, b.settle_s, a.iae, b.iae);
+    EXPECT_NEAR(b.settle_s, a.settle_s, 0.01 * a.settle_s);
+    EXPECT_NEAR(b.iae, a.iae, 0.01 * a.iae);
   }
 }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,31 @@ inline config::RunOverrides overrides(const std::string& controller, const std::
   o.sensors = "ideal";
   o.thrusters = "ideal";
   return o;
+}
+
+// The default job's closed loop for `duration` s (or on ideal sensors and
+// thrusters) with control.mpc.solver set: its settling time and IAE.
+struct LoopFigures {
+  double settle_s = 0.0;
+  double iae = 0.0;
+};
+inline LoopFigures closedLoopWithSolver(const std::string& solver, bool ideal, double duration = 20.0) {
+  config::RunOverrides o;
+  o.duration_s = duration;
+  o.deadline_ms = 0.0;
+  if (ideal) {
+    o.sensors = "ideal";
+    o.thrusters = "ideal";
+  }
+  config::LoadedConfig lc = config::loadForRun(sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+  lc.merged.mutable_control()->mutable_mpc()->set_solver(solver);
+  const sim::RunResult r = sim::runClosedLoop(sim::makeRunSetup(lc.merged));
+  LoopFigures f;
+  if (r.plant_failed) throw std::runtime_error("plant failed: " + r.plant_error);
+  if (!r.metrics.settle_time_s.has_value()) throw std::runtime_error(solver + ": did not settle");
+  f.settle_s = *r.metrics.settle_time_s;
+  f.iae = r.metrics.iae;
+  return f;
 }
 
 // One receding-horizon problem of the shipped vehicle in a transient: a
