@@ -133,14 +133,8 @@ struct Sweeps {
       if (k == 0) break;
       costToGo(s, q, k, a, f, gain, feed, &p, &pv);
     }
-    // Forward: the moves and the states; then the predicted decrease.
-    VZ dz = VZ::Zero(q.nz);
-    for (int k = 0; k < nh; ++k) {
-      const VU du = TUZ(q.gain[static_cast<size_t>(k)]) * dz + VU(q.feed[static_cast<size_t>(k)]);
-      q.dx.segment(k * n, n) = du;
-      dz = VZ(TZ(q.a[static_cast<size_t>(k)]) * dz + TZU(q.b[static_cast<size_t>(k)]) * du);
-    }
-    *model = predictedDecrease(s, q);
+    // Forward: the moves, the states and the predicted decrease.
+    *model = forward(s, &q, true);
     return q.dx.allFinite();
   }
 
@@ -249,18 +243,22 @@ struct Sweeps {
     if (!optimal) {
       for (int j = n; j < nh * n; ++j) q.dx(j) = std::clamp(q.dx(j), q.dlo(j), q.dhi(j));
     }
-    *model = predictedDecrease(s, q);
+    *model = forward(s, &q, false);
     return q.dx.allFinite();
   }
 
-  // |r|^2 - |r + J dx|^2 = -(2 r^T J dx + |J dx|^2) for the step q.dx, term
-  // by term along the states it moves.
-  static double predictedDecrease(const Mpc::Shared& s, const Mpc::Riccati& q) {
+  // The forward sweep: with `feedback` the moves du_k = gain_k dz_k + feed_k
+  // into q.dx, else the moves already in q.dx; the states they give, and the
+  // predicted decrease |r|^2 - |r + J dx|^2 = -(2 r^T J dx + |J dx|^2), term
+  // by term.
+  static double forward(const Mpc::Shared& s, Mpc::Riccati* qp, bool feedback) {
+    Mpc::Riccati& q = *qp;
     const int n = q.n, nh = q.nh;
     VZ dz = VZ::Zero(q.nz);
     double dec = 0.0;
     for (int k = 0; k < nh; ++k) {
       const size_t sk = static_cast<size_t>(k);
+      if (feedback) q.dx.segment(k * n, n) = TUZ(q.gain[sk]) * dz + VU(q.feed[sk]);
       const VU du = q.dx.segment(k * n, n);
       dec -= 2.0 * q.gs[sk].dot(du) + du.dot(q.r0[sk] * du);
       dz = VZ(TZ(q.a[sk]) * dz + TZU(q.b[sk]) * du);
