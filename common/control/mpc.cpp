@@ -17,6 +17,9 @@ namespace {
 
 constexpr double kTwoPi = 2.0 * std::numbers::pi;
 
+// The two back ends that run the Riccati recursion (mpc_riccati.cpp).
+bool usesRiccati(SolverBackend b) { return b == SolverBackend::kRiccati || b == SolverBackend::kRiccatiQp; }
+
 inline double scalarPart(double v) { return v; }
 template <typename T, int N>
 double scalarPart(const ceres::Jet<T, N>& j) {
@@ -383,7 +386,7 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
   if (n_ < 1 || n_ > model::kMaxThrusters || options_.horizon < 1 || options_.substeps < 1) {
     throw std::invalid_argument("Mpc: thrusters 1..16, horizon >= 1, substeps >= 1");
   }
-  if ((options_.backend == SolverBackend::kRiccati || options_.backend == SolverBackend::kRiccatiQp) &&
+  if (usesRiccati(options_.backend) &&
       (options_.bounds != BoundHandling::kPenalty || options_.derivatives != Derivatives::kAnalytic)) {
     throw std::invalid_argument("Mpc: the Riccati solver needs penalty bounds and analytic derivatives");
   }
@@ -481,7 +484,7 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
     tiny_->fn.du_dz.assign(static_cast<size_t>(nh * n_), 0.0);
     tiny_->x = Eigen::VectorXd::Zero(nh * n_);
   }
-  if (options_.backend == SolverBackend::kRiccati || options_.backend == SolverBackend::kRiccatiQp) makeRiccati();
+  if (usesRiccati(options_.backend)) makeRiccati();
 }
 
 Mpc::~Mpc() = default;
@@ -617,11 +620,7 @@ double Mpc::makePlanFeasible() {
   const Shared& s = *shared_;
   const MpcInput& in = s.in;
   ThrustVec lo(n_), hi(n_);
-  for (int i = 0; i < n_; ++i) {
-    const double back = std::min(options_.bound_backoff_n, 0.25 * (in.upper(i) - in.lower(i)));
-    lo(i) = in.lower(i) + back;
-    hi(i) = in.upper(i) - back;
-  }
+  for (int i = 0; i < n_; ++i) s.backedOff(i, &lo(i), &hi(i));
   for (size_t k = 0; k < plan_.size(); ++k) {
     const Eigen::Index i = static_cast<Eigen::Index>(k % static_cast<size_t>(n_));
     plan_[k] = std::isfinite(plan_[k]) ? std::clamp(plan_[k], lo(i), hi(i)) : 0.5 * (lo(i) + hi(i));

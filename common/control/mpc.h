@@ -84,7 +84,8 @@ struct MpcOptions {
   bool normal_cholesky = false;           // DENSE_NORMAL_CHOLESKY instead of DENSE_QR
   double initial_trust_region_radius = 1e4;
   // kRiccatiQp: active-set passes per step (each one backward and one
-  // forward sweep). 1, 2 and 3 measured: 2 (docs/controllers.md).
+  // forward sweep). bench/results.md is for 2; 1 gave a lower p99 by hand
+  // at the same cost (docs/controllers.md), not yet benched.
   int qp_passes = 2;
   // The thrusters' first-order response in the prediction (issue #11): the
   // thrust over stage k is the mean of the lagged response to the commands,

@@ -386,10 +386,10 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
   if (constrained) {
     for (int k = 0; k < nh; ++k) {
       for (int i = 0; i < n; ++i) {
-        const double lo = s.in.lower(i), hi = s.in.upper(i);
-        const double back = std::min(options_.bound_backoff_n, 0.25 * (hi - lo));
-        q.lo(k * n + i) = lo + back;
-        q.hi(k * n + i) = std::max(lo + back, hi - back);
+        double lo = 0.0, hi = 0.0;
+        s.backedOff(i, &lo, &hi);
+        q.lo(k * n + i) = lo;
+        q.hi(k * n + i) = std::max(lo, hi);
       }
     }
   }

@@ -62,6 +62,13 @@ struct Mpc::Shared {
     }
   }
 
+  // Thruster i's box as the penalties act from it and the constrained step
+  // keeps it: [lower + back, upper - back], back = min(backoff, width / 4).
+  void backedOff(int i, double* lo, double* hi) const {
+    const double back = std::min(opt->bound_backoff_n, 0.25 * (in.upper(i) - in.lower(i)));
+    *lo = in.lower(i) + back;
+    *hi = in.upper(i) - back;
+  }
   // The reference for the state after stage k (x_{k+1}).
   const Vec6& refAfter(int k) const {
     if (in.eta_ref.empty()) return in.eta_d;

@@ -49,6 +49,7 @@ SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* xp, int max_iteratio
     gk = qp.h * x + qp.g;
     // The equality-constrained step: H p + gk + A_W^T lambda = 0, A_W p = 0.
     lambda.setZero(nw);
+    const Vec hg = llt.solve(gk);  // H^-1 gk
     if (nw > 0) {
       aw.setZero(nw, n);
       for (int w = 0; w < nw; ++w) {
@@ -57,10 +58,10 @@ SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* xp, int max_iteratio
       }
       haw = llt.solve(Mat(aw.transpose()));
       const Mat s = aw * haw;
-      lambda = s.ldlt().solve(Vec(-(aw * Vec(llt.solve(gk)))));
-      p = -llt.solve(Vec(gk + aw.transpose() * lambda));
+      lambda = s.ldlt().solve(Vec(-(aw * hg)));
+      p = -(hg + haw * lambda);
     } else {
-      p = -llt.solve(gk);
+      p = -hg;
     }
     if (!p.allFinite() || !lambda.allFinite()) {
       out.ok = false;
