@@ -78,18 +78,41 @@ struct Sweeps {
     for (int k = q.nh - 1; k >= 0; --k) {
       const TZU b = q.b[static_cast<size_t>(k)];
       const TZU wb = w.lazyProduct(b);
-      const VU g = b.transpose() * mu + q.gs[static_cast<size_t>(k)];
+      const VU g = b.transpose().lazyProduct(mu) + q.gs[static_cast<size_t>(k)];
       for (int i = 0; i < n; ++i) {
         q.diag(k * n + i) = b.col(i).dot(wb.col(i)) + q.r0[static_cast<size_t>(k)](i, i);
         q.grad(k * n + i) = g(i);
       }
       if (k == 0) break;
       const TZ a = q.a[static_cast<size_t>(k)];
-      const TZ wa = w.lazyProduct(a);
-      w = a.transpose().lazyProduct(wa);
-      mu = VZ(a.transpose() * mu);
+      const TZ wa = timesA(q, w, a);
+      mu = VZ(a.transpose().lazyProduct(mu));
+      for (int j = 0; j < q.nz; ++j) {  // W symmetric: the lower triangle, mirrored
+        for (int i = j; i < q.nz; ++i) w(i, j) = w(j, i) = aTm(q, a, wa, i, j);
+      }
       addStage(s, k, res, &w, &mu);
     }
+  }
+
+  // p a and b^T a for a stage matrix a whose first q.unit columns are unit
+  // vectors (the position's: the model is invariant under translation, so
+  // x_{k+1} depends on the position as the identity does): those columns
+  // are copies, the products run over the others (issue #14).
+  static TZ timesA(const Mpc::Riccati& q, const TZ& p, const TZ& a) {
+    TZ out(q.nz, q.nz);
+    for (int j = 0; j < q.unit; ++j) out.col(j) = p.col(j);
+    for (int j = q.unit; j < q.nz; ++j) out.col(j) = p.lazyProduct(a.col(j));
+    return out;
+  }
+  static TUZ transposeTimesA(const Mpc::Riccati& q, const TZU& b, const TZ& a) {
+    TUZ out(q.n, q.nz);
+    for (int j = 0; j < q.unit; ++j) out.col(j) = b.row(j).transpose();
+    for (int j = q.unit; j < q.nz; ++j) out.col(j) = b.transpose().lazyProduct(a.col(j));
+    return out;
+  }
+  // a^T m's (i, j), the same way.
+  static double aTm(const Mpc::Riccati& q, const TZ& a, const TZ& m, int i, int j) {
+    return i < q.unit ? m(i, j) : a.col(i).dot(m.col(j));
   }
 
   // The cost-to-go of z_k (W, w) from that of z_{k+1} (*p, *pv) with the
@@ -98,12 +121,58 @@ struct Sweeps {
   // plus the state cost of z_k.
   static void costToGo(const Mpc::Shared& s, const Mpc::Riccati& q, int k, const TZ& a, const TUZ& f,
                        const TUZ& gain, const VU& feed, TZ* p, VZ* pv) {
-    const TZ pa = p->lazyProduct(a);
-    TZ next = a.transpose().lazyProduct(pa);
-    next += f.transpose().lazyProduct(gain);
-    *p = 0.5 * (next + next.transpose());
-    *pv = VZ(a.transpose() * *pv + f.transpose() * feed);
+    const TZ pa = timesA(q, *p, a);
+    *pv = VZ(a.transpose().lazyProduct(*pv) + f.transpose().lazyProduct(feed));
+    // W is symmetric (f^T gain = -f^T H^-1 f): its lower triangle, mirrored.
+    const int nz = static_cast<int>(a.rows());
+    for (int j = 0; j < nz; ++j) {
+      for (int i = j; i < nz; ++i) {
+        const double v = aTm(q, a, pa, i, j) + f.col(i).dot(gain.col(j));
+        (*p)(i, j) = v;
+        (*p)(j, i) = v;
+      }
+    }
     addStage(s, k, q.r, p, pv);
+  }
+
+  // gain = -H^-1 f and feed = -H^-1 g by a Cholesky factorisation in
+  // fixed-size loops: Eigen's LLT::solve with a matrix right-hand side goes
+  // through its blocked triangular solver, which cost more than the
+  // factorisation at 6 x 12 (issue #14). False when H is not positive
+  // definite (a pivot not above zero, as LLT's NumericalIssue).
+  static bool solveStage(TU h, const TUZ& f, const VU& g, TUZ* gain, VU* feed) {
+    const int n = static_cast<int>(h.rows());
+    VU inv(n);  // 1 / L_jj
+    for (int j = 0; j < n; ++j) {
+      double d = h(j, j);
+      for (int k = 0; k < j; ++k) d -= h(j, k) * h(j, k);
+      if (!(d > 0.0)) return false;
+      inv(j) = 1.0 / std::sqrt(d);
+      for (int i = j + 1; i < n; ++i) {
+        double v = h(i, j);
+        for (int k = 0; k < j; ++k) v -= h(i, k) * h(j, k);
+        h(i, j) = v * inv(j);
+      }
+    }
+    *gain = -f;
+    *feed = -g;
+    for (int i = 0; i < n; ++i) {  // L y = rhs
+      for (int k = 0; k < i; ++k) {
+        gain->row(i) -= h(i, k) * gain->row(k);
+        (*feed)(i) -= h(i, k) * (*feed)(k);
+      }
+      gain->row(i) *= inv(i);
+      (*feed)(i) *= inv(i);
+    }
+    for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+      for (int k = i + 1; k < n; ++k) {
+        gain->row(i) -= h(k, i) * gain->row(k);
+        (*feed)(i) -= h(k, i) * (*feed)(k);
+      }
+      gain->row(i) *= inv(i);
+      (*feed)(i) *= inv(i);
+    }
+    return true;
   }
 
   // The damped step: dx minimises |r + J dx|^2 + dx^T diag(damping) dx.
@@ -122,12 +191,11 @@ struct Sweeps {
       TU h = q.r0[static_cast<size_t>(k)];
       h += b.transpose().lazyProduct(pb);
       h.diagonal() += q.damping.segment(k * n, n);
-      const TUZ f = pb.transpose().lazyProduct(a);
-      const VU g = q.gs[static_cast<size_t>(k)] + b.transpose() * pv;
-      const Eigen::LLT<TU> llt(h);
-      if (llt.info() != Eigen::Success) return false;
-      const TUZ gain = -llt.solve(f);
-      const VU feed = -llt.solve(g);
+      const TUZ f = transposeTimesA(q, pb, a);
+      const VU g = q.gs[static_cast<size_t>(k)] + b.transpose().lazyProduct(pv);
+      TUZ gain;
+      VU feed;
+      if (!solveStage(h, f, g, &gain, &feed)) return false;
       q.gain[static_cast<size_t>(k)] = gain;
       q.feed[static_cast<size_t>(k)] = feed;
       if (k == 0) break;
@@ -164,8 +232,8 @@ struct Sweeps {
         TU h = q.r0[sk];
         h += b.transpose().lazyProduct(pb);
         h.diagonal() += q.damping.segment(k * n, n);
-        const TUZ f = pb.transpose().lazyProduct(a);
-        const VU g = q.gs[sk] + b.transpose() * pv;
+        const TUZ f = transposeTimesA(q, pb, a);
+        const VU g = q.gs[sk] + b.transpose().lazyProduct(pv);
         q.hs[sk] = h;
         q.fs[sk] = f;
         q.gks[sk] = g;
@@ -187,10 +255,9 @@ struct Sweeps {
           fm.row(i).setZero();
           gm(i) = -val(i);
         }
-        const Eigen::LLT<TU> llt(hm);
-        if (llt.info() != Eigen::Success) return false;
-        const TUZ gain = -llt.solve(fm);
-        const VU feed = -llt.solve(gm);
+        TUZ gain;
+        VU feed;
+        if (!solveStage(hm, fm, gm, &gain, &feed)) return false;
         q.gain[sk] = gain;
         q.feed[sk] = feed;
         costToGo(s, q, k, a, f, gain, feed, &p, &pv);  // gain's fixed rows are 0
@@ -225,7 +292,7 @@ struct Sweeps {
             q.qgrad(j) = grad(i);
           }
         }
-        dz = VZ(TZ(q.a[sk]) * dz + TZU(q.b[sk]) * du);
+        dz = VZ(TZ(q.a[sk]).lazyProduct(dz) + TZU(q.b[sk]).lazyProduct(du));
       }
       if (!crossed && !released) {
         optimal = true;
@@ -261,11 +328,11 @@ struct Sweeps {
       if (feedback) q.dx.segment(k * n, n) = TUZ(q.gain[sk]) * dz + VU(q.feed[sk]);
       const VU du = q.dx.segment(k * n, n);
       dec -= 2.0 * q.gs[sk].dot(du) + du.dot(q.r0[sk] * du);
-      dz = VZ(TZ(q.a[sk]) * dz + TZU(q.b[sk]) * du);
+      dz = VZ(TZ(q.a[sk]).lazyProduct(dz) + TZU(q.b[sk]).lazyProduct(du));
       const State jx = s.sqrt_q.cwiseProduct(dz.template head<12>());
       dec -= 2.0 * q.r.template segment<12>(12 * k).dot(jx) + jx.squaredNorm();
     }
-    const State jt = s.terminal_g * dz.template head<12>();
+    const State jt = s.terminal_g.lazyProduct(dz.template head<12>());
     dec -= 2.0 * q.r.template segment<12>(12 * nh).dot(jt) + jt.squaredNorm();
     return dec;
   }
@@ -376,6 +443,17 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
       b.setZero(nz, n);
       b.topRows<12>() = (1.0 - q.alpha) * gamma;
       b.bottomRows(n).diagonal().setConstant(1.0 - q.beta);
+    }
+    // The position's columns of every a: unit vectors (exactly, as the
+    // model's Jacobian makes them), else the sweeps use none.
+    q.unit = 3;
+    for (int k = 0; k < nh && q.unit > 0; ++k) {
+      const MatZ& a = q.a[static_cast<size_t>(k)];
+      for (int j = 0; j < 3; ++j) {
+        for (int i = 0; i < nz; ++i) {
+          if (a(i, j) != (i == j ? 1.0 : 0.0)) q.unit = 0;
+        }
+      }
     }
     dispatch(q, [&](auto k) { decltype(k)::gramian(s, &q, *res); });
     return true;

@@ -97,6 +97,7 @@ using VecN = model::ThrustVec;
 
 struct Mpc::Riccati {
   int nh = 0, n = 0, nz = 0;
+  int unit = 0;  // how many of the stage matrices' first columns are unit vectors (0 or 3)
   double alpha = 0.0, beta = 0.0;  // the lag (nz = 12 + n), else unused
   // Stage terms: which cost blocks act on which stage, and where their rows go.
   struct StageTerm {

@@ -111,27 +111,40 @@ State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const S
 
   const Mat12 f1 = stateJacobian(p, x, a1), f2 = stateJacobian(p, x2, a2), f3 = stateJacobian(p, x3, a3),
               f4 = stateJacobian(p, x4, a4);
+  // The position does not enter f (the model is invariant under translation):
+  // df/dx's first three columns are zero, so are those of every kix below,
+  // and phi's are the identity's. The products run over the other nine
+  // columns only, and f M = f.rightCols<9>() M.bottomRows<9>() for any M:
+  // 12 x 9 x 9 instead of 12 x 12 x 12 (issue #14).
+  using Mat12x9 = Eigen::Matrix<double, 12, 9>;
+  using Mat9 = Eigen::Matrix<double, 9, 9>;
+  using Vec9 = Eigen::Matrix<double, 9, 1>;
+  const Mat12x9 g1 = f1.rightCols<9>(), g2 = f2.rightCols<9>(), g3 = f3.rightCols<9>(), g4 = f4.rightCols<9>();
   if (phi != nullptr) {
-    const Mat12 i12 = Mat12::Identity();
-    const Mat12 k1x = f1;
+    const Mat9 i9 = Mat9::Identity();
     // lazyProduct: coefficient-wise fixed-size products, unrolled by the
-    // compiler; Eigen's default for 12 x 12 is its blocked product, three
-    // times slower here (issue #14).
-    const Mat12 k2x = f2.lazyProduct(Mat12(i12 + 0.5 * h * k1x));
-    const Mat12 k3x = f3.lazyProduct(Mat12(i12 + 0.5 * h * k2x));
-    const Mat12 k4x = f4.lazyProduct(Mat12(i12 + h * k3x));
-    *phi = i12 + (h / 6.0) * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+    // compiler; Eigen's default here is its blocked product, three times
+    // slower (issue #14).
+    const Mat12x9& k1x = g1;
+    const Mat12x9 k2x = g2.lazyProduct(Mat9(i9 + 0.5 * h * k1x.bottomRows<9>()));
+    const Mat12x9 k3x = g3.lazyProduct(Mat9(i9 + 0.5 * h * k2x.bottomRows<9>()));
+    const Mat12x9 k4x = g4.lazyProduct(Mat9(i9 + h * k3x.bottomRows<9>()));
+    phi->setIdentity();
+    phi->rightCols<9>() += (h / 6.0) * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
   }
   if (gamma != nullptr) {
     // df/du = [0; M^-1 S], the same at every stage. Column by column: fixed
-    // 12 x 12 products, much cheaper than a dynamic-size matrix product.
+    // small products, much cheaper than a dynamic-size matrix product; the
+    // kinematic half of df/du is zero.
     gamma->resize(12, s.cols());
     for (Eigen::Index c = 0; c < s.cols(); ++c) {
+      Vec6 gv;
+      for (int i = 0; i < 6; ++i) gv(i) = s(i, c) / p.inertia(i);
       State g = State::Zero();
-      for (int i = 0; i < 6; ++i) g(6 + i) = s(i, c) / p.inertia(i);
-      const State k2u = f2.lazyProduct(State(0.5 * h * g)) + g;
-      const State k3u = f3.lazyProduct(State(0.5 * h * k2u)) + g;
-      const State k4u = f4.lazyProduct(State(h * k3u)) + g;
+      g.tail<6>() = gv;
+      const State k2u = f2.rightCols<6>().lazyProduct(Vec6(0.5 * h * gv)) + g;
+      const State k3u = g3.lazyProduct(Vec9(0.5 * h * k2u.tail<9>())) + g;
+      const State k4u = g4.lazyProduct(Vec9(h * k3u.tail<9>())) + g;
       gamma->col(c) = (h / 6.0) * (g + 2.0 * k2u + 2.0 * k3u + k4u);
     }
   }
