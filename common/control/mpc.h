@@ -84,9 +84,12 @@ struct MpcOptions {
   bool normal_cholesky = false;           // DENSE_NORMAL_CHOLESKY instead of DENSE_QR
   double initial_trust_region_radius = 1e4;
   // kRiccatiQp: active-set passes per step (each one backward and one
-  // forward sweep). bench/results.md is for 2; 1 gave a lower p99 by hand
-  // at the same cost (docs/controllers.md), not yet benched.
-  int qp_passes = 2;
+  // forward sweep). 1: a step whose active set has not settled after one
+  // pass is clamped into the box (the next step goes on from there). By hand
+  // (holdfast_bench BM_LbmpcSolveQpWarm, docs/controllers.md) 1 against 2:
+  // p99 N = 5 0.53 against 0.61 ms, N = 20 1.59 against 2.24 ms, the mean
+  // cost within 0.05 %.
+  int qp_passes = 1;
   // The thrusters' first-order response in the prediction (issue #11): the
   // thrust over stage k is the mean of the lagged response to the commands,
   // v_k = a_k T_0 + sum_j c_kj u_j (linear in the plan). 0: thrust at once.
