@@ -84,12 +84,11 @@ struct MpcOptions {
   bool normal_cholesky = false;           // DENSE_NORMAL_CHOLESKY instead of DENSE_QR
   double initial_trust_region_radius = 1e4;
   // kRiccatiQp: active-set passes per step (each one backward and one
-  // forward sweep). 1: a step whose active set has not settled after one
-  // pass is clamped into the box (the next step goes on from there). By hand
-  // (holdfast_bench BM_LbmpcSolveQpWarm, docs/controllers.md) 1 against 2:
-  // p99 N = 5 0.53 against 0.61 ms, N = 20 1.59 against 2.24 ms, the mean
-  // cost within 0.05 %.
-  int qp_passes = 1;
+  // forward sweep). 1 is faster (replay p99 N = 20 1.62 against about
+  // 2.2 ms) but further from IPOPT's optimum: tools/holdfast bench at
+  // 85a677c, IPOPT peer, cost within 1 % on 99.6 % of the N = 5 solves and
+  // 78.9 % at N = 20, against 100 % and 93.2 % with 2 (docs/controllers.md).
+  int qp_passes = 2;
   // The thrusters' first-order response in the prediction (issue #11): the
   // thrust over stage k is the mean of the lagged response to the commands,
   // v_k = a_k T_0 + sum_j c_kj u_j (linear in the plan). 0: thrust at once.
