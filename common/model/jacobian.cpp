@@ -23,6 +23,9 @@ void dRotation(double cf, double sf, double ct, double st, double cp, double sp,
 // df/dx at x, whose attitude's trigonometry is `a`.
 Mat12 stateJacobian(const VehicleParams& p, const State& x, const Trig<double>& a) {
   const Vec3 v1 = x.segment<3>(6), v2 = x.segment<3>(9);
+  // Columns 0..2 (the position) stay zero: nothing in f depends on it.
+  // rk4StepWithJacobians and the Riccati sweeps rely on that; the finite
+  // differences of tests/model/jacobian_test.cpp check every column.
   Mat12 j = Mat12::Zero();
 
   // Kinematics: d(R v1)/dTheta and R; d(T v2)/dTheta and T.
