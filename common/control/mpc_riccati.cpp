@@ -124,9 +124,8 @@ struct Sweeps {
     const TZ pa = timesA(q, *p, a);
     *pv = VZ(a.transpose().lazyProduct(*pv) + f.transpose().lazyProduct(feed));
     // W is symmetric (f^T gain = -f^T H^-1 f): its lower triangle, mirrored.
-    const int nz = static_cast<int>(a.rows());
-    for (int j = 0; j < nz; ++j) {
-      for (int i = j; i < nz; ++i) {
+    for (int j = 0; j < q.nz; ++j) {
+      for (int i = j; i < q.nz; ++i) {
         const double v = aTm(q, a, pa, i, j) + f.col(i).dot(gain.col(j));
         (*p)(i, j) = v;
         (*p)(j, i) = v;
@@ -175,24 +174,36 @@ struct Sweeps {
     return true;
   }
 
+  // Stage k's damped step problem in its move, given the cost-to-go (p, pv)
+  // of z_{k+1}: Hessian h = R0 + B^T P B + damping, cross term f = B^T P A,
+  // gradient g = g_s + B^T pv. Both steps build it the same way.
+  static void stageModel(const Mpc::Riccati& q, int k, const TZ& a, const TZ& p, const VZ& pv, TU* h, TUZ* f,
+                         VU* g) {
+    const size_t sk = static_cast<size_t>(k);
+    const TZU b = q.b[sk];
+    const TZU pb = p.lazyProduct(b);
+    *h = q.r0[sk];
+    *h += b.transpose().lazyProduct(pb);
+    h->diagonal() += q.damping.segment(k * q.n, q.n);
+    *f = transposeTimesA(q, pb, a);
+    *g = q.gs[sk] + b.transpose().lazyProduct(pv);
+  }
+
   // The damped step: dx minimises |r + J dx|^2 + dx^T diag(damping) dx.
   // False when a stage's Hessian is not positive definite. `model`:
   // |r|^2 - |r + J dx|^2, the decrease the linear model predicts.
   static bool step(const Mpc::Shared& s, Mpc::Riccati* qp, double* model) {
     Mpc::Riccati& q = *qp;
-    const int n = q.n, nh = q.nh;
+    const int nh = q.nh;
     TZ p;
     VZ pv;
     terminal(s, q, q.r, &p, &pv);
     for (int k = nh - 1; k >= 0; --k) {
       const TZ a = q.a[static_cast<size_t>(k)];
-      const TZU b = q.b[static_cast<size_t>(k)];
-      const TZU pb = p.lazyProduct(b);
-      TU h = q.r0[static_cast<size_t>(k)];
-      h += b.transpose().lazyProduct(pb);
-      h.diagonal() += q.damping.segment(k * n, n);
-      const TUZ f = transposeTimesA(q, pb, a);
-      const VU g = q.gs[static_cast<size_t>(k)] + b.transpose().lazyProduct(pv);
+      TU h;
+      TUZ f;
+      VU g;
+      stageModel(q, k, a, p, pv, &h, &f, &g);
       TUZ gain;
       VU feed;
       if (!solveStage(h, f, g, &gain, &feed)) return false;
@@ -227,13 +238,10 @@ struct Sweeps {
       for (int k = nh - 1; k >= 0; --k) {
         const size_t sk = static_cast<size_t>(k);
         const TZ a = q.a[sk];
-        const TZU b = q.b[sk];
-        const TZU pb = p.lazyProduct(b);
-        TU h = q.r0[sk];
-        h += b.transpose().lazyProduct(pb);
-        h.diagonal() += q.damping.segment(k * n, n);
-        const TUZ f = transposeTimesA(q, pb, a);
-        const VU g = q.gs[sk] + b.transpose().lazyProduct(pv);
+        TU h;
+        TUZ f;
+        VU g;
+        stageModel(q, k, a, p, pv, &h, &f, &g);
         q.hs[sk] = h;
         q.fs[sk] = f;
         q.gks[sk] = g;
