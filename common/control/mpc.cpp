@@ -58,15 +58,41 @@ Eigen::Matrix<double, 12, 12> terminalCostToGo(const Vec6& inertia, const Vec6& 
   return t;
 }
 
-bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool want_j) const {
+bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool want_j, Pass pass) const {
   const Shared& s = *this;
   const int n = s.n, nh = s.horizon, sub = s.opt->substeps;
   const double h = s.opt->sample_period_s / sub;
+  const bool reuse = pass == Pass::kFromRecord && want_j && recorded;
+  const bool keep = pass == Pass::kRecord && !want_j;
+  if (keep || reuse) {
+    stages.resize(static_cast<size_t>(nh * sub));
+    ends.resize(static_cast<size_t>(nh));
+  }
+  if (!reuse) recorded = false;
   State x = s.in.x0;
   model::ThrustVec u(n);
   for (int k = 0; k < nh; ++k) {
     s.stageThrust(params, k, &u);
-    if (want_j) {
+    model::Rk4Stages* st = keep || reuse ? &stages[static_cast<size_t>(k * sub)] : nullptr;
+    if (reuse) {
+      // The recorded trial: its Jacobians only (the states are its own).
+      model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
+      model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
+      if (sub == 1) {
+        model::rk4Jacobians(*s.model, s.in.s, *st, h, &phi_k, &gamma_k);
+      } else {
+        phi_k.setIdentity();
+        gamma_k.setZero(12, n);
+        for (int q = 0; q < sub; ++q) {
+          model::Mat12 phi;
+          model::Mat12xN gamma;
+          model::rk4Jacobians(*s.model, s.in.s, st[q], h, &phi, &gamma);
+          for (int c = 0; c < n; ++c) gamma_k.col(c) = phi * State(gamma_k.col(c)) + gamma.col(c);
+          phi_k = phi * phi_k;
+        }
+      }
+      x = ends[static_cast<size_t>(k)];
+    } else if (want_j) {
       model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
       model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
       if (sub == 1) {
@@ -82,6 +108,9 @@ bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool w
           phi_k = phi * phi_k;
         }
       }
+    } else if (keep) {
+      for (int q = 0; q < sub; ++q) x = model::rk4Step(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &st[q]);
+      ends[static_cast<size_t>(k)] = x;
     } else {
       for (int q = 0; q < sub; ++q) {
         x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, nullptr, nullptr);
@@ -108,6 +137,7 @@ bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool w
       }
     }
   }
+  if (keep) recorded = true;
   return true;
 }
 

@@ -407,11 +407,16 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
   const auto aborted = [&] { return abort != nullptr && abort->load(std::memory_order_relaxed); };
 
   // All residuals at `plan` (and with `lin` the linearisation): false when a
-  // residual is not finite or the solve was aborted.
-  const auto evaluate = [&](const Eigen::VectorXd& plan, Eigen::VectorXd* res, bool lin) {
+  // residual is not finite or the solve was aborted. With `lower`, a trial
+  // whose stage terms alone (they read only the moves) already sum to
+  // `refuse_at` or more is refused without its rollout: *lower is set to that
+  // sum, a lower bound of the squared norm, and the rollout's rows are left
+  // as they were (issue #14; the iterates are the same).
+  const double never = std::numeric_limits<double>::infinity();
+  const auto evaluate = [&](const Eigen::VectorXd& plan, Eigen::VectorXd* res, bool lin,
+                            Shared::Pass pass = Shared::Pass::kPlain, double refuse_at = 0.0, double* lower = nullptr) {
     if (aborted()) return false;
     for (int k = 0; k < nh; ++k) q.ptrs[static_cast<size_t>(k)] = plan.data() + k * n;
-    if (!s.rollout(q.ptrs.data(), res->data(), lin)) return false;
     if (lin) {
       for (int k = 0; k < nh; ++k) {
         q.r0[static_cast<size_t>(k)].setZero();
@@ -431,6 +436,17 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
         q.gs[static_cast<size_t>(t.stage)] += j.transpose().lazyProduct(res->segment(t.row, m));
       }
     }
+    if (lower != nullptr) {
+      const int first = 12 * (nh + 1);
+      const double stages = res->segment(first, q.rows - first).squaredNorm();
+      if (stages >= refuse_at) {
+        *lower = stages;
+        s.recorded = false;
+        return true;
+      }
+      *lower = -1.0;
+    }
+    if (!s.rollout(q.ptrs.data(), res->data(), lin, pass)) return false;
     if (!res->allFinite()) return false;
     if (!lin) return true;
     // The stage dynamics of dz.
@@ -527,8 +543,10 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
   // TinySolver::Update: the linearisation, the scaled gradient's norm, the cost.
   int iterations = 0;
   double cost = 0.0, gradient_max_norm = 0.0;
-  const auto update = [&] {
-    if (!evaluate(q.x, &q.r, true)) return false;
+  // After an accepted step q.x is the trial just rolled out (Pass::kRecord):
+  // it is linearised from that record, not integrated again.
+  const auto update = [&](Shared::Pass pass) {
+    if (!evaluate(q.x, &q.r, true, pass)) return false;
     if (iterations == 0) q.scaling = (1.0 + q.diag.array().sqrt()).inverse();
     gradient_max_norm = 0.0;
     for (Eigen::Index j = 0; j < q.grad.size(); ++j) {
@@ -537,7 +555,7 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
     cost = 0.5 * q.r.squaredNorm();
     return true;
   };
-  if (!update()) {
+  if (!update(Shared::Pass::kPlain)) {
     out.aborted = aborted();
     out.termination = "FAILURE (warm start does not evaluate)";
     return out;
@@ -589,7 +607,12 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
       if (solved) {
         q.x_new = q.x + q.dx;
         if (constrained) q.x_new = q.x_new.cwiseMax(q.lo).cwiseMin(q.hi);
-        if (evaluate(q.x_new, &q.r_new, false)) new_sq = q.r_new.squaredNorm();
+        // A trial that the moves' terms alone make cost more than the
+        // refusal line (rho < 0, outside the function tolerance) is refused
+        // as the full residuals would refuse it: the rollout is skipped.
+        const double refuse_at = model_change > 0.0 ? 2.0 * cost + function_tolerance : never;
+        double lower = -1.0;
+        if (evaluate(q.x_new, &q.r_new, false, Shared::Pass::kRecord, refuse_at, &lower)) new_sq = lower >= 0.0 ? lower : q.r_new.squaredNorm();
         if (aborted()) break;
       }
       // TinySolver scores a failed evaluation with residuals of 1e100.
@@ -604,7 +627,7 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
           termination = "CONVERGENCE (cost change)";
           break;
         }
-        if (!update()) break;
+        if (!update(Shared::Pass::kFromRecord)) break;
         if (gradient_max_norm < gradient_tolerance) {
           termination = "CONVERGENCE (gradient)";
           break;

@@ -78,7 +78,16 @@ struct Mpc::Shared {
   // x_1..x_N from x0 for the plan `params` (one pointer per stage): the
   // state residuals (12 (N + 1)), and with want_j phi, gamma (of the stage
   // thrust) and terminal_g. False when the rollout leaves the finite numbers.
-  bool rollout(double const* const* params, double* residuals, bool want_j) const;
+  //
+  // `record` keeps the RK4 stages of a rollout without want_j (a trial
+  // plan); `from_record` with want_j linearises the plan recorded last
+  // without integrating it again: the caller's promise that `params` is that
+  // plan (solveRiccati, after accepting a trial; issue #14).
+  enum class Pass { kPlain, kRecord, kFromRecord };
+  bool rollout(double const* const* params, double* residuals, bool want_j, Pass pass = Pass::kPlain) const;
+  mutable std::vector<model::Rk4Stages> stages;  // horizon x substeps, Pass::kRecord's
+  mutable std::vector<State> ends;               // x_1..x_N of that rollout
+  mutable bool recorded = false;                 // stages and ends hold a whole rollout
   State errorOf(const State& x, int k) const {
     State e = x;
     e.head<6>() = model::poseError(x.head<6>(), refAfter(k));

@@ -66,6 +66,7 @@ Mat3T<T> skew(const Vec3T<T>& a) {
 template <typename T>
 struct Trig {
   T cf, sf, ct, st, cp, sp, tt;
+  Trig() = default;
   Trig(const T& phi, const T& theta, const T& psi)
       : cf(cos_(phi)), sf(sin_(phi)), ct(cos_(theta)), st(sin_(theta)), cp(cos_(psi)), sp(sin_(psi)),
         tt(tan_(theta)) {}

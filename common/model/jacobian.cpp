@@ -93,27 +93,38 @@ Trig<double> trigOf(const State& x) { return Trig<double>(x(3), x(4), x(5)); }
 
 Mat12 stateJacobian(const VehicleParams& p, const State& x) { return stateJacobian(p, x, trigOf(x)); }
 
+State rk4Step(const VehicleParams& p, const AllocMatrix& s, const State& x, const ThrustVec& u,
+              const Vec6& tau_body, double h, Rk4Stages* st) {
+  const Vec6 tau = s * u + tau_body;
+  // Each stage's trigonometry once, for its derivative and its Jacobian.
+  st->x[0] = x;
+  st->a[0] = trigOf(x);
+  const State k1 = derivative<double>(p, x, tau, st->a[0]);
+  st->x[1] = x + 0.5 * h * k1;
+  st->a[1] = trigOf(st->x[1]);
+  const State k2 = derivative<double>(p, st->x[1], tau, st->a[1]);
+  st->x[2] = x + 0.5 * h * k2;
+  st->a[2] = trigOf(st->x[2]);
+  const State k3 = derivative<double>(p, st->x[2], tau, st->a[2]);
+  st->x[3] = x + h * k3;
+  st->a[3] = trigOf(st->x[3]);
+  const State k4 = derivative<double>(p, st->x[3], tau, st->a[3]);
+  return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
 State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const State& x,
                            const ThrustVec& u, const Vec6& tau_body, double h, Mat12* phi,
                            Mat12xN* gamma) {
-  const Vec6 tau = s * u + tau_body;
-  // Each stage's trigonometry once, for its derivative and its Jacobian.
-  const Trig<double> a1 = trigOf(x);
-  const State k1 = derivative<double>(p, x, tau, a1);
-  const State x2 = x + 0.5 * h * k1;
-  const Trig<double> a2 = trigOf(x2);
-  const State k2 = derivative<double>(p, x2, tau, a2);
-  const State x3 = x + 0.5 * h * k2;
-  const Trig<double> a3 = trigOf(x3);
-  const State k3 = derivative<double>(p, x3, tau, a3);
-  const State x4 = x + h * k3;
-  const Trig<double> a4 = trigOf(x4);
-  const State k4 = derivative<double>(p, x4, tau, a4);
-  const State next = x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-  if (phi == nullptr && gamma == nullptr) return next;
+  Rk4Stages st;
+  const State next = rk4Step(p, s, x, u, tau_body, h, &st);
+  if (phi != nullptr || gamma != nullptr) rk4Jacobians(p, s, st, h, phi, gamma);
+  return next;
+}
 
-  const Mat12 f1 = stateJacobian(p, x, a1), f2 = stateJacobian(p, x2, a2), f3 = stateJacobian(p, x3, a3),
-              f4 = stateJacobian(p, x4, a4);
+void rk4Jacobians(const VehicleParams& p, const AllocMatrix& s, const Rk4Stages& st, double h,
+                  Mat12* phi, Mat12xN* gamma) {
+  const Mat12 f1 = stateJacobian(p, st.x[0], st.a[0]), f2 = stateJacobian(p, st.x[1], st.a[1]),
+              f3 = stateJacobian(p, st.x[2], st.a[2]), f4 = stateJacobian(p, st.x[3], st.a[3]);
   // The position does not enter f (the model is invariant under translation):
   // df/dx's first three columns are zero, so are those of every kix below,
   // and phi's are the identity's. The products run over the other nine
@@ -151,7 +162,6 @@ State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const S
       gamma->col(c) = (h / 6.0) * (g + 2.0 * k2u + 2.0 * k3u + k4u);
     }
   }
-  return next;
 }
 
 }  // namespace holdfast::model

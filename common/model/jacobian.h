@@ -20,4 +20,18 @@ State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const S
                            const ThrustVec& u, const Vec6& tau_body, double h, Mat12* phi,
                            Mat12xN* gamma);
 
+// The four points at which one RK4 step evaluates f, with their
+// trigonometry: all its Jacobians need of it. rk4Step records them, and
+// rk4Jacobians turns a record into phi and gamma later, so that a rollout
+// whose plan is then accepted is not computed again to linearise it
+// (issue #14). rk4Step + rk4Jacobians = rk4StepWithJacobians, to the bit.
+struct Rk4Stages {
+  State x[4];
+  Trig<double> a[4];
+};
+State rk4Step(const VehicleParams& p, const AllocMatrix& s, const State& x, const ThrustVec& u,
+              const Vec6& tau_body, double h, Rk4Stages* stages);
+void rk4Jacobians(const VehicleParams& p, const AllocMatrix& s, const Rk4Stages& stages, double h,
+                  Mat12* phi, Mat12xN* gamma);
+
 }  // namespace holdfast::model

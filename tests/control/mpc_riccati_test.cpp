@@ -1,7 +1,10 @@
 // The Riccati solver (issue #14) against TinySolver on the same problem: the
 // same Levenberg-Marquardt iterates, so the same plan, cost, iterations and
-// termination, at every horizon, with and without the thruster lag and for
-// both terminal costs; and the closed loop it gives.
+// termination, at every horizon, with and without the thruster lag, for
+// both terminal costs and with several RK4 steps a stage; and the closed
+// loop it gives. (TinySolver integrates every trial and linearisation anew:
+// the Riccati solver's refusals without a rollout and its linearisations
+// from the accepted trial's record are checked against that here.)
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -21,6 +24,7 @@ struct Case {
   int horizon;
   bool lag;
   const char* terminal;
+  int substeps = 1;  // > 1: the rollout's records of several RK4 steps a stage
 };
 
 class RiccatiStep : public ::testing::TestWithParam<Case> {};
@@ -34,6 +38,7 @@ TEST_P(RiccatiStep, TakesTheSameIteratesAsTinySolver) {
   const control::ControllerOptions co = config::controllerOptions(lc.merged);
   control::MpcOptions mo = co.mpc;
   if (c.lag) mo.thruster_time_constant_s = 0.15;
+  mo.substeps = c.substeps;
   testing::TransientProblem p = testing::transientProblem(co, c.horizon);
   control::MpcInput& in = p.in;
   const std::vector<double>& warm = p.warm;
@@ -61,10 +66,12 @@ TEST_P(RiccatiStep, TakesTheSameIteratesAsTinySolver) {
 INSTANTIATE_TEST_SUITE_P(Horizons, RiccatiStep,
                          ::testing::Values(Case{5, false, "secondary_law"}, Case{5, true, "secondary_law"},
                                            Case{5, false, "diagonal"}, Case{20, false, "secondary_law"},
-                                           Case{20, true, "diagonal"}, Case{40, true, "secondary_law"}),
+                                           Case{20, true, "diagonal"}, Case{40, true, "secondary_law"},
+                                           Case{5, true, "secondary_law", 3}),
                          [](const ::testing::TestParamInfo<Case>& i) {
                            return "N" + std::to_string(i.param.horizon) + (i.param.lag ? "_lag_" : "_") +
-                                  i.param.terminal;
+                                  i.param.terminal +
+                                  (i.param.substeps > 1 ? "_substeps" + std::to_string(i.param.substeps) : "");
                          });
 
 TEST(RiccatiStep, AnAbortEndsTheSolveUnusable) {
