@@ -127,12 +127,15 @@ bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool w
         // r_T = T (e, eta_dot): d/dx_N = T [[I, 0], [d eta_dot / dx]].
         State z;
         z << e.head<6>(), model::etaDot<double>(s.model->kinematics, x.head<6>(), x.tail<6>());
-        Eigen::Map<State>(residuals + 12 * nh) = s.terminal * z;
+        // lazyProduct: Eigen's default for these fixed 12 x 12 products is
+        // its blocked GEMM / GEMV, 3 % of a solve's instructions (issue #14).
+        Eigen::Map<State>(residuals + 12 * nh) = s.terminal.lazyProduct(z);
         if (want_j) {
-          model::Mat12 dz = model::Mat12::Zero();
-          dz.topLeftCorner<6, 6>().setIdentity();
-          dz.bottomRows<6>() = model::stateJacobian(*s.model, x).topRows<6>();
-          s.terminal_g = s.terminal * dz;
+          // dz = [[I, 0], [d eta_dot / dx]]: T dz = [T_l, 0] + T_r d eta_dot / dx.
+          const Eigen::Matrix<double, 6, 12> de = model::stateJacobian(*s.model, x).topRows<6>();
+          model::Mat12 g = s.terminal.rightCols<6>().lazyProduct(de);
+          g.leftCols<6>() += s.terminal.leftCols<6>();
+          s.terminal_g = g;
         }
       }
     }

@@ -56,7 +56,7 @@ struct Sweeps {
     w->setZero(q.nz, q.nz);
     mu->setZero(q.nz);
     w->template topLeftCorner<12, 12>() = s.terminal_g.transpose().lazyProduct(s.terminal_g);
-    mu->template head<12>() = s.terminal_g.transpose() * res.segment<12>(12 * q.nh);
+    mu->template head<12>() = s.terminal_g.transpose().lazyProduct(res.segment<12>(12 * q.nh));
     addStage(s, q.nh, res, w, mu);
   }
   // Adds the state cost of z_m (m = 1..N): D^2 on x, D r_m.
@@ -75,6 +75,8 @@ struct Sweeps {
     TZ w;
     VZ mu;
     terminal(s, q, res, &w, &mu);
+    q.w_end = w;  // for the step's sweeps at this linearisation (the same terms)
+    q.mu_end = mu;
     for (int k = q.nh - 1; k >= 0; --k) {
       const TZU b = q.b[static_cast<size_t>(k)];
       const TZU wb = w.lazyProduct(b);
@@ -195,9 +197,8 @@ struct Sweeps {
   static bool step(const Mpc::Shared& s, Mpc::Riccati* qp, double* model) {
     Mpc::Riccati& q = *qp;
     const int nh = q.nh;
-    TZ p;
-    VZ pv;
-    terminal(s, q, q.r, &p, &pv);
+    TZ p = q.w_end;
+    VZ pv = q.mu_end;
     for (int k = nh - 1; k >= 0; --k) {
       const TZ a = q.a[static_cast<size_t>(k)];
       TU h;
@@ -232,9 +233,8 @@ struct Sweeps {
     const int n = q.n, nh = q.nh;
     bool optimal = false;
     for (int pass = 0; pass < max_passes; ++pass) {
-      TZ p;
-      VZ pv;
-      terminal(s, q, q.r, &p, &pv);
+      TZ p = q.w_end;
+      VZ pv = q.mu_end;
       for (int k = nh - 1; k >= 0; --k) {
         const size_t sk = static_cast<size_t>(k);
         const TZ a = q.a[sk];

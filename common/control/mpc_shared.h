@@ -123,6 +123,8 @@ struct Mpc::Riccati {
   std::vector<MatN> r0;  // J_k^s^T J_k^s
   std::vector<VecN> gs;  // J_k^s^T r_k^s
   Eigen::VectorXd r;     // residuals at the plan
+  MatZ w_end;            // the state cost of z_N and its linear term at the plan (Sweeps::terminal):
+  VecZ mu_end;           // the start of every backward sweep until the next linearisation
   // Riccati gains and the step.
   std::vector<MatNZ> gain;
   std::vector<VecN> feed;
