@@ -25,6 +25,7 @@
 #include <ceres/ceres.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -78,19 +79,34 @@ struct Sweeps {
     q.w_end = w;  // for the step's sweeps at this linearisation (the same terms)
     q.mu_end = mu;
     for (int k = q.nh - 1; k >= 0; --k) {
-      const TZU b = q.b[static_cast<size_t>(k)];
+      const size_t sk = static_cast<size_t>(k);
+      const bool last = k == q.nh - 1;
+      const TZU b = q.b[sk];
       const TZU wb = w.lazyProduct(b);
-      const VU g = b.transpose().lazyProduct(mu) + q.gs[static_cast<size_t>(k)];
+      const VU g = b.transpose().lazyProduct(mu) + q.gs[sk];
       for (int i = 0; i < n; ++i) {
-        q.diag(k * n + i) = b.col(i).dot(wb.col(i)) + q.r0[static_cast<size_t>(k)](i, i);
+        q.diag(k * n + i) = b.col(i).dot(wb.col(i)) + q.r0[sk](i, i);
         q.grad(k * n + i) = g(i);
       }
+      const TZ a = q.a[sk];
+      if (last) {
+        // Every step's sweep at this linearisation starts with these
+        // products of P_N = W_N (stageModel's, the same expressions).
+        TU h = q.r0[sk];
+        h += b.transpose().lazyProduct(wb);
+        q.h_last = h;
+        q.f_last = transposeTimesA(q, wb, a);
+        q.g_last = q.gs[sk] + b.transpose().lazyProduct(mu);
+      }
       if (k == 0) break;
-      const TZ a = q.a[static_cast<size_t>(k)];
       const TZ wa = timesA(q, w, a);
       mu = VZ(a.transpose().lazyProduct(mu));
       for (int j = 0; j < q.nz; ++j) {  // W symmetric: the lower triangle, mirrored
         for (int i = j; i < q.nz; ++i) w(i, j) = w(j, i) = aTm(q, a, wa, i, j);
+      }
+      if (last) {  // and costToGo's A^T P A, A^T pv
+        q.ata_last = w;
+        q.atpv_last = mu;
       }
       addStage(s, k, res, &w, &mu);
     }
@@ -123,12 +139,14 @@ struct Sweeps {
   // plus the state cost of z_k.
   static void costToGo(const Mpc::Shared& s, const Mpc::Riccati& q, int k, const TZ& a, const TUZ& f,
                        const TUZ& gain, const VU& feed, TZ* p, VZ* pv) {
-    const TZ pa = timesA(q, *p, a);
-    *pv = VZ(a.transpose().lazyProduct(*pv) + f.transpose().lazyProduct(feed));
+    const bool last = k == q.nh - 1;  // A^T P A and A^T pv: the Gramian's (Riccati::ata_last)
+    const TZ pa = last ? TZ() : timesA(q, *p, a);
+    *pv = last ? VZ(VZ(q.atpv_last) + f.transpose().lazyProduct(feed))
+               : VZ(a.transpose().lazyProduct(*pv) + f.transpose().lazyProduct(feed));
     // W is symmetric (f^T gain = -f^T H^-1 f): its lower triangle, mirrored.
     for (int j = 0; j < q.nz; ++j) {
       for (int i = j; i < q.nz; ++i) {
-        const double v = aTm(q, a, pa, i, j) + f.col(i).dot(gain.col(j));
+        const double v = (last ? q.ata_last(i, j) : aTm(q, a, pa, i, j)) + f.col(i).dot(gain.col(j));
         (*p)(i, j) = v;
         (*p)(j, i) = v;
       }
@@ -204,7 +222,14 @@ struct Sweeps {
       TU h;
       TUZ f;
       VU g;
-      stageModel(q, k, a, p, pv, &h, &f, &g);
+      if (k == nh - 1) {  // the Gramian's products of P_N (Riccati::h_last)
+        h = q.h_last;
+        h.diagonal() += q.damping.segment(k * q.n, q.n);
+        f = q.f_last;
+        g = q.g_last;
+      } else {
+        stageModel(q, k, a, p, pv, &h, &f, &g);
+      }
       TUZ gain;
       VU feed;
       if (!solveStage(h, f, g, &gain, &feed)) return false;
@@ -430,10 +455,32 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
       double* jac = q.jac_scratch.data();
       if (!cf.Evaluate(&block, res->data() + t.row, lin ? &jac : nullptr)) return false;
       if (lin) {
-        // Row-major m x n.
-        const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> j(jac, m, n);
-        q.r0[static_cast<size_t>(t.stage)] += j.transpose().lazyProduct(j);
-        q.gs[static_cast<size_t>(t.stage)] += j.transpose().lazyProduct(res->segment(t.row, m));
+        // J^T J and J^T r of the term (row-major m x n), row by row over
+        // each row's nonzero entries: the box's and the effort's rows have
+        // one, (18)'s are single rows, and the hinges' inactive rows none.
+        // Each sum runs over the rows in order, as the dense product's
+        // would, less its zero terms: the same values (issue #14).
+        MatN jtj = MatN::Zero(n, n);
+        VecN jtr = VecN::Zero(n);
+        std::array<int, model::kMaxThrusters> nzc{};
+        for (int row = 0; row < m; ++row) {
+          const double* jr = jac + row * n;
+          int c = 0;
+          for (int i = 0; i < n; ++i) {
+            if (jr[i] != 0.0) nzc[static_cast<size_t>(c++)] = i;
+          }
+          const double rr = (*res)(t.row + row);
+          for (int ia = 0; ia < c; ++ia) {
+            const int a = nzc[static_cast<size_t>(ia)];
+            jtr(a) += jr[a] * rr;
+            for (int ib = 0; ib < c; ++ib) {
+              const int b = nzc[static_cast<size_t>(ib)];
+              jtj(a, b) += jr[a] * jr[b];
+            }
+          }
+        }
+        q.r0[static_cast<size_t>(t.stage)] += jtj;
+        q.gs[static_cast<size_t>(t.stage)] += jtr;
       }
     }
     if (lower != nullptr) {

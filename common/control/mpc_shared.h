@@ -125,6 +125,13 @@ struct Mpc::Riccati {
   Eigen::VectorXd r;     // residuals at the plan
   MatZ w_end;            // the state cost of z_N and its linear term at the plan (Sweeps::terminal):
   VecZ mu_end;           // the start of every backward sweep until the next linearisation
+  // The last stage's damping-free terms at the plan, from the Gramian (whose
+  // W_N is the sweeps' P_N): H less the damping, B^T P A, g, A^T P A, A^T pv.
+  MatN h_last;
+  MatNZ f_last;
+  VecN g_last;
+  MatZ ata_last;
+  VecZ atpv_last;
   // Riccati gains and the step.
   std::vector<MatNZ> gain;
   std::vector<VecN> feed;
