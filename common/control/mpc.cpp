@@ -127,14 +127,21 @@ bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool w
         // r_T = T (e, eta_dot): d/dx_N = T [[I, 0], [d eta_dot / dx]].
         State z;
         z << e.head<6>(), model::etaDot<double>(s.model->kinematics, x.head<6>(), x.tail<6>());
-        // lazyProduct: Eigen's default for these fixed 12 x 12 products is
-        // its blocked GEMM / GEMV, 3 % of a solve's instructions (issue #14).
-        Eigen::Map<State>(residuals + 12 * nh) = s.terminal.lazyProduct(z);
+        Eigen::Map<State>(residuals + 12 * nh) = s.terminal * z;
         if (want_j) {
-          // dz = [[I, 0], [d eta_dot / dx]]: T dz = [T_l, 0] + T_r d eta_dot / dx.
+          // T dz with dz = [[I, 0], [d eta_dot / dx]]: over dz's nonzero
+          // terms only, each sum in the order of k as Eigen's GEMM takes it
+          // for the dense product (the same values; 3 % of a solve's
+          // instructions went to that GEMM, issue #14).
           const Eigen::Matrix<double, 6, 12> de = model::stateJacobian(*s.model, x).topRows<6>();
-          model::Mat12 g = s.terminal.rightCols<6>().lazyProduct(de);
-          g.leftCols<6>() += s.terminal.leftCols<6>();
+          model::Mat12 g;
+          for (int j = 0; j < 12; ++j) {
+            for (int i = 0; i < 12; ++i) {
+              double v = j < 6 ? s.terminal(i, j) : 0.0;
+              for (int k = 0; k < 6; ++k) v += s.terminal(i, 6 + k) * de(k, j);
+              g(i, j) = v;
+            }
+          }
           s.terminal_g = g;
         }
       }

@@ -57,7 +57,7 @@ struct Sweeps {
     w->setZero(q.nz, q.nz);
     mu->setZero(q.nz);
     w->template topLeftCorner<12, 12>() = s.terminal_g.transpose().lazyProduct(s.terminal_g);
-    mu->template head<12>() = s.terminal_g.transpose().lazyProduct(res.segment<12>(12 * q.nh));
+    mu->template head<12>() = s.terminal_g.transpose() * res.segment<12>(12 * q.nh);
     addStage(s, q.nh, res, w, mu);
   }
   // Adds the state cost of z_m (m = 1..N): D^2 on x, D r_m.

@@ -107,15 +107,12 @@ TEST(StationKeeping, IdealSensorsAndThrustersReproduceTheFiguresOfBefore) {
   // replaced by it): 0.03 % lower; 19.843124156701453 since the Riccati
   // sweeps skip the position's unit columns and exploit symmetry and the
   // stage solve is a fixed-size Cholesky (the same iterates, other
-  // rounding): 0.002 % lower; 19.843263825478797 since the rollout's
-  // terminal products (T dz, T z) are unrolled instead of Eigen's GEMM and
-  // GEMV (other rounding; one solve in the replay benchmark's 500 takes
-  // another path): 0.0007 % higher.
+  // rounding): 0.002 % lower.
   const sim::RunResult r = run("lbmpc", 60.0, {}, "ideal", "ideal");
   ASSERT_TRUE(r.metrics.settle_time_s.has_value());
   EXPECT_DOUBLE_EQ(*r.metrics.settle_time_s, 4.92);
   EXPECT_NEAR(r.metrics.iae, 19.850, 0.01);  // within 0.05 %
-  EXPECT_NEAR(r.metrics.iae, 19.843263825478797, 1e-9);
+  EXPECT_NEAR(r.metrics.iae, 19.843124156701453, 1e-9);
   EXPECT_EQ(r.metrics.fallback_count, 0);
   EXPECT_FALSE(r.metrics.nav_nees_mean.has_value());
   ASSERT_TRUE(r.metrics.nav_err_h_p95_m.has_value());
