@@ -74,40 +74,35 @@ bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool w
   for (int k = 0; k < nh; ++k) {
     s.stageThrust(params, k, &u);
     model::Rk4Stages* st = keep || reuse ? &stages[static_cast<size_t>(k * sub)] : nullptr;
+    // Stage k's phi and gamma from its substeps' (`substep(q, &phi, &gamma)`
+    // gives substep q's): one RK4 step, or the chain of `sub` of them.
+    const auto linearise = [&](auto&& substep) {
+      model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
+      model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
+      if (sub == 1) {
+        substep(0, &phi_k, &gamma_k);
+        return;
+      }
+      phi_k.setIdentity();
+      gamma_k.setZero(12, n);
+      for (int q = 0; q < sub; ++q) {
+        model::Mat12 phi;
+        model::Mat12xN gamma;
+        substep(q, &phi, &gamma);
+        for (int c = 0; c < n; ++c) gamma_k.col(c) = phi * State(gamma_k.col(c)) + gamma.col(c);
+        phi_k = phi * phi_k;
+      }
+    };
     if (reuse) {
       // The recorded trial: its Jacobians only (the states are its own).
-      model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
-      model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
-      if (sub == 1) {
-        model::rk4Jacobians(*s.model, s.in.s, *st, h, &phi_k, &gamma_k);
-      } else {
-        phi_k.setIdentity();
-        gamma_k.setZero(12, n);
-        for (int q = 0; q < sub; ++q) {
-          model::Mat12 phi;
-          model::Mat12xN gamma;
-          model::rk4Jacobians(*s.model, s.in.s, st[q], h, &phi, &gamma);
-          for (int c = 0; c < n; ++c) gamma_k.col(c) = phi * State(gamma_k.col(c)) + gamma.col(c);
-          phi_k = phi * phi_k;
-        }
-      }
+      linearise([&](int q, model::Mat12* phi, model::Mat12xN* gamma) {
+        model::rk4Jacobians(*s.model, s.in.s, st[q], h, phi, gamma);
+      });
       x = ends[static_cast<size_t>(k)];
     } else if (want_j) {
-      model::Mat12& phi_k = s.phi[static_cast<size_t>(k)];
-      model::Mat12xN& gamma_k = s.gamma[static_cast<size_t>(k)];
-      if (sub == 1) {
-        x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi_k, &gamma_k);
-      } else {
-        phi_k.setIdentity();
-        gamma_k.setZero(12, n);
-        for (int q = 0; q < sub; ++q) {
-          model::Mat12 phi;
-          model::Mat12xN gamma;
-          x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &phi, &gamma);
-          for (int c = 0; c < n; ++c) gamma_k.col(c) = phi * State(gamma_k.col(c)) + gamma.col(c);
-          phi_k = phi * phi_k;
-        }
-      }
+      linearise([&](int, model::Mat12* phi, model::Mat12xN* gamma) {
+        x = model::rk4StepWithJacobians(*s.model, s.in.s, x, u, s.in.tau_e_body, h, phi, gamma);
+      });
     } else if (keep) {
       for (int q = 0; q < sub; ++q) x = model::rk4Step(*s.model, s.in.s, x, u, s.in.tau_e_body, h, &st[q]);
       ends[static_cast<size_t>(k)] = x;
