@@ -91,12 +91,14 @@ struct Sweeps {
       const TZ a = q.a[sk];
       if (last) {
         // Every step's sweep at this linearisation starts with these
-        // products of P_N = W_N (stageModel's, the same expressions).
-        TU h = q.r0[sk];
-        h += b.transpose().lazyProduct(wb);
+        // products of P_N = W_N.
+        TU h;
+        TUZ f;
+        VU gl;
+        undampedStageModel(q, k, a, b, wb, mu, &h, &f, &gl);
         q.h_last = h;
-        q.f_last = transposeTimesA(q, wb, a);
-        q.g_last = q.gs[sk] + b.transpose().lazyProduct(mu);
+        q.f_last = f;
+        q.g_last = gl;
       }
       if (k == 0) break;
       const TZ wa = timesA(q, w, a);
@@ -199,12 +201,16 @@ struct Sweeps {
   // gradient g = g_s + B^T pv. Both steps build it the same way.
   static void stageModel(const Mpc::Riccati& q, int k, const TZ& a, const TZ& p, const VZ& pv, TU* h, TUZ* f,
                          VU* g) {
+    const TZU b = q.b[static_cast<size_t>(k)];
+    undampedStageModel(q, k, a, b, TZU(p.lazyProduct(b)), pv, h, f, g);
+    h->diagonal() += q.damping.segment(k * q.n, q.n);
+  }
+  // The same without the damping, from pb = P B (the Gramian has it).
+  static void undampedStageModel(const Mpc::Riccati& q, int k, const TZ& a, const TZU& b, const TZU& pb, const VZ& pv,
+                                 TU* h, TUZ* f, VU* g) {
     const size_t sk = static_cast<size_t>(k);
-    const TZU b = q.b[sk];
-    const TZU pb = p.lazyProduct(b);
     *h = q.r0[sk];
     *h += b.transpose().lazyProduct(pb);
-    h->diagonal() += q.damping.segment(k * q.n, q.n);
     *f = transposeTimesA(q, pb, a);
     *g = q.gs[sk] + b.transpose().lazyProduct(pv);
   }
