@@ -119,6 +119,14 @@ find_package(benchmark REQUIRED)
 add_executable(holdfast_bench bench/control_bench.cpp)
 target_link_libraries(holdfast_bench PRIVATE holdfast_sim benchmark::benchmark holdfast_warnings)
 target_compile_definitions(holdfast_bench PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# `tools/holdfast bench instructions` counts the instructions of the replays'
+# solves under callgrind (Debian valgrind): the solver benchmarks switch its
+# collection on around each solve (a few no-op instructions outside valgrind).
+include(CheckIncludeFileCXX)
+check_include_file_cxx(valgrind/callgrind.h HOLDFAST_HAVE_CALLGRIND)
+if(HOLDFAST_HAVE_CALLGRIND)
+  target_compile_definitions(holdfast_bench PRIVATE HOLDFAST_HAVE_CALLGRIND)
+endif()
 # Issue #14's peer benchmark: IPOPT (Debian coinor-libipopt-dev) on the same NLP.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)

@@ -19,6 +19,9 @@
 #ifdef HOLDFAST_HAVE_IPOPT
 #include "tests/bench/ipopt_peer.h"
 #endif
+#ifdef HOLDFAST_HAVE_CALLGRIND
+#include <valgrind/callgrind.h>
+#endif
 
 namespace {
 
@@ -69,6 +72,16 @@ const std::vector<sim::StepRecord>& trajectory(const std::string& controller, in
     it = cache.emplace(key, sim::runClosedLoop(setup).steps).first;
   }
   return it->second;
+}
+
+// Under `valgrind --tool=callgrind --collect-atstart=no` (tools/holdfast
+// bench instructions): switches the counting of instructions on and off, so
+// that only the replays' solves are counted. Outside valgrind a few no-op
+// instructions.
+void toggleCounting() {
+#ifdef HOLDFAST_HAVE_CALLGRIND
+  CALLGRIND_TOGGLE_COLLECT;
+#endif
 }
 
 // The largest of non-negative figures; 0 for none.
@@ -140,7 +153,9 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
       }
       first = false;
       const auto t0 = Clock::now();
+      toggleCounting();
       const control::MpcSummary sum = mpc.solve(in, nullptr);
+      toggleCounting();
       ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       iters += sum.iterations;
       accepted += sum.accepted_steps;
