@@ -8,7 +8,7 @@ Solve times on a shared 2-core VM move by 1.5-2x from one hour to the next
 with the machine (issue #14: IPOPT's unchanged N = 5 p50 262.5 -> 390.2 ms
 between two runs), which hides a 10 % change of the code. The count of
 instructions does not depend on the machine's load: two runs of the same
-binary give the same count to a few parts in a million. holdfast_bench
+binary (ddcf52c, 2026-12-22) gave the same counts to the instruction. holdfast_bench
 switches callgrind's collection on only around each replayed solve
 (CALLGRIND_TOGGLE_COLLECT; the closed-loop run that records the states is
 not counted), and this script runs each benchmark in its own valgrind
