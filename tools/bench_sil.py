@@ -13,7 +13,8 @@ Runs, with the built binaries:
   * lockstep `holdfast sil --no-plot --json` three times (nominal LBMPC, 60 s),
     and three times with --pin off (the services unpinned, as before);
   * `holdfast sil --realtime --duration 60` with normal scheduling and with
-    --rt-priority 20 (when allowed), and once with PID;
+    --rt-priority 20 (when allowed), each with LBMPC and with PID (no solve:
+    what the solve adds to the latency's tail under the same scheduling);
 and writes the `sil` section of bench/results.md: the lockstep floor (the
 bare bus plus the in-process compute), Holdfast against it, and Holdfast's
 state -> actuator latency as a ratio of the bare bus's.
@@ -141,15 +142,22 @@ def main():
             figures["realtime, %s: deadline misses" % name] = d["deadline_misses"]
             figures["realtime, %s: late commands" % name] = d["dds"]["late_commands"]
             figures["realtime, %s: latency p99 / bare bus p99" % name] = d["latency_ms_p99"] / (lat["p99_us"] / 1000)
+            if d.get("solve_ms_p99") is not None:
+                figures["realtime, %s: LBMPC solve p50 / p99 [ms]" % name] = "%.3f / %.3f" % (
+                    d["solve_ms_p50"], d["solve_ms_p99"])
             absolute = 1.0 if prio else 1.5
             figures["realtime, %s: target latency p99 [ms] (%.1f, or 1.5 x the bare bus where it is above)" % (name, absolute)] = \
                 1.5 * lat["p99_us"] / 1000 if lat["p99_us"] / 1000 > absolute else absolute
+            # The same scheduling with the PID law: no solve on the path.
+            pid, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--controller", "pid"] + args)
+            figures["realtime, PID (no solve), %s: latency p50 [ms]" % name] = pid["latency_ms_p50"]
+            figures["realtime, PID (no solve), %s: latency p99 [ms]" % name] = pid["latency_ms_p99"]
+            figures["realtime, PID (no solve), %s: latency p99 / bare bus p99" % name] = \
+                pid["latency_ms_p99"] / (lat["p99_us"] / 1000)
+            figures["realtime, %s: latency p99, LBMPC - PID [ms]" % name] = d["latency_ms_p99"] - pid["latency_ms_p99"]
         d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--pin", "off"])
         figures["realtime, normal scheduling, --pin off (before): latency p50 [ms]"] = d["latency_ms_p50"]
         figures["realtime, normal scheduling, --pin off (before): latency p99 [ms]"] = d["latency_ms_p99"]
-        d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--controller", "pid"])
-        figures["realtime, PID (no solve), normal scheduling: latency p50 [ms]"] = d["latency_ms_p50"]
-        figures["realtime, PID (no solve), normal scheduling: latency p99 [ms]"] = d["latency_ms_p99"]
     out = os.path.join(tempfile.gettempdir(), "holdfast-bench-sil.json")
     with open(out, "w") as f:
         json.dump(figures, f)
