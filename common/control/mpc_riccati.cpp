@@ -175,24 +175,29 @@ struct Sweeps {
         h(i, j) = v * inv(j);
       }
     }
-    *gain = -f;
+    // The right-hand side transposed: gain's rows are its columns, each
+    // contiguous, so that the row operations below vectorise (the row of a
+    // column-major 6 x nz matrix is strided). The same operations on each
+    // entry, in the same order: the same values (issue #14).
+    TZU gt = -f.transpose();
     *feed = -g;
     for (int i = 0; i < n; ++i) {  // L y = rhs
       for (int k = 0; k < i; ++k) {
-        gain->row(i) -= h(i, k) * gain->row(k);
+        gt.col(i) -= h(i, k) * gt.col(k);
         (*feed)(i) -= h(i, k) * (*feed)(k);
       }
-      gain->row(i) *= inv(i);
+      gt.col(i) *= inv(i);
       (*feed)(i) *= inv(i);
     }
     for (int i = n - 1; i >= 0; --i) {  // L^T x = y
       for (int k = i + 1; k < n; ++k) {
-        gain->row(i) -= h(k, i) * gain->row(k);
+        gt.col(i) -= h(k, i) * gt.col(k);
         (*feed)(i) -= h(k, i) * (*feed)(k);
       }
-      gain->row(i) *= inv(i);
+      gt.col(i) *= inv(i);
       (*feed)(i) *= inv(i);
     }
+    *gain = gt.transpose();
     return true;
   }
 
@@ -678,6 +683,21 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
         if (std::abs(cost_change) < function_tolerance) {
           cost = 0.5 * new_sq;
           termination = "CONVERGENCE (cost change)";
+          break;
+        }
+        if (iterations + 1 == max_iterations) {
+          // The last iteration: TinySolver linearises here for the next
+          // iteration's step and for its gradient test, and then stops at
+          // the cap. The plan and its cost (the trial's residuals, the ones
+          // the linearisation recomputes from the record) are final; the
+          // linearisation is not made. Only the termination's name can
+          // differ: NO_CONVERGENCE where TinySolver would find the last step
+          // to land within the gradient tolerance (1e-10) of a stationary
+          // point. In the N = 5 replay 41 % of the solves stop at the cap
+          // (issue #14).
+          cost = 0.5 * new_sq;
+          if (cost < cost_threshold) termination = "CONVERGENCE (cost)";
+          ++iterations;  // as the loop's own end leaves it
           break;
         }
         if (!update(Shared::Pass::kFromRecord)) break;

@@ -74,6 +74,44 @@ INSTANTIATE_TEST_SUITE_P(Horizons, RiccatiStep,
                                   (i.param.substeps > 1 ? "_substeps" + std::to_string(i.param.substeps) : "");
                          });
 
+// At the iteration cap the Riccati solver does not linearise at the last
+// accepted plan (TinySolver does, and then stops: issue #14). The plan, the
+// cost, the iterations and the termination stay TinySolver's.
+TEST(RiccatiStep, StopsAtTheIterationCapWithTinySolversPlan) {
+  config::RunOverrides o = testing::overrides("lbmpc", "1,1,1,0,0,0", 1.0);
+  const config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+  const control::ControllerOptions co = config::controllerOptions(lc.merged);
+  testing::TransientProblem p = testing::transientProblem(co, 5);
+  int exercised = 0;
+  int accepted_before = -1;
+  for (int cap = 7; cap <= 20; ++cap) {  // its first seven steps are refused
+    control::MpcOptions mo = co.mpc;
+    mo.max_iterations = cap;
+    control::MpcSummary sum[2];
+    std::vector<double> plan[2];
+    for (int b = 0; b < 2; ++b) {
+      mo.backend = b == 0 ? control::SolverBackend::kTiny : control::SolverBackend::kRiccati;
+      control::Mpc mpc(co.model, 6, mo);
+      mpc.setPlan(p.warm);
+      sum[b] = mpc.solve(p.in, nullptr);
+      plan[b] = mpc.plan();
+      ASSERT_TRUE(sum[b].usable) << "cap " << cap << ", backend " << b;
+    }
+    ASSERT_STREQ(sum[1].termination, "NO_CONVERGENCE") << "cap " << cap << ": the case must reach the cap";
+    EXPECT_STREQ(sum[1].termination, sum[0].termination) << "cap " << cap;
+    EXPECT_EQ(sum[1].iterations, sum[0].iterations) << "cap " << cap;
+    EXPECT_NEAR(sum[1].cost, sum[0].cost, 1e-7 * (1.0 + sum[0].cost)) << "cap " << cap;
+    double worst = 0.0;
+    for (size_t i = 0; i < plan[0].size(); ++i) worst = std::max(worst, std::abs(plan[1][i] - plan[0][i]));
+    EXPECT_LT(worst, 1e-6) << "cap " << cap << ": largest difference of a planned thrust, N";
+    // The cap's last step was accepted (one more than with a cap one lower):
+    // the case skips the linearisation.
+    if (accepted_before >= 0 && sum[1].accepted_steps == accepted_before + 1) ++exercised;
+    accepted_before = sum[1].accepted_steps;
+  }
+  EXPECT_GE(exercised, 5) << "caps whose last step was accepted";
+}
+
 TEST(RiccatiStep, AnAbortEndsTheSolveUnusable) {
   config::RunOverrides o = testing::overrides("lbmpc", "1,1,1,0,0,0", 1.0);
   const config::LoadedConfig lc = config::loadForRun(testing::sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
