@@ -95,7 +95,7 @@ struct Sweeps {
         TU h;
         TUZ f;
         VU gl;
-        undampedStageModel(q, k, a, b, wb, mu, &h, &f, &gl);
+        undampedStageModel(q, k, a, b, wb, mu, &h, &f, &gl, true);  // for step() only
         q.h_last = h;
         q.f_last = f;
         q.g_last = gl;
@@ -203,19 +203,27 @@ struct Sweeps {
 
   // Stage k's damped step problem in its move, given the cost-to-go (p, pv)
   // of z_{k+1}: Hessian h = R0 + B^T P B + damping, cross term f = B^T P A,
-  // gradient g = g_s + B^T pv. Both steps build it the same way.
+  // gradient g = g_s + B^T pv. Both steps build it the same way; with
+  // `lower` only h's lower triangle and diagonal (all that solveStage's
+  // Cholesky factorisation reads: 21 of its 36 entries, the same values).
   static void stageModel(const Mpc::Riccati& q, int k, const TZ& a, const TZ& p, const VZ& pv, TU* h, TUZ* f,
-                         VU* g) {
+                         VU* g, bool lower) {
     const TZU b = q.b[static_cast<size_t>(k)];
-    undampedStageModel(q, k, a, b, TZU(p.lazyProduct(b)), pv, h, f, g);
+    undampedStageModel(q, k, a, b, TZU(p.lazyProduct(b)), pv, h, f, g, lower);
     h->diagonal() += q.damping.segment(k * q.n, q.n);
   }
   // The same without the damping, from pb = P B (the Gramian has it).
   static void undampedStageModel(const Mpc::Riccati& q, int k, const TZ& a, const TZU& b, const TZU& pb, const VZ& pv,
-                                 TU* h, TUZ* f, VU* g) {
+                                 TU* h, TUZ* f, VU* g, bool lower) {
     const size_t sk = static_cast<size_t>(k);
     *h = q.r0[sk];
-    *h += b.transpose().lazyProduct(pb);
+    if (lower) {
+      for (int j = 0; j < q.n; ++j) {
+        for (int i = j; i < q.n; ++i) (*h)(i, j) += b.col(i).dot(pb.col(j));
+      }
+    } else {
+      *h += b.transpose().lazyProduct(pb);
+    }
     *f = transposeTimesA(q, pb, a);
     *g = q.gs[sk] + b.transpose().lazyProduct(pv);
   }
@@ -239,7 +247,7 @@ struct Sweeps {
         f = q.f_last;
         g = q.g_last;
       } else {
-        stageModel(q, k, a, p, pv, &h, &f, &g);
+        stageModel(q, k, a, p, pv, &h, &f, &g, true);
       }
       TUZ gain;
       VU feed;
@@ -277,7 +285,7 @@ struct Sweeps {
         TU h;
         TUZ f;
         VU g;
-        stageModel(q, k, a, p, pv, &h, &f, &g);
+        stageModel(q, k, a, p, pv, &h, &f, &g, false);
         q.hs[sk] = h;
         q.fs[sk] = f;
         q.gks[sk] = g;

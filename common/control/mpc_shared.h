@@ -127,6 +127,7 @@ struct Mpc::Riccati {
   VecZ mu_end;           // the start of every backward sweep until the next linearisation
   // The last stage's damping-free terms at the plan, from the Gramian (whose
   // W_N is the sweeps' P_N): H less the damping, B^T P A, g, A^T P A, A^T pv.
+  // Only h_last's lower triangle and diagonal are set (step() reads no more).
   MatN h_last;
   MatNZ f_last;
   VecN g_last;
