@@ -14,7 +14,9 @@ Runs, with the built binaries:
     and three times with --pin off (the services unpinned, as before);
   * `holdfast sil --realtime --duration 60` with normal scheduling and with
     --rt-priority 20 (when allowed), each with LBMPC and with PID (no solve:
-    what the solve adds to the latency's tail under the same scheduling);
+    what the solve adds to the latency's tail under the same scheduling), in
+    three rounds of bare bus, LBMPC and PID (HOLDFAST_BENCH_SIL_ROUNDS), each
+    round's p99 against its own bare bus, the verdict on the median;
 and writes the `sil` section of bench/results.md: the lockstep floor (the
 bare bus plus the in-process compute), Holdfast against it, and Holdfast's
 state -> actuator latency as a ratio of the bare bus's.
@@ -32,6 +34,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench_bus  # noqa: E402
 
 STEPS = 3000  # 60 s at 50 Hz, as the sil runs
+# Rounds of the real-time cases (HOLDFAST_BENCH_SIL_ROUNDS; at least 1).
+ROUNDS = max(1, int(os.environ.get("HOLDFAST_BENCH_SIL_ROUNDS", "3")))
+
+
+def median(values):
+    v = sorted(values)
+    n = len(v)
+    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
 
 
 def sil(bin_dir, runs, args):
@@ -119,42 +129,67 @@ def main():
             figures["lockstep, --pin off (before), run %d: realtime_factor" % (i + 1)] = v
         figures["lockstep: mean realtime_factor, --pin auto / --pin off"] = sum(rtf) / sum(off)
 
-        # Real time: the bare bus and Holdfast, normal scheduling and SCHED_FIFO.
+        # Real time: the bare bus and Holdfast, normal scheduling and SCHED_FIFO,
+        # in ROUNDS rounds of (bare bus, LBMPC, PID): a p99 of 3000 samples
+        # moved by 1.4 ms between two runs an hour apart on this VM (issue
+        # #14), so one run decides nothing. Each round's LBMPC p99 is taken
+        # against its own bare bus; the verdict is on the median round.
         cases = [("normal scheduling", 0, [])]
         if rt:
             cases.append(("SCHED_FIFO 20", 20, ["--rt-priority", "20"]))
+        figures["realtime: rounds per scheduling (bare bus, LBMPC, PID)"] = ROUNDS
         for name, prio, args in cases:
-            # The bare bus's best p99 of unpinned and pinned as sil pins.
-            tries = [bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio)]
-            if pins:
-                tries.append(bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio, cpus=pins))
-                figures["bare bus: realtime, %s: latency p99 [ms], unpinned / pinned" % name] = "%.3f / %.3f" % (
-                    tries[0]["state->actuator"]["p99_us"] / 1000, tries[1]["state->actuator"]["p99_us"] / 1000)
-            b = min(tries, key=lambda t: t["state->actuator"]["p99_us"])
-            lat = b["state->actuator"]
-            figures["bare bus: realtime, %s: latency p50 [ms]" % name] = lat["p50_us"] / 1000
-            figures["bare bus: realtime, %s: latency p99 [ms]" % name] = lat["p99_us"] / 1000
-            figures["bare bus: realtime, %s: unanswered states" % name] = b["unanswered"]
-            hops(figures, "bare bus: realtime, %s" % name, b)
-            d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60"] + args)
-            figures["realtime, %s: latency p50 [ms]" % name] = d["latency_ms_p50"]
-            figures["realtime, %s: latency p99 [ms]" % name] = d["latency_ms_p99"]
-            figures["realtime, %s: deadline misses" % name] = d["deadline_misses"]
-            figures["realtime, %s: late commands" % name] = d["dds"]["late_commands"]
-            figures["realtime, %s: latency p99 / bare bus p99" % name] = d["latency_ms_p99"] / (lat["p99_us"] / 1000)
-            if d.get("solve_ms_p99") is not None:
-                figures["realtime, %s: LBMPC solve p50 / p99 [ms]" % name] = "%.3f / %.3f" % (
-                    d["solve_ms_p50"], d["solve_ms_p99"])
             absolute = 1.0 if prio else 1.5
-            figures["realtime, %s: target latency p99 [ms] (%.1f, or 1.5 x the bare bus where it is above)" % (name, absolute)] = \
-                1.5 * lat["p99_us"] / 1000 if lat["p99_us"] / 1000 > absolute else absolute
-            # The same scheduling with the PID law: no solve on the path.
-            pid, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--controller", "pid"] + args)
-            figures["realtime, PID (no solve), %s: latency p50 [ms]" % name] = pid["latency_ms_p50"]
-            figures["realtime, PID (no solve), %s: latency p99 [ms]" % name] = pid["latency_ms_p99"]
-            figures["realtime, PID (no solve), %s: latency p99 / bare bus p99" % name] = \
-                pid["latency_ms_p99"] / (lat["p99_us"] / 1000)
-            figures["realtime, %s: latency p99, LBMPC - PID [ms]" % name] = d["latency_ms_p99"] - pid["latency_ms_p99"]
+            per = {"bare": [], "lbmpc": [], "pid": [], "ratio": [], "pid_ratio": [], "target": [], "solve": []}
+            for r in range(ROUNDS):
+                # The bare bus's best p99 of unpinned and pinned as sil pins.
+                tries = [bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio)]
+                if pins:
+                    tries.append(bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio, cpus=pins))
+                b = min(tries, key=lambda t: t["state->actuator"]["p99_us"])
+                lat = b["state->actuator"]
+                bare_p99 = lat["p99_us"] / 1000
+                if r == 0:
+                    if pins:
+                        figures["bare bus: realtime, %s: latency p99 [ms], unpinned / pinned (round 1)" % name] = \
+                            "%.3f / %.3f" % (tries[0]["state->actuator"]["p99_us"] / 1000,
+                                             tries[1]["state->actuator"]["p99_us"] / 1000)
+                    figures["bare bus: realtime, %s: latency p50 [ms] (round 1)" % name] = lat["p50_us"] / 1000
+                    hops(figures, "bare bus: realtime, %s (round 1)" % name, b)
+                figures["bare bus: realtime, %s, round %d: unanswered states" % (name, r + 1)] = b["unanswered"]
+                d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60"] + args)
+                pid, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--controller", "pid"] + args)
+                per["bare"].append(bare_p99)
+                per["lbmpc"].append(d["latency_ms_p99"])
+                per["pid"].append(pid["latency_ms_p99"])
+                per["ratio"].append(d["latency_ms_p99"] / bare_p99)
+                per["pid_ratio"].append(pid["latency_ms_p99"] / bare_p99)
+                per["target"].append(1.5 * bare_p99 if bare_p99 > absolute else absolute)
+                if d.get("solve_ms_p99") is not None:
+                    per["solve"].append(d["solve_ms_p99"])
+                figures["realtime, %s, round %d: p99 [ms], bare bus / LBMPC / PID (no solve)" % (name, r + 1)] = \
+                    "%.3f / %.3f / %.3f" % (bare_p99, d["latency_ms_p99"], pid["latency_ms_p99"])
+                figures["realtime, %s, round %d: LBMPC p99 / bare bus p99" % (name, r + 1)] = per["ratio"][-1]
+                figures["realtime, %s, round %d: LBMPC p50 [ms], deadline misses, late commands" % (name, r + 1)] = \
+                    "%.3f, %d, %d" % (d["latency_ms_p50"], d["deadline_misses"], d["dds"]["late_commands"])
+                if d.get("solve_ms_p99") is not None:
+                    figures["realtime, %s, round %d: LBMPC solve p50 / p99 [ms]" % (name, r + 1)] = "%.3f / %.3f" % (
+                        d["solve_ms_p50"], d["solve_ms_p99"])
+            med = {k: median(v) for k, v in per.items() if v}
+            m = "median of %d rounds" % ROUNDS
+            figures["bare bus: realtime, %s: latency p99 [ms], %s" % (name, m)] = med["bare"]
+            figures["realtime, %s: latency p99 [ms], %s" % (name, m)] = med["lbmpc"]
+            figures["realtime, PID (no solve), %s: latency p99 [ms], %s" % (name, m)] = med["pid"]
+            figures["realtime, %s: latency p99 / bare bus p99, %s of the ratio" % (name, m)] = med["ratio"]
+            figures["realtime, PID (no solve), %s: latency p99 / bare bus p99, %s of the ratio" % (name, m)] = \
+                med["pid_ratio"]
+            figures["realtime, %s: latency p99, LBMPC - PID [ms], %s" % (name, m)] = med["lbmpc"] - med["pid"]
+            figures["realtime, %s: target latency p99 [ms] (%.1f, or 1.5 x the bare bus where it is above), %s" % (
+                name, absolute, m)] = med["target"]
+            met = sum(1 for lb, t in zip(per["lbmpc"], per["target"]) if lb <= t)
+            figures["realtime, %s: rounds within their target" % name] = "%d of %d" % (met, ROUNDS)
+            figures["realtime, %s: target met (median over the rounds of LBMPC p99 - its round's target <= 0)" % name] = \
+                "yes" if median([lb - t for lb, t in zip(per["lbmpc"], per["target"])]) <= 0 else "no"
         d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--pin", "off"])
         figures["realtime, normal scheduling, --pin off (before): latency p50 [ms]"] = d["latency_ms_p50"]
         figures["realtime, normal scheduling, --pin off (before): latency p99 [ms]"] = d["latency_ms_p99"]
@@ -170,7 +205,9 @@ def main():
             "actuator command and status) with no compute, each answer written from the listener callback; the "
             "sender's steady clock travels in sim_time_s, so each hop's latency is measured where it arrives. The "
             "lockstep floor is 0.02 s over the bare bus's best step plus the in-process compute per step. The lockstep runs "
-            "alternate with the bare bus's: three rounds of a bare bus run, a pinned one and a Holdfast run.")
+            "alternate with the bare bus's: three rounds of a bare bus run, a pinned one and a Holdfast run. The real-time "
+            "cases run in rounds too, each a bare bus run (the better p99 of unpinned and pinned as sil pins), LBMPC and "
+            "PID; each round's LBMPC p99 is taken against its own bare bus, and the verdict is the median round's.")
     subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"), os.path.join(root, "bench", "results.md"),
                     "sil", "Distributed SIL: speed and latency against the bare bus (tools/holdfast bench sil)", out, note],
                    check=True)
