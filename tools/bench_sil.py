@@ -34,8 +34,18 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import bench_bus  # noqa: E402
 
 STEPS = 3000  # 60 s at 50 Hz, as the sil runs
-# Rounds of the real-time cases (HOLDFAST_BENCH_SIL_ROUNDS; at least 1).
-ROUNDS = max(1, int(os.environ.get("HOLDFAST_BENCH_SIL_ROUNDS", "3")))
+
+
+def rounds_from_environment():
+    """Rounds of the real-time cases: HOLDFAST_BENCH_SIL_ROUNDS, 3 when unset."""
+    text = os.environ.get("HOLDFAST_BENCH_SIL_ROUNDS", "3")
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise SystemExit("bench_sil.py: HOLDFAST_BENCH_SIL_ROUNDS must be a whole number of at least 1, not %r" % text)
+    return n
 
 
 def median(values):
@@ -80,6 +90,7 @@ def hops(figures, prefix, d):
 
 def main():
     root, bin_dir = sys.argv[1], sys.argv[2]
+    rt_rounds = rounds_from_environment()  # before any run: a bad value costs nothing
     profiles = os.path.join(root, "deploy", "dds", "sil.xml")
     rt = os.geteuid() == 0
     figures = {}
@@ -130,18 +141,19 @@ def main():
         figures["lockstep: mean realtime_factor, --pin auto / --pin off"] = sum(rtf) / sum(off)
 
         # Real time: the bare bus and Holdfast, normal scheduling and SCHED_FIFO,
-        # in ROUNDS rounds of (bare bus, LBMPC, PID): a p99 of 3000 samples
+        # in `rt_rounds` rounds of (bare bus, LBMPC, PID): a p99 of 3000 samples
         # moved by 1.4 ms between two runs an hour apart on this VM (issue
         # #14), so one run decides nothing. Each round's LBMPC p99 is taken
-        # against its own bare bus; the verdict is on the median round.
+        # against its own bare bus; the verdict is on the median over the
+        # rounds of LBMPC p99 - that round's target.
         cases = [("normal scheduling", 0, [])]
         if rt:
             cases.append(("SCHED_FIFO 20", 20, ["--rt-priority", "20"]))
-        figures["realtime: rounds per scheduling (bare bus, LBMPC, PID)"] = ROUNDS
+        figures["realtime: rounds per scheduling (bare bus, LBMPC, PID)"] = rt_rounds
         for name, prio, args in cases:
             absolute = 1.0 if prio else 1.5
-            per = {"bare": [], "lbmpc": [], "pid": [], "ratio": [], "pid_ratio": [], "target": [], "solve": []}
-            for r in range(ROUNDS):
+            per = {"bare": [], "lbmpc": [], "pid": [], "ratio": [], "pid_ratio": [], "target": []}
+            for r in range(rt_rounds):
                 # The bare bus's best p99 of unpinned and pinned as sil pins.
                 tries = [bench_bus.bare_bus(bin_dir, profiles, "realtime", STEPS, prio)]
                 if pins:
@@ -165,8 +177,6 @@ def main():
                 per["ratio"].append(d["latency_ms_p99"] / bare_p99)
                 per["pid_ratio"].append(pid["latency_ms_p99"] / bare_p99)
                 per["target"].append(1.5 * bare_p99 if bare_p99 > absolute else absolute)
-                if d.get("solve_ms_p99") is not None:
-                    per["solve"].append(d["solve_ms_p99"])
                 figures["realtime, %s, round %d: p99 [ms], bare bus / LBMPC / PID (no solve)" % (name, r + 1)] = \
                     "%.3f / %.3f / %.3f" % (bare_p99, d["latency_ms_p99"], pid["latency_ms_p99"])
                 figures["realtime, %s, round %d: LBMPC p99 / bare bus p99" % (name, r + 1)] = per["ratio"][-1]
@@ -175,8 +185,8 @@ def main():
                 if d.get("solve_ms_p99") is not None:
                     figures["realtime, %s, round %d: LBMPC solve p50 / p99 [ms]" % (name, r + 1)] = "%.3f / %.3f" % (
                         d["solve_ms_p50"], d["solve_ms_p99"])
-            med = {k: median(v) for k, v in per.items() if v}
-            m = "median of %d rounds" % ROUNDS
+            med = {k: median(v) for k, v in per.items()}
+            m = "median of %d rounds" % rt_rounds
             figures["bare bus: realtime, %s: latency p99 [ms], %s" % (name, m)] = med["bare"]
             figures["realtime, %s: latency p99 [ms], %s" % (name, m)] = med["lbmpc"]
             figures["realtime, PID (no solve), %s: latency p99 [ms], %s" % (name, m)] = med["pid"]
@@ -187,7 +197,7 @@ def main():
             figures["realtime, %s: target latency p99 [ms] (%.1f, or 1.5 x the bare bus where it is above), %s" % (
                 name, absolute, m)] = med["target"]
             met = sum(1 for lb, t in zip(per["lbmpc"], per["target"]) if lb <= t)
-            figures["realtime, %s: rounds within their target" % name] = "%d of %d" % (met, ROUNDS)
+            figures["realtime, %s: rounds within their target" % name] = "%d of %d" % (met, rt_rounds)
             figures["realtime, %s: target met (median over the rounds of LBMPC p99 - its round's target <= 0)" % name] = \
                 "yes" if median([lb - t for lb, t in zip(per["lbmpc"], per["target"])]) <= 0 else "no"
         d, _ = sil(bin_dir, runs, ["--realtime", "--duration", "60", "--pin", "off"])

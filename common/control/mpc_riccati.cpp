@@ -701,8 +701,8 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
           // linearisation is not made. Only the termination's name can
           // differ: NO_CONVERGENCE where TinySolver would find the last step
           // to land within the gradient tolerance (1e-10) of a stationary
-          // point. In the N = 5 replay 41 % of the solves stop at the cap
-          // (issue #14).
+          // point. 407 of the 1,000 solves of BM_LbmpcSolveWarm/5 (its closed
+          // loop and its replay) stop at the cap (issue #14).
           cost = 0.5 * new_sq;
           if (cost < cost_threshold) termination = "CONVERGENCE (cost)";
           ++iterations;  // as the loop's own end leaves it
