@@ -25,6 +25,7 @@ usage: bench_sil.py ROOT BIN_DIR
 """
 import json
 import os
+from statistics import median
 import subprocess
 import sys
 import tempfile
@@ -46,12 +47,6 @@ def rounds_from_environment():
     if n < 1:
         raise SystemExit("bench_sil.py: HOLDFAST_BENCH_SIL_ROUNDS must be a whole number of at least 1, not %r" % text)
     return n
-
-
-def median(values):
-    v = sorted(values)
-    n = len(v)
-    return v[n // 2] if n % 2 else 0.5 * (v[n // 2 - 1] + v[n // 2])
 
 
 def sil(bin_dir, runs, args):
