@@ -25,10 +25,23 @@ import bench_bus
 import domainlock
 
 
+def no_data_sharing(text):
+    """qos.xml with data sharing off for every endpoint: the logger's samples
+    go by the shared-memory transport, as before issue #14 turned it on for
+    the real-time writers and the real-time logger."""
+    return text.replace("<data_sharing><kind>AUTOMATIC</kind></data_sharing>", "<data_sharing><kind>OFF</kind></data_sharing>")
+
+
+def transport_profiles(root, tmp):
+    return bench_bus.variant_profiles(root, tmp, "dds-no-data-sharing", no_data_sharing)
+
+
 def best_effort_profiles(root, tmp):
     """deploy/dds as it was before issue #14: best-effort realtime writers
-    (whose samples Fast DDS 2.9.1 sends over UDP on loopback)."""
+    (whose samples Fast DDS 2.9.1 sends over UDP on loopback), data sharing
+    off."""
     def edit(text):
+        text = no_data_sharing(text)
         i = text.index('<data_writer profile_name="realtime">')
         j = text.index("</data_writer>", i)
         return text[:i] + text[i:j].replace("<kind>RELIABLE</kind>", "<kind>BEST_EFFORT</kind>") + text[j:]
@@ -40,7 +53,7 @@ def logger_bench(root, bin_dir, tmp, rate, seconds, profiles=None, label=""):
     domain, lock = domainlock.reserve()  # held until the bench's processes are gone
     # A stem of its own per case: the logger rolls over to flood-N.1.lcm,
     # flood-N.2.lcm, ... after --max-mb, and `log info` reads the whole set.
-    stem = "flood-%d%s" % (rate, "-before" if label else "")
+    stem = "flood-%d%s" % (rate, "-" + "".join(c for c in label if c.isalnum())[:32] if label else "")
     log = os.path.join(tmp, stem + ".lcm")
     logger = subprocess.Popen([os.path.join(bin_dir, "holdfast-logger"), "--config",
                                os.path.join(root, "deploy", "config", "sasuv6.pbtxt"), "--domain", str(domain),
@@ -125,19 +138,24 @@ def main():
         # The baseline, in the same run: the writers as they were.
         figures.update(logger_bench(root, bin_dir, tmp, rates[-1], seconds, best_effort_profiles(root, tmp),
                                     ", before (best-effort writers)"))
+        figures.update(logger_bench(root, bin_dir, tmp, rates[-1], seconds, transport_profiles(root, tmp),
+                                    ", shared-memory transport (data sharing off)"))
         for rate in rates:
             figures.update(logger_bench(root, bin_dir, tmp, rate, seconds))
         figures.update(replay_bench(bin_dir, tmp))
     out = os.path.join(tempfile.gettempdir(), "holdfast-bench-telemetry.json")
     with open(out, "w") as f:
         json.dump(figures, f)
-    note = ("Logger: one holdfast-logger process (real-time mode, as at sea: best-effort readers with a 1000-sample history, profile logger_realtime; "
+    note = ("Logger: one holdfast-logger process (real-time mode, as at sea: best-effort readers with a 4096-sample history, profile logger_realtime; "
             "it drains every 20 ms, not woken per sample) and holdfast_bench_flood, one process with one thread, "
             "publishing vehicle_state, disturbance, thrust_command (the realtime writer profile) and controller_status "
-            "(lockstep profile, with a 30-value warm start) in equal shares, over Fast DDS 2.9.1 shared memory, after "
+            "(status_realtime, the controller's real-time profile, with a 30-value warm start) in equal shares, by Fast DDS "
+            "2.9.1 data sharing (the writers' pools in /dev/shm; before issue #14's data-sharing change, the shared-memory "
+            "transport), after "
             "1 s for discovery to settle; when the publisher cannot reach the rate, the duration grows and the rate it "
-            "reached is shown. 'Before' is the same case with the realtime writers best effort, as they were before "
-            "issue #14 (their samples went by UDP on loopback). Losses are "
+            "reached is shown. 'Before' is the same case with the realtime writers best effort and data sharing off, as "
+            "they were before issue #14 (their samples went by UDP on loopback); 'shared-memory transport' is the same "
+            "case with data sharing off and the writers as shipped (issue #14 before its data-sharing change). Losses are "
             "counted from the log (published minus logged) and, separately, by the logger itself. Replay: a 60 s "
             "lockstep LBMPC SIL log (nominal scenario) replayed with the recorded configuration; the loop figure is "
             "the controller's work only, the whole-command figure includes process start and reading the log.")

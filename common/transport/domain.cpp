@@ -31,8 +31,13 @@ int tryLock(int domain) {
   return fd;
 }
 
+// Fast DDS 2.9.1's shared-memory transport (fastrtps_*: segments, ports and
+// their semaphores) and data-sharing delivery (fast_datasharing_<guid>: a
+// writer's pool or a reader's notification segment, named after the
+// endpoint, so a killed process's are never reused and would pile up).
 bool isFastDdsFile(const std::string& name) {
-  return name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0;
+  return name.rfind("fastrtps_", 0) == 0 || name.rfind("sem.fastrtps_", 0) == 0 ||
+         name.rfind("fast_datasharing_", 0) == 0;
 }
 
 // The base names of the files in `dir` that some process has open or mapped.

@@ -93,6 +93,12 @@ class StaleShm : public ::testing::Test {
 TEST_F(StaleShm, OnlyFilesNoProcessUsesAreRemoved) {
   touch("fastrtps_deadbeefdeadbeef", 1000);  // a killed participant's segment
   touch("fastrtps_deadbeefdeadbeef_el");
+  // A killed writer's data-sharing pool (deploy/dds/qos.xml: the logger's
+  // real-time topics), and a live one's.
+  touch("fast_datasharing_01.0f.78.fd.c1.20.74.a8.05.00.00.00_0.0.8.3", 500);
+  const std::string live_pool = touch("fast_datasharing_01.0f.78.fd.c1.20.74.a8.05.00.00.00_0.0.7.3");
+  const int pool_fd = ::open(live_pool.c_str(), O_RDONLY);
+  ASSERT_GE(pool_fd, 0);
   const std::string open_one = touch("fastrtps_0000000000000001");  // held open here
   const int fd = ::open(open_one.c_str(), O_RDONLY);
   ASSERT_GE(fd, 0);
@@ -114,12 +120,15 @@ TEST_F(StaleShm, OnlyFilesNoProcessUsesAreRemoved) {
   ::kill(child, SIGKILL);
   ::waitpid(child, nullptr, 0);
   ::close(fd);
+  ::close(pool_fd);
   EXPECT_TRUE(r.error.empty()) << r.error;
   EXPECT_TRUE(has(r.removed, "fastrtps_deadbeefdeadbeef"));
   EXPECT_TRUE(has(r.removed, "fastrtps_deadbeefdeadbeef_el"));
-  EXPECT_EQ(r.removed.size(), 2u);
-  EXPECT_EQ(r.bytes, 1100);
-  EXPECT_EQ(r.kept_in_use, 2);
+  EXPECT_TRUE(has(r.removed, "fast_datasharing_01.0f.78.fd.c1.20.74.a8.05.00.00.00_0.0.8.3"));
+  EXPECT_EQ(r.removed.size(), 3u);
+  EXPECT_EQ(r.bytes, 1600);
+  EXPECT_EQ(r.kept_in_use, 3);
+  EXPECT_TRUE(std::filesystem::exists(live_pool));
   EXPECT_TRUE(std::filesystem::exists(open_one));
   EXPECT_TRUE(std::filesystem::exists(mapped));
   EXPECT_TRUE(std::filesystem::exists(dir_.file("unrelated_file")));
