@@ -25,23 +25,28 @@ import bench_bus
 import domainlock
 
 
-def no_data_sharing(text):
-    """qos.xml with data sharing off for every endpoint: the logger's samples
-    go by the shared-memory transport, as before issue #14 turned it on for
-    the real-time writers and the real-time logger."""
-    return text.replace("<data_sharing><kind>AUTOMATIC</kind></data_sharing>", "<data_sharing><kind>OFF</kind></data_sharing>")
+def reliable_status(text):
+    """qos.xml with the logger's real-time status readers reliable and
+    transient-local, as the "logger" profile it used for them until issue
+    #14 made them best effort."""
+    i = text.index('<data_reader profile_name="logger_status_realtime">')
+    j = text.index("</data_reader>", i)
+    block = (text[i:j].replace("<kind>BEST_EFFORT</kind>", "<kind>RELIABLE</kind>")
+             .replace("<kind>VOLATILE</kind>", "<kind>TRANSIENT_LOCAL</kind>")
+             .replace("</qos>", "</qos>\n      <times><heartbeatResponseDelay><nanosec>0</nanosec></heartbeatResponseDelay></times>"))
+    return text[:i] + block + text[j:]
 
 
-def transport_profiles(root, tmp):
-    return bench_bus.variant_profiles(root, tmp, "dds-no-data-sharing", no_data_sharing)
+def reliable_status_profiles(root, tmp):
+    return bench_bus.variant_profiles(root, tmp, "dds-reliable-status", reliable_status)
 
 
 def best_effort_profiles(root, tmp):
     """deploy/dds as it was before issue #14: best-effort realtime writers
-    (whose samples Fast DDS 2.9.1 sends over UDP on loopback), data sharing
-    off."""
+    (whose samples Fast DDS 2.9.1 sends over UDP on loopback), the statuses
+    read reliably."""
     def edit(text):
-        text = no_data_sharing(text)
+        text = reliable_status(text)
         i = text.index('<data_writer profile_name="realtime">')
         j = text.index("</data_writer>", i)
         return text[:i] + text[i:j].replace("<kind>RELIABLE</kind>", "<kind>BEST_EFFORT</kind>") + text[j:]
@@ -138,24 +143,24 @@ def main():
         # The baseline, in the same run: the writers as they were.
         figures.update(logger_bench(root, bin_dir, tmp, rates[-1], seconds, best_effort_profiles(root, tmp),
                                     ", before (best-effort writers)"))
-        figures.update(logger_bench(root, bin_dir, tmp, rates[-1], seconds, transport_profiles(root, tmp),
-                                    ", shared-memory transport (data sharing off)"))
+        figures.update(logger_bench(root, bin_dir, tmp, rates[-1], seconds, reliable_status_profiles(root, tmp),
+                                    ", statuses read reliably (as until the last change)"))
         for rate in rates:
             figures.update(logger_bench(root, bin_dir, tmp, rate, seconds))
         figures.update(replay_bench(bin_dir, tmp))
     out = os.path.join(tempfile.gettempdir(), "holdfast-bench-telemetry.json")
     with open(out, "w") as f:
         json.dump(figures, f)
-    note = ("Logger: one holdfast-logger process (real-time mode, as at sea: best-effort readers with a 4096-sample history, profile logger_realtime; "
+    note = ("Logger: one holdfast-logger process (real-time mode, as at sea: best-effort readers with a 1000-sample history, profile logger_realtime; "
             "it drains every 20 ms, not woken per sample) and holdfast_bench_flood, one process with one thread, "
             "publishing vehicle_state, disturbance, thrust_command (the realtime writer profile) and controller_status "
-            "(status_realtime, the controller's real-time profile, with a 30-value warm start) in equal shares, by Fast DDS "
-            "2.9.1 data sharing (the writers' pools in /dev/shm; before issue #14's data-sharing change, the shared-memory "
-            "transport), after "
+            "(lockstep profile, with a 30-value warm start) in equal shares, over Fast DDS 2.9.1 shared memory, after "
             "1 s for discovery to settle; when the publisher cannot reach the rate, the duration grows and the rate it "
-            "reached is shown. 'Before' is the same case with the realtime writers best effort and data sharing off, as "
-            "they were before issue #14 (their samples went by UDP on loopback); 'shared-memory transport' is the same "
-            "case with data sharing off and the writers as shipped (issue #14 before its data-sharing change). Losses are "
+            "reached is shown. The logger reads controller_status with logger_status_realtime (best effort, 1000 deep). "
+            "'Before' is the same case with the realtime writers best effort and the statuses read reliably, as before "
+            "issue #14 (their samples went by UDP on loopback); 'statuses read reliably' is the shipped profiles with "
+            "only logger_status_realtime reliable and transient-local, as the logger read them until issue #14's last "
+            "logger change. Losses are "
             "counted from the log (published minus logged) and, separately, by the logger itself. Replay: a 60 s "
             "lockstep LBMPC SIL log (nominal scenario) replayed with the recorded configuration; the loop figure is "
             "the controller's work only, the whole-command figure includes process start and reading the log.")

@@ -53,14 +53,13 @@
     <data_writer profile_name="sensors">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
-        <resourceLimitsQos><extra_samples>4200</extra_samples></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>1</sec></lease_duration><announcement_period><nanosec>250000000</nanosec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
         <initialHeartbeatDelay><nanosec>1000000</nanosec></initialHeartbeatDelay>
@@ -96,14 +95,13 @@
     <data_writer profile_name="status_realtime">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
-        <resourceLimitsQos><extra_samples>4200</extra_samples></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>TRANSIENT_LOCAL</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
       <times>
         <initialHeartbeatDelay><nanosec>1000000</nanosec></initialHeartbeatDelay>
@@ -137,14 +135,13 @@
     <data_writer profile_name="realtime">
       <topic>
         <historyQos><kind>KEEP_LAST</kind><depth>1</depth></historyQos>
-        <resourceLimitsQos><extra_samples>4200</extra_samples></resourceLimitsQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
         <publishMode><kind>SYNCHRONOUS</kind></publishMode>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
       </qos>
     </data_writer>
     <data_reader profile_name="realtime">
@@ -164,28 +161,39 @@
          history, so that a moment's scheduling delay of the logger's
          listener does not overwrite samples it has not taken yet (with the
          realtime profile's depth 1 it lost 3 and 181 of 1,200,000 at
-         20,000 messages/s). Its samples come by data sharing (issue #14):
-         the writers of the topics it reads in real time (realtime, sensors,
-         status_realtime) are data-sharing AUTOMATIC, so this reader takes
-         them straight from the writer's pool in /dev/shm, where over the
-         shared-memory transport each sample was copied into a segment and
-         handed to the logger's receive thread (at 100,000 messages/s the
-         publisher reached only 80,430/s that way; with data sharing it
-         reaches 100,000/s for 60 s with none lost, bench/results.md). Every
-         other reader stays OFF, so the control loop is delivered as before,
-         by the transport, and lockstep is untouched. A writer's pool holds
-         its history plus extra_samples (4200), more than this reader's
-         4096: the logger drains every 20 ms, and a pool that wrapped under
-         it would overwrite samples it had not taken (without extra_samples:
-         62 % lost at 100,000/s). Best effort, so the pool never waits for
-         the logger either. -->
+         20,000 messages/s). -->
     <data_reader profile_name="logger_realtime">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
-        <resourceLimitsQos><max_samples>4096</max_samples><max_samples_per_instance>4096</max_samples_per_instance></resourceLimitsQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
       </topic>
       <qos>
-        <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+        <data_sharing><kind>OFF</kind></data_sharing>
+        <reliability><kind>BEST_EFFORT</kind></reliability>
+        <durability><kind>VOLATILE</kind></durability>
+        <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>
+      </qos>
+    </data_reader>
+
+    <!-- The logger's readers of controller_status and allocator_status in
+         real time (issue #14): best effort from the reliable
+         status_realtime writers, with logger_realtime's depth. Until issue
+         #14 the logger read them with the reliable "logger" profile in both
+         modes. At 100,000 messages/s offered, a quarter of them
+         controller_status, the publisher then reached only about 75,000/s
+         (both processes busy: 26 us of CPU a message between them, the
+         reliable writer's shared-memory buffer recovery the largest part);
+         with this profile 100,000/s, 9 us a message (bench/results.md,
+         telemetry, whose baseline is this profile made reliable again).
+         The writers stay reliable and transient-local for the monitors and
+         the link; on this host shared memory loses nothing a best-effort
+         reader keeps up with. What this reader gives up: a logger that
+         matches late does not get the writer's last 64 statuses. -->
+    <data_reader profile_name="logger_status_realtime">
+      <topic>
+        <historyQos><kind>KEEP_LAST</kind><depth>1000</depth></historyQos>
+      </topic>
+      <qos>
+        <data_sharing><kind>OFF</kind></data_sharing>
         <reliability><kind>BEST_EFFORT</kind></reliability>
         <durability><kind>VOLATILE</kind></durability>
         <liveliness><kind>AUTOMATIC</kind><lease_duration><sec>5</sec></lease_duration><announcement_period><sec>2</sec></announcement_period></liveliness>

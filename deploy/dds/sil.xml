@@ -29,12 +29,9 @@
     ride out a 300 ms stall at 25,000 messages/s (bench/results.md) without
     the transport dropping samples (Fast DDS warns "segment_size may be
     insufficient" when it has to). Data sharing
-    is off for the control loop: plain shared-memory transport, so a slow
-    reader can never hold a writer's buffers (and, measured in issue #14,
-    data sharing made the lockstep run no faster: 9.1-9.3x against
-    9.8-10.3x real time). It is on between the real-time writers and the
-    real-time logger only (qos.xml, logger_realtime): best effort from a
-    deep pool, it lets the logger keep up with 100,000 messages/s.
+    is off: plain shared-memory transport, so a slow reader can never hold
+    a writer's buffers (and, measured in issue #14, data sharing made the
+    lockstep run no faster: 9.1-9.3x against 9.8-10.3x real time).
   * Liveliness is automatic with a 1 s lease, so readers notice a dead writer.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">

@@ -232,6 +232,7 @@ std::unique_ptr<transport::Participant> makeParticipant(const std::string& servi
 
 std::string controlProfile(const CommonOptions& o) { return o.realtime ? "realtime" : "lockstep"; }
 std::string loggerProfile(const CommonOptions& o) { return o.realtime ? "logger_realtime" : "logger"; }
+std::string loggerStatusProfile(const CommonOptions& o) { return o.realtime ? "logger_status_realtime" : "logger"; }
 std::string statusProfile(const CommonOptions& o) { return o.realtime ? "status_realtime" : "lockstep"; }
 
 void announceReady(const std::string& service) {

@@ -89,6 +89,9 @@ std::string loggerProfile(const CommonOptions& o);
 // The controller's and allocator's status: reliable in both modes; in real
 // time with the relaxed liveliness of deploy/dds/qos.xml (issue #13).
 std::string statusProfile(const CommonOptions& o);
+// The logger's readers of those statuses: "logger" in lockstep,
+// "logger_status_realtime" in real time (qos.xml says why they differ).
+std::string loggerStatusProfile(const CommonOptions& o);
 
 void announceReady(const std::string& service);
 void announceStats(const std::string& service, const std::string& json);

@@ -64,8 +64,9 @@ int runLogger(const LoggerNodeOptions& o) {
     channels.push_back(subscribe<msg::Setpoint, tel::Setpoint>(*participant, t::kSetpoint, "setpoint", &notifier, &keep));
     channels.push_back(subscribe<msg::ThrustCommand, tel::ThrustCommand>(*participant, t::kThrustCommand, qos, &notifier, &keep));
     channels.push_back(subscribe<msg::ActuatorCommand, tel::ActuatorCommand>(*participant, t::kActuatorCommand, qos, &notifier, &keep));
-    channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, qos, &notifier, &keep));
-    channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, qos, &notifier, &keep));
+    const std::string status_qos = loggerStatusProfile(o.common);
+    channels.push_back(subscribe<msg::ControllerStatus, tel::ControllerStatus>(*participant, t::kControllerStatus, status_qos, &notifier, &keep));
+    channels.push_back(subscribe<msg::AllocatorStatus, tel::AllocatorStatus>(*participant, t::kAllocatorStatus, status_qos, &notifier, &keep));
     // Issue #11: the sensors, the sync marker and the estimate.
     channels.push_back(subscribe<msg::NavigationState, tel::NavigationState>(*participant, t::kNavigationState, qos, &notifier, &keep));
     channels.push_back(subscribe<msg::Imu, tel::Imu>(*participant, t::kImu, qos, &notifier, &keep));

@@ -183,11 +183,12 @@ void send(fdds::DataWriter* w, T* s, long long step) {
 }
 
 struct Profiles {
-  std::string control, status, logger;
+  std::string control, status, logger, logger_status;
   explicit Profiles(bool realtime)
       : control(realtime ? "realtime" : "lockstep"),
         status(realtime ? "status_realtime" : "lockstep"),
-        logger(realtime ? "logger_realtime" : "logger") {}
+        logger(realtime ? "logger_realtime" : "logger"),
+        logger_status(realtime ? "logger_status_realtime" : "logger") {}
 };
 
 // Which sensor samples a step carries, as in a realistic-sensor sil run
@@ -417,13 +418,14 @@ int main(int argc, char** argv) {
       // recorder), taken and dropped.
       const bool logger = role == "logger";
       const std::string data = logger ? q.logger : (realtime ? "realtime" : "logger");
+      const std::string status = logger ? q.logger_status : "logger";  // as services/cli/recorder.cpp
       bus.reader<VehicleStatePubSubType, VehicleState>(t::kVehicleState, data, [](const VehicleState&) {});
       bus.reader<DisturbancePubSubType, Disturbance>(t::kDisturbance, data, [](const Disturbance&) {});
       bus.reader<ThrustCommandPubSubType, ThrustCommand>(t::kThrustCommand, data, [](const ThrustCommand&) {});
       bus.reader<ActuatorCommandPubSubType, ActuatorCommand>(t::kActuatorCommand, data, [](const ActuatorCommand&) {});
       bus.reader<NavigationStatePubSubType, NavigationState>(t::kNavigationState, data, [](const NavigationState&) {});
-      bus.reader<ControllerStatusPubSubType, ControllerStatus>(t::kControllerStatus, "logger", [](const ControllerStatus&) {});
-      bus.reader<AllocatorStatusPubSubType, AllocatorStatus>(t::kAllocatorStatus, "logger", [](const AllocatorStatus&) {});
+      bus.reader<ControllerStatusPubSubType, ControllerStatus>(t::kControllerStatus, status, [](const ControllerStatus&) {});
+      bus.reader<AllocatorStatusPubSubType, AllocatorStatus>(t::kAllocatorStatus, status, [](const AllocatorStatus&) {});
       if (logger) {
         bus.reader<ImuPubSubType, Imu>(t::kImu, data, [](const Imu&) {});
         bus.reader<AttitudePubSubType, Attitude>(t::kAttitude, data, [](const Attitude&) {});

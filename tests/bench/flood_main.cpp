@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   auto state = p.writer<msg::VehicleState>(t::kVehicleState, "realtime");
   auto dist = p.writer<msg::Disturbance>(t::kDisturbance, "realtime");
   auto cmd = p.writer<msg::ThrustCommand>(t::kThrustCommand, "realtime");
-  auto status = p.writer<msg::ControllerStatus>(t::kControllerStatus, "status_realtime");
+  auto status = p.writer<msg::ControllerStatus>(t::kControllerStatus, "lockstep");
   for (int i = 0; i < 500 && (state->matchedReaders() < 1 || dist->matchedReaders() < 1 || cmd->matchedReaders() < 1 ||
                               status->matchedReaders() < 1); ++i) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -93,8 +93,8 @@ class StaleShm : public ::testing::Test {
 TEST_F(StaleShm, OnlyFilesNoProcessUsesAreRemoved) {
   touch("fastrtps_deadbeefdeadbeef", 1000);  // a killed participant's segment
   touch("fastrtps_deadbeefdeadbeef_el");
-  // A killed writer's data-sharing pool (deploy/dds/qos.xml: the logger's
-  // real-time topics), and a live one's.
+  // A killed writer's data-sharing pool (profiles with data sharing on, as
+  // bench sil's data-sharing bare bus), and a live one's.
   touch("fast_datasharing_01.0f.78.fd.c1.20.74.a8.05.00.00.00_0.0.8.3", 500);
   const std::string live_pool = touch("fast_datasharing_01.0f.78.fd.c1.20.74.a8.05.00.00.00_0.0.7.3");
   const int pool_fd = ::open(live_pool.c_str(), O_RDONLY);
