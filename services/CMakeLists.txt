@@ -51,13 +51,15 @@ endforeach()
 add_library(holdfast_channels STATIC common/log_channel.cpp)
 target_link_libraries(holdfast_channels PUBLIC holdfast_service holdfast_telemetry PRIVATE holdfast_warnings)
 target_link_libraries(holdfast_logger PRIVATE holdfast_channels holdfast_telemetry)
-# The version recorded in every log.
-execute_process(COMMAND git -C ${PROJECT_SOURCE_DIR} describe --always --dirty
-                OUTPUT_VARIABLE HOLDFAST_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT HOLDFAST_GIT)
-  set(HOLDFAST_GIT "unknown")
-endif()
-target_compile_definitions(holdfast_channels PRIVATE HOLDFAST_VERSION="${PROJECT_VERSION}+${HOLDFAST_GIT}")
+# The version recorded in every log, taken at every build (version.cmake).
+set(HOLDFAST_VERSION_HEADER ${CMAKE_BINARY_DIR}/gen/version/holdfast_version.h)
+add_custom_target(holdfast_version_header
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DVERSION=${PROJECT_VERSION} -DOUT=${HOLDFAST_VERSION_HEADER}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/common/version.cmake
+  BYPRODUCTS ${HOLDFAST_VERSION_HEADER}
+  VERBATIM)
+add_dependencies(holdfast_channels holdfast_version_header)
+target_include_directories(holdfast_channels PRIVATE ${CMAKE_BINARY_DIR}/gen/version)
 
 # holdfast-station (issue #13): web console and Foxglove bridge, Boost.Beast
 # (header-only, Debian's libboost-dev). Beast is heavy to compile: it is in

@@ -382,10 +382,22 @@ int intoController(const ReplayFlags& f, const LogData& d, const NavigatorReplay
   // from the controller state the log recorded there, and the seams are
   // checked: the state the chunk before ended in must be the recorded one.
   int jobs = f.jobs > 0 ? f.jobs : (recorded ? static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency()))) : 1);
+  // The chunks are cut for equal work, not equal steps: the transient's
+  // solves take many more iterations than the hold's, so the first of two
+  // equal halves took the longest. A step's work is taken as its recorded
+  // iterations plus two (the rest of a step, in iterations' worth), so the
+  // cuts, and with them the result, do not depend on the machine.
+  std::vector<double> work(keys.size() + 1, 0.0);  // work[i]: before keys[i]
+  for (size_t i = 0; i < keys.size(); ++i) {
+    const auto st = d.steps->statuses().find(keys[i]);
+    work[i + 1] = work[i] + 2.0 + (st == d.steps->statuses().end() ? 0.0 : std::max(0, st->second.iterations()));
+  }
   std::vector<size_t> cuts{0};
   std::vector<std::optional<control::Controller::Snapshot>> starts{std::nullopt};
   for (int j = 1; j < jobs; ++j) {
-    for (size_t i = std::max(cuts.back() + 1, keys.size() * static_cast<size_t>(j) / static_cast<size_t>(jobs)); i < keys.size(); ++i) {
+    const double share = work.back() * j / jobs;
+    const size_t even = static_cast<size_t>(std::lower_bound(work.begin(), work.end(), share) - work.begin());
+    for (size_t i = std::max(cuts.back() + 1, even); i < keys.size(); ++i) {
       if (auto s = recordedSnapshot(d, co, keys[i], plan_size, optimizer); s && keys[i - 1] == keys[i] - 1) {
         cuts.push_back(i);
         starts.push_back(std::move(s));

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "common/config/setup.h"
+#include "holdfast_version.h"  // generated at build time: services/common/version.cmake
 
 namespace holdfast::service {
 

@@ -85,6 +85,16 @@ TEST_F(LogCli, InfoListsChannelsCountsRunAndASoundTail) {
   EXPECT_EQ(number(j.output, "logger_dropped"), 0);
   EXPECT_NEAR(number(j.output, "simulated_s"), 10.0, 1e-9);
   EXPECT_NE(j.output.find("\"closed\":true"), std::string::npos) << j.output;
+  // The version names the commit the binaries were built from, whatever
+  // commit the build directory was configured at (it is taken at every
+  // build: services/common/version.cmake).
+  const auto head = runCommand("git -C " + testing::sourcePath("") + " describe --always 2>/dev/null", false);
+  std::string commit = head.output.substr(0, head.output.find('\n'));
+  if (head.exit_code != 0 || commit.empty()) commit = "unknown";  // not a git checkout
+  const size_t v = r.output.find(", Holdfast ");
+  ASSERT_NE(v, std::string::npos) << r.output;
+  const std::string version = r.output.substr(v + 11, r.output.find(')', v) - v - 11);
+  EXPECT_EQ(version.substr(version.find('+') + 1, commit.size()), commit) << version;
 }
 
 TEST_F(LogCli, ExportWritesEveryEventAsCsvAndJsonLines) {
