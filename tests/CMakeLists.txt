@@ -118,7 +118,8 @@ add_dependencies(holdfast_log_cli_test holdfast_cli holdfast_plant holdfast_dist
 find_package(benchmark REQUIRED)
 add_executable(holdfast_bench bench/control_bench.cpp)
 target_link_libraries(holdfast_bench PRIVATE holdfast_sim benchmark::benchmark holdfast_warnings)
-target_compile_definitions(holdfast_bench PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(holdfast_bench PRIVATE HOLDFAST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                  HOLDFAST_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}")
 # `tools/holdfast bench instructions` counts the instructions of the replays'
 # solves under callgrind (Debian valgrind): the solver benchmarks switch its
 # collection on around each solve (a few no-op instructions outside valgrind).

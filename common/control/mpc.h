@@ -89,6 +89,13 @@ struct MpcOptions {
   // 85a677c, IPOPT peer, cost within 1 % on 99.6 % of the N = 5 solves and
   // 78.9 % at N = 20, against 100 % and 93.2 % with 2 (docs/controllers.md).
   int qp_passes = 2;
+  // kRiccatiQp: each step's first active set also holds the moves the last
+  // step's set ended holding at a bound that they are still at (the same
+  // solve's previous step; the first step starts from the gradient's alone).
+  // Measured (callgrind, BM_LbmpcSolveQpWarm, issue #14): mean iterations
+  // 7.64 -> 6.95 at N = 5 and 18.35 -> 16.49 at N = 20, mean cost lower at
+  // both. false: the gradient's set at every step (tests compare the two).
+  bool qp_warm_working_set = true;
   // The thrusters' first-order response in the prediction (issue #11): the
   // thrust over stage k is the mean of the lagged response to the commands,
   // v_k = a_k T_0 + sum_j c_kj u_j (linear in the plan). 0: thrust at once.

@@ -276,11 +276,17 @@ struct Sweeps {
     Mpc::Riccati& q = *qp;
     const int n = q.n, nh = q.nh;
     bool optimal = false;
+    // The stages after `from` are as the last pass left them (no move of
+    // theirs was fixed or freed): the sweep starts at `from`, from the
+    // cost-to-go it stored there. The same values as a full sweep.
+    int from = nh - 1;
     for (int pass = 0; pass < max_passes; ++pass) {
-      TZ p = q.w_end;
-      VZ pv = q.mu_end;
-      for (int k = nh - 1; k >= 0; --k) {
+      TZ p = from == nh - 1 ? TZ(q.w_end) : TZ(q.ps[static_cast<size_t>(from)]);
+      VZ pv = from == nh - 1 ? VZ(q.mu_end) : VZ(q.pvs[static_cast<size_t>(from)]);
+      for (int k = from; k >= 0; --k) {
         const size_t sk = static_cast<size_t>(k);
+        q.ps[sk] = p;
+        q.pvs[sk] = pv;
         const TZ a = q.a[sk];
         TU h;
         TUZ f;
@@ -326,6 +332,7 @@ struct Sweeps {
       // are held where they pull inward.
       VZ dz = VZ::Zero(q.nz);
       bool crossed = false, released = false;
+      int changed = 0;  // the last stage whose working set changes
       for (int k = 0; k < nh; ++k) {
         const size_t sk = static_cast<size_t>(k);
         const VU du = k == 0 ? VU(d0) : VU(TUZ(q.gain[sk]) * dz + VU(q.feed[sk]));
@@ -336,8 +343,8 @@ struct Sweeps {
             const int j = k * n + i;
             signed char& st = q.act[static_cast<size_t>(j)];
             if (st == 0) {
-              if (du(i) > q.dhi(j) + 1e-9) st = 1, crossed = true;
-              if (du(i) < q.dlo(j) - 1e-9) st = -1, crossed = true;
+              if (du(i) > q.dhi(j) + 1e-9) st = 1, crossed = true, changed = k;
+              if (du(i) < q.dlo(j) - 1e-9) st = -1, crossed = true, changed = k;
             } else if ((st == 1 && grad(i) > 0.0) || (st == -1 && grad(i) < 0.0)) {
               released = true;
             }
@@ -354,9 +361,10 @@ struct Sweeps {
         // Only when no move broke the box: release those held where they pull inward.
         for (int j = n; j < nh * n; ++j) {
           signed char& st = q.act[static_cast<size_t>(j)];
-          if ((st == 1 && q.qgrad(j) > 0.0) || (st == -1 && q.qgrad(j) < 0.0)) st = 0;
+          if ((st == 1 && q.qgrad(j) > 0.0) || (st == -1 && q.qgrad(j) < 0.0)) st = 0, changed = j / n;
         }
       }
+      from = changed;
     }
     q.optimal = optimal;
     if (!optimal) {
@@ -436,6 +444,8 @@ void Mpc::makeRiccati() {
   q.hs.assign(nh, MatN::Zero(n_, n_));
   q.fs.assign(nh, MatNZ::Zero(n_, q.nz));
   q.gks.assign(nh, VecN::Zero(n_));
+  q.ps.assign(nh, MatZ::Zero(q.nz, q.nz));
+  q.pvs.assign(nh, VecZ::Zero(q.nz));
   for (Eigen::VectorXd* v : {&q.lo, &q.hi, &q.dlo, &q.dhi, &q.qgrad}) v->setZero(p);
   q.act.assign(static_cast<size_t>(p), 0);
   q.qp0.h = SmallQp::Mat::Zero(n_, n_);
@@ -564,17 +574,23 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
   // Per iteration: the step's bounds from the plan (never excluding dx = 0,
   // which the warm start's feasibility makes true up to rounding), the
   // later stages' first active set (moves at a bound that the gradient
-  // pushes out of the box) and the first move's rows of (18).
-  const auto prepareStep = [&] {
+  // pushes out of the box and, after the first step, those the last step
+  // ended holding there: issue #14, fewer passes and iterations) and the
+  // first move's rows of (18).
+  const auto prepareStep = [&](bool warm) {
     for (Eigen::Index j = 0; j < q.x.size(); ++j) {
       q.dlo(j) = std::min(0.0, q.lo(j) - q.x(j));
       q.dhi(j) = std::max(0.0, q.hi(j) - q.x(j));
+      // A later move at a bound joins the first working set when the
+      // gradient pushes it out of the box or, with `warm`, when the last
+      // step's final set held it there (it is still at that bound).
+      const signed char was = warm ? q.act[static_cast<size_t>(j)] : 0;
       signed char st = 0;
       if (q.hi(j) - q.lo(j) <= 0.0) {
         st = 2;
-      } else if (j >= n && q.dhi(j) <= 1e-12 && q.grad(j) < 0.0) {
+      } else if (j >= n && q.dhi(j) <= 1e-12 && (q.grad(j) < 0.0 || was == 1)) {
         st = 1;
-      } else if (j >= n && q.dlo(j) >= -1e-12 && q.grad(j) > 0.0) {
+      } else if (j >= n && q.dlo(j) >= -1e-12 && (q.grad(j) > 0.0 || was == -1)) {
         st = -1;
       }
       q.act[static_cast<size_t>(j)] = st;
@@ -588,9 +604,9 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
       q.qp0.e[r] = std::max(0.0, c.a_dot_uomega - c.backoff - c.a_unit.dot(q.x.head(n)));
     }
   };
-  const auto step = [&](double* model) {
+  const auto step = [&](double* model, bool later) {
     if (!constrained) return dispatch(q, [&](auto k) { return decltype(k)::step(s, &q, model); });
-    prepareStep();
+    prepareStep(options_.qp_warm_working_set && later);
     return dispatch(q, [&](auto k) { return decltype(k)::constrainedStep(s, &q, model, options_.qp_passes); });
   };
   // The gradient test: with the box in the step, the gradient's components
@@ -653,7 +669,7 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
         q.damping(i) = u * std::min(std::max(s2 * q.diag(i), 1e-6), 1e32) / s2;
       }
       double model_change = 0.0;
-      bool solved = step(&model_change);
+      bool solved = step(&model_change, iterations > 1);
       if (constrained && solved && !(model_change > 0.0)) {
         // The step problem's optimum is dx = 0: a stationary point of the
         // constrained problem. A step whose active set did not settle is

@@ -148,6 +148,8 @@ struct Mpc::Riccati {
   std::vector<MatN> hs;
   std::vector<MatNZ> fs;
   std::vector<VecN> gks;
+  std::vector<MatZ> ps;  // per stage k, the cost-to-go of z_{k+1} that the last pass used
+  std::vector<VecZ> pvs;
   Eigen::VectorXd lo, hi, dlo, dhi, qgrad;
   std::vector<signed char> act;
   SmallQp qp0;

@@ -6,6 +6,9 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <string>
 
@@ -18,6 +21,7 @@
 #include "common/sim/metrics.h"
 #ifdef HOLDFAST_HAVE_IPOPT
 #include "tests/bench/ipopt_peer.h"
+#include "tests/support/runs.h"
 #endif
 #ifdef HOLDFAST_HAVE_CALLGRIND
 #include <valgrind/callgrind.h>
@@ -102,34 +106,18 @@ struct Replay {
         steps(trajectory(controller, horizon, duration)),
         o(config::controllerOptions(load(controller, horizon, duration, variant).merged)) {
     o.mpc.contraction = controller != "mpc";
-    law = o.law;
-    law.integral = controller != "lmpc";
-    lo = ThrustVec::Constant(o.s.cols(), -o.u_max);
-    hi = ThrustVec::Constant(o.s.cols(), o.u_max);
+    inputs = testing::mpcInputsAlong(steps, o, controller != "lmpc");
   }
   int thrusters() const { return static_cast<int>(o.s.cols()); }
   // Calls f(input, step) for every recorded state, in order.
   template <typename F>
   void each(F&& f) const {
-    control::SecondaryLaw sl(o.model, law);
-    for (const auto& s : steps) {
-      control::MpcInput in;
-      in.x0 = s.x;
-      in.eta_d = s.eta_d;
-      in.tau_e_body = Vec6::Zero();
-      in.u_omega = model::allocateBounded(o.s, sl.wrench(s.x, s.eta_d, Vec6::Zero()), lo, hi).u;
-      in.lower = lo;
-      in.upper = hi;
-      in.s = o.s;
-      f(in, s);
-      sl.integrate(s.x, s.eta_d, o.sample_period_s, false);
-    }
+    for (size_t i = 0; i < steps.size(); ++i) f(inputs[i], steps[i]);
   }
   double duration;
   const std::vector<sim::StepRecord>& steps;
   control::ControllerOptions o;
-  control::SecondaryLawOptions law;
-  ThrustVec lo, hi;
+  std::vector<control::MpcInput> inputs;
 };
 
 // Solve the MPC problem at each recorded state; warm: from the previous
@@ -196,6 +184,19 @@ void BM_IpoptPeer(benchmark::State& state) {
   qp_options.backend = control::SolverBackend::kRiccatiQp;
   std::vector<double> qp_ms, qp_cost_ratio, qp_shift;
   bench::IpoptPeer::Violation qp_worst;
+  // HOLDFAST_BENCH_IPOPT_CSV=FILE: one row a solve (both solvers' common
+  // costs, IPOPT's, iterations, terminations and times), for diagnosis.
+  std::FILE* csv = nullptr;
+  if (const char* path = std::getenv("HOLDFAST_BENCH_IPOPT_CSV")) {
+    csv = std::fopen(path, "w");
+    if (csv == nullptr) {
+      state.SkipWithError((std::string("cannot write HOLDFAST_BENCH_IPOPT_CSV ") + path).c_str());
+      return;
+    }
+    std::fprintf(csv, "solve,ours_cost,qp_cost,ipopt_cost,ours_iterations,ours_shift_n,ours_termination,ipopt_status,"
+                      "qp_iterations,qp_termination,ours_ms,qp_ms,ours_accepted\n");
+  }
+  int solve_index = 0;
   for (auto _ : state) {
     control::Mpc mpc(o.model, replay.thrusters(), o.mpc);
     control::Mpc qp(o.model, replay.thrusters(), qp_options);
@@ -210,9 +211,11 @@ void BM_IpoptPeer(benchmark::State& state) {
         qp.shiftWarmStart();
       }
       first = false;
+      control::MpcSummary qp_sum;
       {
         const auto t0 = Clock::now();
-        const control::MpcSummary sum = qp.solve(in, nullptr);
+        qp_sum = qp.solve(in, nullptr);
+        const control::MpcSummary& sum = qp_sum;
         qp_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         benchmark::DoNotOptimize(sum.cost);
         qp_shift.push_back(sum.feasibility_shift_n);
@@ -230,6 +233,12 @@ void BM_IpoptPeer(benchmark::State& state) {
       ipopt_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       benchmark::DoNotOptimize(sum.cost);
       ++statuses[r.status];
+      if (csv != nullptr) {
+        std::fprintf(csv, "%d,%.17g,%.17g,%.17g,%d,%.6g,%s,%s,%d,%s,%.6f,%.6f,%d\n", solve_index, peer.cost(in, mpc.plan()),
+                     peer.cost(in, qp.plan()), r.ok ? r.cost : std::nan(""), sum.iterations, sum.feasibility_shift_n, sum.termination,
+                     r.status.c_str(), qp_sum.iterations, qp_sum.termination, ours_ms.back(), qp_ms.back(), sum.accepted_steps);
+      }
+      ++solve_index;
       // Holdfast's plan whatever IPOPT did; the penalties' price is how far
       // solve() had to move the solution to make it feasible.
       shift.push_back(sum.feasibility_shift_n);
@@ -248,6 +257,7 @@ void BM_IpoptPeer(benchmark::State& state) {
       ipopt_worst_violation = std::max(ipopt_worst_violation, peer.violation(in, r.plan).worst());
     });
   }
+  if (csv != nullptr) std::fclose(csv);
   const double p50 = sim::percentile(ours_ms, 50), p99 = sim::percentile(ours_ms, 99);
   const double i50 = sim::percentile(ipopt_ms, 50), i99 = sim::percentile(ipopt_ms, 99);
   state.counters["p50_ms"] = p50;

@@ -159,6 +159,40 @@ TEST(ConstrainedStep, LeavesEveryPlanFeasibleWithoutRestoring) {
   EXPECT_LT(worst[1], 1e-9);
 }
 
+// The warm working set (each step's first active set also holds the moves
+// the last step ended holding at a bound): along the controller's own
+// transient (a closed loop's recorded states, each solve warm-started from
+// the last one's shifted plan, as the controller does) it must take fewer
+// iterations than the gradient's set alone and end no higher in cost.
+TEST(ConstrainedStep, TheWarmWorkingSetTakesFewerIterations) {
+  for (const int horizon : {5, 20}) {
+    const testing::ReplayedStates r = testing::replayedStates(horizon, 6.0);
+    long iterations[2] = {0, 0};
+    double cost[2] = {0.0, 0.0};
+    for (int w = 0; w < 2; ++w) {
+      control::MpcOptions mo = r.options.mpc;
+      mo.backend = control::SolverBackend::kRiccatiQp;
+      mo.qp_warm_working_set = w == 1;
+      control::Mpc mpc(r.options.model, 6, mo);
+      bool first = true;
+      for (const control::MpcInput& in : r.inputs) {
+        if (first) mpc.setWarmStart(in.u_omega);
+        else mpc.shiftWarmStart();
+        first = false;
+        const control::MpcSummary s = mpc.solve(in, nullptr);
+        ASSERT_TRUE(s.usable) << s.termination;
+        iterations[w] += s.iterations;
+        cost[w] += s.cost;
+      }
+    }
+    std::printf("N = %d, %zu solves: iterations %ld (gradient's set) / %ld (warm), mean cost %.6f / %.6f\n", horizon,
+                r.inputs.size(), iterations[0], iterations[1], cost[0] / static_cast<double>(r.inputs.size()),
+                cost[1] / static_cast<double>(r.inputs.size()));
+    EXPECT_LT(iterations[1], iterations[0]);
+    EXPECT_LE(cost[1], cost[0] * (1.0 + 1e-6));
+  }
+}
+
 // The closed loop a user sees (20 s, ideal and realistic) against the
 // penalty step's: the IAE to 1 %, the settling to a quarter of a second. It
 // is a different solution (a lower cost at every horizon, bench/results.md),

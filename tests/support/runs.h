@@ -59,6 +59,51 @@ inline LoopFigures closedLoopWithSolver(const std::string& solver, bool ideal, d
   return f;
 }
 
+// The MPC's inputs along a recorded closed loop: each step's state and
+// setpoint, the secondary law's thrust (18) with its integral carried along
+// the states (as the controller's law would), in the symmetric box
+// [-u_max, u_max] on every thruster, no disturbance estimate.
+inline std::vector<control::MpcInput> mpcInputsAlong(const std::vector<sim::StepRecord>& steps,
+                                                     const control::ControllerOptions& o, bool integral) {
+  control::SecondaryLawOptions law = o.law;
+  law.integral = integral;
+  control::SecondaryLaw sl(o.model, law);
+  const model::ThrustVec lo = model::ThrustVec::Constant(o.s.cols(), -o.u_max);
+  const model::ThrustVec hi = model::ThrustVec::Constant(o.s.cols(), o.u_max);
+  std::vector<control::MpcInput> out;
+  out.reserve(steps.size());
+  for (const auto& s : steps) {
+    control::MpcInput in;
+    in.x0 = s.x;
+    in.eta_d = s.eta_d;
+    in.tau_e_body = model::Vec6::Zero();
+    in.u_omega = model::allocateBounded(o.s, sl.wrench(s.x, s.eta_d, model::Vec6::Zero()), lo, hi).u;
+    in.lower = lo;
+    in.upper = hi;
+    in.s = o.s;
+    out.push_back(in);
+    sl.integrate(s.x, s.eta_d, o.sample_period_s, false);
+  }
+  return out;
+}
+
+// The LBMPC's own closed loop (nominal, ideal sensors and thrusters, no
+// deadline) at this horizon for `duration` s, as the solver's inputs.
+struct ReplayedStates {
+  control::ControllerOptions options;
+  std::vector<control::MpcInput> inputs;
+};
+inline ReplayedStates replayedStates(int horizon, double duration) {
+  config::RunOverrides o = overrides("lbmpc", "", duration);
+  o.initial.reset();  // the scenario's start
+  o.horizon = horizon;
+  const config::LoadedConfig lc = config::loadForRun(sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
+  ReplayedStates r;
+  r.options = config::controllerOptions(lc.merged);
+  r.inputs = mpcInputsAlong(sim::runClosedLoop(sim::makeRunSetup(lc.merged)).steps, r.options, true);
+  return r;
+}
+
 // One receding-horizon problem of the shipped vehicle in a transient: a
 // state away from the setpoint and moving, a disturbance, the secondary
 // law's thrust; and a warm start of N x 6 moves, some at the bounds.
