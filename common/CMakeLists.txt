@@ -75,6 +75,7 @@ target_link_libraries(holdfast_sim
 # The only code that includes Fast DDS headers.
 add_library(holdfast_transport STATIC
   transport/domain.cpp
+  transport/fastdds_log.cpp
   transport/security.cpp
   transport/transport.cpp)
 target_include_directories(holdfast_transport PUBLIC ${PROJECT_SOURCE_DIR})

@@ -34,7 +34,7 @@ holdfast_test(holdfast_control_test LABEL unit
   LIBS holdfast_config holdfast_control holdfast_sim)
 
 holdfast_test(holdfast_transport_test LABEL unit
-  SOURCES transport/domain_test.cpp transport/notifier_test.cpp
+  SOURCES transport/domain_test.cpp transport/notifier_test.cpp transport/fastdds_log_test.cpp
   LIBS holdfast_transport)
 
 # Real Fast DDS participants in one process: the QoS profiles' promises.

@@ -36,6 +36,7 @@
 #include <sstream>
 
 #include "common/transport/checked_type.h"
+#include "common/transport/fastdds_log.h"
 #include "common/transport/security.h"
 #include "idl/ActuatorCommandPubSubTypes.h"
 #include "idl/AllocatorStatusPubSubTypes.h"
@@ -281,11 +282,20 @@ namespace {
 
 // Fast DDS logs to stdout by default; stdout carries the services' READY and
 // STATS lines, so everything it says goes to stderr, warnings and worse only.
+// Drops what FastDdsLogFilter calls harmless (common/transport/fastdds_log.h).
+class FilteredConsumer final : public dds::StdoutErrConsumer {
+ public:
+  void Consume(const dds::Log::Entry& entry) override {
+    if (fastDdsLogFilter().suppress(entry.message)) return;
+    dds::StdoutErrConsumer::Consume(entry);
+  }
+};
+
 void routeFastDdsLog(bool warnings) {
   static std::once_flag once;
   std::call_once(once, [] {
     dds::Log::ClearConsumers();
-    auto consumer = std::make_unique<dds::StdoutErrConsumer>();
+    auto consumer = std::make_unique<FilteredConsumer>();
     consumer->stderr_threshold(dds::Log::Kind::Info);
     dds::Log::RegisterConsumer(std::move(consumer));
   });
@@ -446,6 +456,10 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
                          options_.participant_profile + "'");
   }
   qos.name(options_.name);
+  bool shm = qos.transport().use_builtin_transports;
+  for (const auto& t : qos.transport().user_transports) {
+    if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) shm = true;
+  }
   // Held from picking the id to creating the participant, and only when the
   // id is picked here (a profile's explicit id needs no lock).
   std::optional<ParticipantIdLock> id_lock;
@@ -460,10 +474,6 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
     ports.meta_unicast_offset = static_cast<int>(pp.offsetd1);
     ports.user_unicast_offset = static_cast<int>(pp.offsetd3);
     // Shared memory's port files matter only to a participant that uses it.
-    bool shm = qos.transport().use_builtin_transports;
-    for (const auto& t : qos.transport().user_transports) {
-      if (std::dynamic_pointer_cast<eprosima::fastdds::rtps::SharedMemTransportDescriptor>(t)) shm = true;
-    }
     qos.wire_protocol().participant_id = unusedParticipantId(options_.domain, ports, shm ? "/dev/shm" : "");
   }
   applyAddresses(&qos, options_);
@@ -472,6 +482,7 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
   // Only participant discovery goes to this listener; endpoint events stay
   // with each reader's and writer's own listener.
   dds::StatusMask none = dds::StatusMask::none();
+  if (shm) fastDdsLogFilter().expectShmTransport();  // its first send's warning is harmless
   impl_->participant = factory->create_participant(options_.domain, qos, &impl_->discovery, none);
   if (impl_->participant == nullptr) {
     throw TransportError("cannot create a DDS participant on domain " + std::to_string(options_.domain) +

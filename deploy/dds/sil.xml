@@ -28,7 +28,8 @@
     32 MiB [0.5 MiB] and receive queues of 8192 buffers [512] let the logger
     ride out a 300 ms stall at 25,000 messages/s (bench/results.md) without
     the transport dropping samples (Fast DDS warns "segment_size may be
-    insufficient" when it has to). Data sharing
+    insufficient" when it has to; its one such warning per participant at
+    the first send is harmless and filtered: docs/sil.md). Data sharing
     is off: plain shared-memory transport, so a slow reader can never hold
     a writer's buffers (and, measured in issue #14, data sharing made the
     lockstep run no faster: 9.1-9.3x against 9.8-10.3x real time).

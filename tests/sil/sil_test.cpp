@@ -67,6 +67,18 @@ TEST_P(Equality, LockstepSilEqualsSimAtEveryStep) {
   }
   EXPECT_LE(worst, 1e-9) << GetParam() << "\n" << r.json;
   EXPECT_EQ(number(r.json, "dropped_messages"), 0);
+  // Fast DDS's first-send warning of each shared-memory transport is
+  // harmless and filtered (common/transport/fastdds_log.h): no service's
+  // log may say its segment was too small.
+  int logs = 0;
+  for (const auto& e : std::filesystem::directory_iterator(r.dir)) {
+    if (e.path().extension() != ".log") continue;
+    ++logs;
+    std::ifstream in(e.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text.find("segment_size may be insufficient"), std::string::npos) << e.path() << ":\n" << text;
+  }
+  EXPECT_GE(logs, 6) << "the services' logs in " << r.dir;
   const std::string alloc = processJson(r.json, "holdfast-allocator");
   EXPECT_EQ(number(alloc, "timeouts"), 0) << alloc;
 }
