@@ -19,9 +19,9 @@
 #include "common/nav/eskf.h"
 #include "common/sim/closed_loop.h"
 #include "common/sim/metrics.h"
+#include "tests/support/runs.h"
 #ifdef HOLDFAST_HAVE_IPOPT
 #include "tests/bench/ipopt_peer.h"
-#include "tests/support/runs.h"
 #endif
 #ifdef HOLDFAST_HAVE_CALLGRIND
 #include <valgrind/callgrind.h>
