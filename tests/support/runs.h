@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/config/overrides.h"
+#include "common/config/setup.h"
 #include "common/control/secondary_law.h"
 #include "common/model/allocation.h"
 #include "common/sim/closed_loop.h"
