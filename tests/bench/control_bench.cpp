@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <map>
 #include <string>
 
@@ -190,8 +192,9 @@ void BM_IpoptPeer(benchmark::State& state) {
   if (const char* path = std::getenv("HOLDFAST_BENCH_IPOPT_CSV")) {
     csv = std::fopen(path, "w");
     if (csv == nullptr) {
-      state.SkipWithError((std::string("cannot write HOLDFAST_BENCH_IPOPT_CSV ") + path).c_str());
-      return;
+      // A bad path is the user's error: say so and stop (SkipWithError exits 0).
+      std::fprintf(stderr, "holdfast_bench: cannot write HOLDFAST_BENCH_IPOPT_CSV=%s: %s\n", path, std::strerror(errno));
+      std::exit(2);
     }
     std::fprintf(csv, "solve,ours_cost,qp_cost,ipopt_cost,ours_iterations,ours_shift_n,ours_termination,ipopt_status,"
                       "qp_iterations,qp_termination,ours_ms,qp_ms,ours_accepted\n");
