@@ -96,6 +96,29 @@ TEST(Lbmpc, PerAxisContractionDoesNotChatterWhereThePrintedFormDoes) {
   EXPECT_LT(*a.metrics.settle_time_s, *b.metrics.settle_time_s + 0.5);
 }
 
+TEST(Lbmpc, TheConvergedOptimumOfThePrintedInputWeightChattersNearRest) {
+  // Paper E18: at the printed Y = 1e-2 the exact optimum of the N = 5
+  // problem chatters near rest, with or without (18); the shipped solve is
+  // smooth only because it stops at 20 iterations. From Y = 0.3 on the
+  // converged optimum is smooth too. Same run as the test above.
+  const auto variation = [](const char* law, double y, int iterations) {
+    sim::RunSetup s = setupFor(overrides(law, "5,5,5,0,0,-1.5707963267948966", 10.0));
+    s.controller.mpc.input_weight = y;
+    s.controller.mpc.max_iterations = iterations;
+    const sim::RunResult r = sim::runClosedLoop(s);
+    EXPECT_TRUE(r.metrics.settle_time_s.has_value()) << law << " Y " << y << " at " << iterations;
+    return thrustVariationAfter(r, 3.0);
+  };
+  // Measured (docs/paper-errata.md E18): 53 N at the cap of 20, 250 N at 400;
+  // plain MPC, no (18), 221 N at 400; Y = 1 at 400: 45 N.
+  const double shipped = variation("lbmpc", 1e-2, 20);
+  const double converged = variation("lbmpc", 1e-2, 400);
+  EXPECT_LT(shipped, 100.0);
+  EXPECT_GT(converged, 200.0);
+  EXPECT_GT(variation("mpc", 1e-2, 400), 200.0);
+  EXPECT_LT(variation("lbmpc", 1.0, 400), 100.0);
+}
+
 TEST(Lbmpc, SettlesTheHeavyScenarioWithinTheThrustLimits) {
   config::RunOverrides o;
   o.controller = "lbmpc";
