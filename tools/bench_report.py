@@ -107,15 +107,22 @@ def solver_ratios(data):
     return head + "\n" + "\n".join(rows) + "\n"
 
 
+def peer_weight(variant, b):
+    """The Y column of an IPOPT peer row."""
+    y = fmt(b["input_weight"]) if "input_weight" in b else "?"
+    return y + (" (the default job's)" if variant else " (profile, ideal sensors)")
+
+
 def ipopt_peer(data):
     """BM_IpoptPeer/N as one row each: issue #14's goals beside the figures."""
     rows = []
     for b in data.get("benchmarks", []):
-        m = re.match(r"BM_IpoptPeer/(\d+)", b["name"])
+        m = re.match(r"BM_IpoptPeer(RealisticY)?/(\d+)", b["name"])
         if not m or "ipopt_p50_ms" not in b:
             continue
-        rows.append("| %s | %s / %s | %s / %s | %.0fx / %.0fx | %s / %s / %s | %s %% | %s | %s / %s | %d of %d | %d of %d |" % (
-            m.group(1), fmt(b["p50_ms"]), fmt(b["p99_ms"]), fmt(b["ipopt_p50_ms"]), fmt(b["ipopt_p99_ms"]),
+        rows.append("| %s | %s | %s / %s | %s / %s | %.0fx / %.0fx | %s / %s / %s | %s %% | %s | %s / %s | %d of %d | %d of %d |" % (
+            m.group(2), peer_weight(m.group(1), b), fmt(b["p50_ms"]), fmt(b["p99_ms"]), fmt(b["ipopt_p50_ms"]),
+            fmt(b["ipopt_p99_ms"]),
             b["ipopt_p50_ms"] / b["p50_ms"], b["ipopt_p99_ms"] / b["p99_ms"],
             fmt(b["cost_ratio_p50"]), fmt(b["cost_ratio_p99"]), fmt(b["cost_ratio_max"]), fmt(b["cost_within_1pct_pct"]),
             fmt(b["violation_max_n"]), fmt(b.get("feasibility_shift_p99_n", float("nan"))),
@@ -130,9 +137,12 @@ def ipopt_peer(data):
             "the controller's exact check (the secondary law is applied). Since issue #14 solve() moves its solution "
             "into the backed-off box and blends its first move toward u_omega until (18) holds, as it does the warm "
             "start; the penalties' price is then how far that moved a move (restoration shift, p99 / max).\n\n"
-            "| N | Holdfast p50 / p99 [ms] | IPOPT p50 / p99 [ms] | speed-up p50 / p99 | cost ratio p50 / p99 / max | "
+            "Y: the input weight of the NLP and of the closed loop that recorded the states; the profile's on ideal "
+            "sensors is the printed 1e-2, whose optimum chatters near rest (paper E18); the default job (realistic "
+            "sensors) runs at realistic_input_weight.\n\n"
+            "| N | Y | Holdfast p50 / p99 [ms] | IPOPT p50 / p99 [ms] | speed-up p50 / p99 | cost ratio p50 / p99 / max | "
             "cost within 1 % | worst violation [N] | restoration shift p99 / max [N] | first moves refused | IPOPT failed |\n"
-            "|---|---|---|---|---|---|---|---|---|---|")
+            "|---|---|---|---|---|---|---|---|---|---|---|")
     return head + "\n" + "\n".join(rows) + "\n"
 
 
@@ -152,19 +162,21 @@ def constrained_step(data):
             fmt(q["p50_ms"]), fmt(q["p99_ms"]), fmt(q["iters_mean"]), fmt(q["cost_mean"]),
             "" if target is None else "p99 <= %s ms" % fmt(target),
             "" if target is None else ("yes" if q["p99_ms"] <= target else "no")))
-    for n in (5, 20):
-        b = bench.get("BM_IpoptPeer/%d" % n)
+    peers = [(peer, horizon) for peer in ("BM_IpoptPeer", "BM_IpoptPeerRealisticY") for horizon in (5, 20)]
+    for name, n in peers:
+        b = bench.get("%s/%d" % (name, n))
         if not b or "qp_p50_ms" not in b:
             continue
-        rows.append("| IPOPT peer, N = %d: p50 / p99 [ms], speed-up over IPOPT p50 / p99 | %s / %s, %.0fx / %.0fx | %s / %s, %.0fx / %.0fx | >= 10x | %s |" % (
+        n = "%d%s" % (n, ", Y = %s" % fmt(b.get("input_weight", float("nan"))) if name.endswith("RealisticY") else "")
+        rows.append("| IPOPT peer, N = %s: p50 / p99 [ms], speed-up over IPOPT p50 / p99 | %s / %s, %.0fx / %.0fx | %s / %s, %.0fx / %.0fx | >= 10x | %s |" % (
             n, fmt(b["p50_ms"]), fmt(b["p99_ms"]), 1.0 / b["ceres_over_ipopt_p50"], 1.0 / b["ceres_over_ipopt_p99"],
             fmt(b["qp_p50_ms"]), fmt(b["qp_p99_ms"]), 1.0 / b["qp_over_ipopt_p50"], 1.0 / b["qp_over_ipopt_p99"],
             "yes" if min(1.0 / b["qp_over_ipopt_p50"], 1.0 / b["qp_over_ipopt_p99"]) >= 10 else "no"))
-        rows.append("| IPOPT peer, N = %d: cost ratio p50 / p99 / max, within 1 %% | %s / %s / %s, %s %% | %s / %s / %s, %s %% | within 1 %% | %s |" % (
+        rows.append("| IPOPT peer, N = %s: cost ratio p50 / p99 / max, within 1 %% | %s / %s / %s, %s %% | %s / %s / %s, %s %% | within 1 %% | %s |" % (
             n, fmt(b["cost_ratio_p50"]), fmt(b["cost_ratio_p99"]), fmt(b["cost_ratio_max"]), fmt(b["cost_within_1pct_pct"]),
             fmt(b["qp_cost_ratio_p50"]), fmt(b["qp_cost_ratio_p99"]), fmt(b["qp_cost_ratio_max"]),
             fmt(b["qp_cost_within_1pct_pct"]), "yes" if b["qp_cost_within_1pct_pct"] >= 100 else "no"))
-        rows.append("| IPOPT peer, N = %d: worst violation, restoring shift max [N] | %s, %s | %s, %s | < 1e-3 N | %s |" % (
+        rows.append("| IPOPT peer, N = %s: worst violation, restoring shift max [N] | %s, %s | %s, %s | < 1e-3 N | %s |" % (
             n, fmt(b["violation_max_n"]), fmt(b["feasibility_shift_max_n"]), fmt(b["qp_violation_max_n"]),
             fmt(b["qp_feasibility_shift_max_n"]), "yes" if b["qp_violation_max_n"] < 1e-3 else "no"))
     a, q = bench.get("BM_Sim60s"), bench.get("BM_Sim60sQp")

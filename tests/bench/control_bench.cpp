@@ -63,18 +63,25 @@ config::LoadedConfig load(const std::string& controller, int horizon, double dur
     if (mpc_extra.find("tiny") != std::string::npos) m->set_solver("tiny");
     if (mpc_extra.find("riccati") != std::string::npos) m->set_solver("riccati");
     if (mpc_extra.find("riccati_qp") != std::string::npos) m->set_solver("riccati_qp");
+    // The default job's input weight (it runs on realistic sensors) on the
+    // ideal states: paper E18, where the printed Y's optimum chatters.
+    if (mpc_extra.find("y=realistic") != std::string::npos) m->set_input_weight(m->realistic_input_weight());
     config::validate(lc);
   }
   return lc;
 }
 
-// The states of a closed loop run with the same controller (cached per key).
-const std::vector<sim::StepRecord>& trajectory(const std::string& controller, int horizon, double duration) {
+// The states of a closed loop run with the same controller (cached per key);
+// a variant that changes the cost ("y=realistic") runs its own closed loop,
+// the solver variants share the profile's.
+const std::vector<sim::StepRecord>& trajectory(const std::string& controller, int horizon, double duration,
+                                               const std::string& variant) {
   static std::map<std::string, std::vector<sim::StepRecord>> cache;
-  const std::string key = controller + "/" + std::to_string(horizon) + "/" + std::to_string(duration);
+  const std::string cost = variant.find("y=realistic") != std::string::npos ? "y=realistic" : "";
+  const std::string key = controller + "/" + std::to_string(horizon) + "/" + std::to_string(duration) + "/" + cost;
   auto it = cache.find(key);
   if (it == cache.end()) {
-    const sim::RunSetup setup = sim::makeRunSetup(load(controller, horizon, duration).merged);
+    const sim::RunSetup setup = sim::makeRunSetup(load(controller, horizon, duration, cost).merged);
     it = cache.emplace(key, sim::runClosedLoop(setup).steps).first;
   }
   return it->second;
@@ -105,7 +112,7 @@ void report(benchmark::State& state, std::vector<double> ms) {
 struct Replay {
   Replay(const std::string& controller, int horizon, const std::string& variant)
       : duration(horizon >= 20 ? 6.0 : 10.0),
-        steps(trajectory(controller, horizon, duration)),
+        steps(trajectory(controller, horizon, duration, variant)),
         o(config::controllerOptions(load(controller, horizon, duration, variant).merged)) {
     o.mpc.contraction = controller != "mpc";
     inputs = testing::mpcInputsAlong(steps, o, controller != "lmpc");
@@ -170,10 +177,11 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
 #ifdef HOLDFAST_HAVE_IPOPT
 // Issue #14's peer: IPOPT on the same NLP with the box and (18) as hard
 // constraints, from the same states and the same warm start (Holdfast's
-// shifted previous plan), in the same run. Holdfast is the shipped LBMPC.
-void BM_IpoptPeer(benchmark::State& state) {
+// shifted previous plan), in the same run. Holdfast is the shipped LBMPC;
+// `variant` as load()'s.
+void ipoptPeer(benchmark::State& state, const std::string& variant) {
   const int horizon = static_cast<int>(state.range(0));
-  const Replay replay("lbmpc", horizon, "");
+  const Replay replay("lbmpc", horizon, variant);
   const control::ControllerOptions& o = replay.o;
   std::vector<double> ours_ms, ipopt_ms, cost_ratio, ipopt_iterations, shift;
   bench::IpoptPeer::Violation worst;
@@ -304,8 +312,14 @@ void BM_IpoptPeer(benchmark::State& state) {
   state.counters["ipopt_violation_max_n"] = ipopt_worst_violation;
   state.counters["ipopt_failed"] = static_cast<double>(failed);
   state.counters["solves"] = static_cast<double>(ours_ms.size());
+  state.counters["input_weight"] = o.mpc.input_weight;
 }
+// The profile's NLP on ideal sensors (the printed Y), and the same with the
+// default job's Y (realistic_input_weight), states from its own closed loop.
+void BM_IpoptPeer(benchmark::State& state) { ipoptPeer(state, ""); }
+void BM_IpoptPeerRealisticY(benchmark::State& state) { ipoptPeer(state, "y=realistic"); }
 BENCHMARK(BM_IpoptPeer)->Arg(5)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IpoptPeerRealisticY)->Arg(5)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
 #endif
 
 void BM_LbmpcSolveWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, ""); }
@@ -338,7 +352,7 @@ BENCHMARK(BM_LbmpcSolveQpWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)
 void BM_PidStep(benchmark::State& state) {
   const control::ControllerOptions o = config::controllerOptions(load("pid", 5, 10).merged);
   control::Controller c(o);
-  const auto& steps = trajectory("pid", 5, 10.0);
+  const auto& steps = trajectory("pid", 5, 10.0, "");
   std::vector<double> ms;
   size_t k = 0;
   for (auto _ : state) {
