@@ -179,15 +179,18 @@ def constrained_step(data):
         rows.append("| IPOPT peer, N = %s: worst violation, restoring shift max [N] | %s, %s | %s, %s | < 1e-3 N | %s |" % (
             n, fmt(b["violation_max_n"]), fmt(b["feasibility_shift_max_n"]), fmt(b["qp_violation_max_n"]),
             fmt(b["qp_feasibility_shift_max_n"]), "yes" if b["qp_violation_max_n"] < 1e-3 else "no"))
-    a, q = bench.get("BM_Sim60s"), bench.get("BM_Sim60sQp")
+    # The default job's solver is the constrained step (realistic_solver);
+    # BM_Sim60sRiccati is the same job with the penalty step.
+    a, q = bench.get("BM_Sim60sRiccati"), bench.get("BM_Sim60s")
     if a and q:
         # Issue #14's 0.3 ms is the replay's (above); this row is beside it, not it.
-        rows.append("| the default job, 60 s sim: solve p99 [ms], times real time | %s, %s | %s, %s | | |" % (
+        rows.append("| the default job (its solver: riccati_qp), 60 s sim: solve p99 [ms], times real time | %s, %s | %s, %s | | |" % (
             fmt(a["solve_p99_ms"]), fmt(a["realtime_factor"]), fmt(q["solve_p99_ms"]), fmt(q["realtime_factor"])))
     if not rows:
         return ""
     head = ("\nThe constrained step (`solver: \"riccati_qp\"`: the box and (18) as linear constraints in every step; "
-            "an option, not the default: docs/controllers.md) beside the default (`riccati`), same run. The replays "
+            "the default job's solver, `realistic_solver`; with ideal sensors, at the printed Y, the default is "
+            "`riccati`: docs/controllers.md, paper E18) beside the penalty step (`riccati`), same run. The replays "
             "use the same states; in the IPOPT peer each solver has its own warm start and both are compared with "
             "the same IPOPT solutions; the 60 s sim is the default job (realistic sensors, T200 thrusters, their lag "
             "in the plan). The last column is for the constrained step.\n\n"

@@ -270,10 +270,11 @@ control::ControllerOptions controllerOptions(const Config& c) {
   o.mpc.max_solver_time_s = m.max_solver_time_s();
   o.mpc.function_tolerance = m.function_tolerance();
   o.mpc.normal_cholesky = m.linear_solver() == "dense_normal_cholesky";
-  o.mpc.backend = m.solver() == "problem"   ? control::SolverBackend::kProblem
-                  : m.solver() == "riccati" ? control::SolverBackend::kRiccati
-                  : m.solver() == "riccati_qp" ? control::SolverBackend::kRiccatiQp
-                                            : control::SolverBackend::kTiny;
+  const std::string& solver = realisticSensors(c) && m.has_realistic_solver() ? m.realistic_solver() : m.solver();
+  o.mpc.backend = solver == "problem"      ? control::SolverBackend::kProblem
+                  : solver == "riccati"    ? control::SolverBackend::kRiccati
+                  : solver == "riccati_qp" ? control::SolverBackend::kRiccatiQp
+                                           : control::SolverBackend::kTiny;
   o.mpc.initial_trust_region_radius = m.initial_trust_region_radius();
   o.deadline_s = m.deadline_s();
   if (m.model_thruster_lag() && !act.esc.empty()) o.mpc.thruster_time_constant_s = act.esc.front().time_constant_s;

@@ -197,10 +197,14 @@ void checkRelations(const LoadedConfig& lc) {
     }
   }
 
-  // The Riccati step solves the penalty formulation with analytic sensitivities only.
+  // The Riccati step solves the penalty formulation with analytic
+  // sensitivities only: the solver this run uses (realistic_solver with
+  // sensors "realistic", where it is set).
   const auto& mpc = c.control().mpc();
-  if (mpc.solver() == "riccati" || mpc.solver() == "riccati_qp") {
-    const std::string quoted = quoteValue(mpc.solver());
+  const bool realistic_solver = realisticSensors(c) && mpc.has_realistic_solver();
+  const std::string& solver = realistic_solver ? mpc.realistic_solver() : mpc.solver();
+  if (solver == "riccati" || solver == "riccati_qp") {
+    const std::string quoted = quoteValue(solver) + (realistic_solver ? " (realistic_solver, sensors \"realistic\")" : "");
     const auto* fpath = field(dc, "control");
     const auto* fmpc = field(Control::descriptor(), "mpc");
     const auto* dm = Mpc::descriptor();

@@ -371,12 +371,16 @@ BENCHMARK(BM_PidStep)->Unit(benchmark::kMicrosecond);
 
 // One full 60 s `sim` run of LBMPC, nominal, with the default 10 ms deadline:
 // the default job (realistic sensors, T200 thrusters and their lag in the
-// plan), with the shipped solver or (Qp) the constrained step.
+// plan), with the shipped solver (the constrained step, realistic_solver)
+// or (Riccati) the penalty step it replaced there.
 void sim60s(benchmark::State& state, const char* solver) {
   config::RunOverrides o;
   o.controller = "lbmpc";
   config::LoadedConfig lc = config::loadForRun(profile(), "", o);
-  if (solver != nullptr) lc.merged.mutable_control()->mutable_mpc()->set_solver(solver);
+  if (solver != nullptr) {
+    lc.merged.mutable_control()->mutable_mpc()->set_solver(solver);
+    lc.merged.mutable_control()->mutable_mpc()->clear_realistic_solver();
+  }
   const sim::RunSetup setup = sim::makeRunSetup(lc.merged);
   for (auto _ : state) {
     const sim::RunResult r = sim::runClosedLoop(setup);
@@ -386,9 +390,9 @@ void sim60s(benchmark::State& state, const char* solver) {
   }
 }
 void BM_Sim60s(benchmark::State& s) { sim60s(s, nullptr); }
-void BM_Sim60sQp(benchmark::State& s) { sim60s(s, "riccati_qp"); }
+void BM_Sim60sRiccati(benchmark::State& s) { sim60s(s, "riccati"); }
 BENCHMARK(BM_Sim60s)->Iterations(1)->Unit(benchmark::kSecond);
-BENCHMARK(BM_Sim60sQp)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_Sim60sRiccati)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

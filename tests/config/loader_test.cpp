@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "common/config/overrides.h"
 #include "common/config/setup.h"
 #include "tests/support/process.h"
 #include "tests/support/temp_dir.h"
@@ -132,6 +133,41 @@ TEST(Errors, BadChoice) {
   EXPECT_NE(e.find(p.path + ":2: control.controller = \"lqr\": must be one of pd|pid|mpc|lmpc|lbmpc"),
             std::string::npos)
       << e;
+}
+
+// Paper E18: sasuv6 solves with the constrained step on realistic sensors
+// (Y = 3, where the exact optimum is smooth) and with the penalty step on
+// ideal ones (the printed Y); the check of the solver's needs is on the one
+// the run uses, and names realistic_solver when it is that one.
+TEST(Profiles, TheSolverFollowsTheSensors) {
+  for (const char* sensors : {"ideal", "realistic"}) {
+    RunOverrides o;
+    o.sensors = sensors;
+    const LoadedConfig lc = loadForRun(profile("sasuv6"), "", o);
+    const control::ControllerOptions co = controllerOptions(lc.merged);
+    const bool realistic = std::string(sensors) == "realistic";
+    EXPECT_EQ(co.mpc.backend, realistic ? control::SolverBackend::kRiccatiQp : control::SolverBackend::kRiccati) << sensors;
+    EXPECT_DOUBLE_EQ(co.mpc.input_weight, realistic ? 3.0 : 1e-2) << sensors;
+  }
+  for (const char* sensors : {"ideal", "realistic"}) {
+    RunOverrides o;
+    o.sensors = sensors;
+    LoadedConfig lc = loadForRun(profile("sasuv6"), "", o);
+    lc.merged.mutable_control()->mutable_mpc()->set_solver("tiny");
+    lc.merged.mutable_control()->mutable_mpc()->set_bound_handling("saturation");
+    if (std::string(sensors) == "ideal") {
+      EXPECT_NO_THROW(validate(lc));  // tiny takes any bound handling
+      continue;
+    }
+    try {
+      validate(lc);
+      ADD_FAILURE() << "realistic_solver riccati_qp with saturation: accepted";
+    } catch (const ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("control.mpc.bound_handling = \"saturation\""), std::string::npos) << what;
+      EXPECT_NE(what.find("\"riccati_qp\" (realistic_solver, sensors \"realistic\")"), std::string::npos) << what;
+    }
+  }
 }
 
 // Issue #12: the failsafe {} block (docs/operations.md).

@@ -111,7 +111,9 @@ TEST(Determinism, ADefaultRunUnderACpuHogOnEveryCoreEqualsOneOnAQuietMachine) {
 // in sim, and the two agree step for step (no --deadline-ms 0 needed).
 TEST(Determinism, AModelledDeadlineMissFallsBackTheSameInSilAndSim) {
   testing::TempDir runs;
-  const std::string args = "--duration 4 --deadline-ms 0.5";  // a full solve, 21 iterations x 45 us = 0.95 ms, > 0.5 ms
+  // The default job's solves take 3 to 7 iterations of 45 us on the modelled
+  // clock: the longer ones miss 0.1 ms (measured: 94 of 200 steps).
+  const std::string args = "--duration 4 --deadline-ms 0.1";
   const std::string sim_csv = runs.file("sim.csv");
   const auto s = testing::runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + testing::cli() +
                                      " sim --no-plot --json --csv " + sim_csv + " " + args, false);

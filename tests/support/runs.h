@@ -51,6 +51,7 @@ inline LoopFigures closedLoopWithSolver(const std::string& solver, bool ideal, d
   }
   config::LoadedConfig lc = config::loadForRun(sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
   lc.merged.mutable_control()->mutable_mpc()->set_solver(solver);
+  lc.merged.mutable_control()->mutable_mpc()->clear_realistic_solver();  // `solver` on either sensors
   const sim::RunResult r = sim::runClosedLoop(sim::makeRunSetup(lc.merged));
   LoopFigures f;
   if (r.plant_failed) throw std::runtime_error("plant failed: " + r.plant_error);

@@ -279,9 +279,10 @@ TEST(LogReplay, RecordedDeadlineMissesAreReplayedAsTheFallbackTheyWere) {
 
 TEST(LogReplay, ModelledDeadlineMissesReplayWithoutFlags) {
   testing::TempDir runs;
-  // a full solve, 21 iterations x 45 us = 0.95 ms, over a 0.5 ms deadline: the long solves
-  // miss it, the same steps in every run.
-  const testing::SilRun r = testing::sil(runs, "--duration 3 --deadline-ms 0.5");
+  // The default job's constrained step takes 3 to 7 iterations of 45 us on the
+  // modelled clock; a 0.1 ms deadline (2.2 iterations) is missed by the longer
+  // solves, the same steps in every run (measured: 44 of 150 steps).
+  const testing::SilRun r = testing::sil(runs, "--duration 3 --deadline-ms 0.1");
   ASSERT_EQ(r.exit_code, 0) << r.report();
   EXPECT_GT(number(r.json, "deadline_misses"), 20) << r.json;
   const auto rep = runCommand(cli() + " replay " + logOf(r) + " --into-controller --json", false);
@@ -291,7 +292,7 @@ TEST(LogReplay, ModelledDeadlineMissesReplayWithoutFlags) {
   // Replayed on the modelled clock, not forced from the log: a changed
   // deadline changes the replay (here: the missed steps now solve, and differ).
   std::string cfg = slurp(std::filesystem::path(logOf(r)).parent_path() / "config.pbtxt");
-  const std::string key = "deadline_s: 0.0005";
+  const std::string key = "deadline_s: 0.0001";
   ASSERT_NE(cfg.find(key), std::string::npos) << cfg.substr(0, 200);
   cfg.replace(cfg.find(key), key.size(), "deadline_s: 0.01");
   const std::string changed = runs.write("changed.pbtxt", cfg);
