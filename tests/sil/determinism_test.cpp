@@ -111,7 +111,7 @@ TEST(Determinism, ADefaultRunUnderACpuHogOnEveryCoreEqualsOneOnAQuietMachine) {
 // in sim, and the two agree step for step (no --deadline-ms 0 needed).
 TEST(Determinism, AModelledDeadlineMissFallsBackTheSameInSilAndSim) {
   testing::TempDir runs;
-  // The default job's solves take 3 to 7 iterations of 45 us on the modelled
+  // The default job's solves take 2 to 7 iterations of 45 us on the modelled
   // clock: the longer ones miss 0.1 ms (measured: 94 of 200 steps).
   const std::string args = "--duration 4 --deadline-ms 0.1";
   const std::string sim_csv = runs.file("sim.csv");

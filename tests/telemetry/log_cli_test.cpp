@@ -279,9 +279,10 @@ TEST(LogReplay, RecordedDeadlineMissesAreReplayedAsTheFallbackTheyWere) {
 
 TEST(LogReplay, ModelledDeadlineMissesReplayWithoutFlags) {
   testing::TempDir runs;
-  // The default job's constrained step takes 3 to 7 iterations of 45 us on the
-  // modelled clock; a 0.1 ms deadline (2.2 iterations) is missed by the longer
-  // solves, the same steps in every run (measured: 44 of 150 steps).
+  // The default job's constrained step takes 2 to 7 iterations of 45 us on
+  // the modelled clock; a 0.1 ms deadline (2.2 iterations) is missed by the
+  // longer solves, the same steps in every run (measured: 44 of 150 steps,
+  // the first 75 without an estimate yet).
   const testing::SilRun r = testing::sil(runs, "--duration 3 --deadline-ms 0.1");
   ASSERT_EQ(r.exit_code, 0) << r.report();
   EXPECT_GT(number(r.json, "deadline_misses"), 20) << r.json;
