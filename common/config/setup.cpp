@@ -131,6 +131,11 @@ bool realisticSensors(const Config& c) { return c.has_sensors() && c.sensors().s
 
 std::string sensorSuiteName(const Config& c) { return realisticSensors(c) ? "realistic" : "ideal"; }
 
+const std::string& mpcSolverName(const Config& c) {
+  const Mpc& m = c.control().mpc();
+  return realisticSensors(c) && m.has_realistic_solver() ? m.realistic_solver() : m.solver();
+}
+
 nav::SensorSuite sensorSuite(const Config& c) {
   if (!c.sensors().has_realistic()) throw ConfigError("sensors.suite = \"realistic\": sensors.realistic {} is not set");
   const SensorSuite& r = c.sensors().realistic();
@@ -270,7 +275,7 @@ control::ControllerOptions controllerOptions(const Config& c) {
   o.mpc.max_solver_time_s = m.max_solver_time_s();
   o.mpc.function_tolerance = m.function_tolerance();
   o.mpc.normal_cholesky = m.linear_solver() == "dense_normal_cholesky";
-  const std::string& solver = realisticSensors(c) && m.has_realistic_solver() ? m.realistic_solver() : m.solver();
+  const std::string& solver = mpcSolverName(c);
   o.mpc.backend = solver == "problem"      ? control::SolverBackend::kProblem
                   : solver == "riccati"    ? control::SolverBackend::kRiccati
                   : solver == "riccati_qp" ? control::SolverBackend::kRiccatiQp

@@ -68,6 +68,9 @@ control::AllocatorOptions allocatorOptions(const Config& c);
 // sensors block (logs from before issue #11).
 bool realisticSensors(const Config& c);
 std::string sensorSuiteName(const Config& c);
+// control.mpc's solver this run uses: realistic_solver with the realistic
+// sensors where it is set (paper E18), else solver.
+const std::string& mpcSolverName(const Config& c);
 // The realistic suite with the given seed; throws ConfigError when a rate or
 // latency does not fit the plant's internal step.
 nav::SensorSuite sensorSuite(const Config& c);

@@ -202,7 +202,7 @@ void checkRelations(const LoadedConfig& lc) {
   // sensors "realistic", where it is set).
   const auto& mpc = c.control().mpc();
   const bool realistic_solver = realisticSensors(c) && mpc.has_realistic_solver();
-  const std::string& solver = realistic_solver ? mpc.realistic_solver() : mpc.solver();
+  const std::string& solver = mpcSolverName(c);
   if (solver == "riccati" || solver == "riccati_qp") {
     const std::string quoted = quoteValue(solver) + (realistic_solver ? " (realistic_solver, sensors \"realistic\")" : "");
     const auto* fpath = field(dc, "control");

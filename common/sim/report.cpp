@@ -82,6 +82,7 @@ std::string summaryJson(const RunInfo& info, const Metrics& m, const std::string
   j.field("feedforward", info.feedforward).field("horizon", info.horizon).field("u_max", info.u_max);
   j.field("u_min", info.u_min);
   j.field("sensors", info.sensors).field("thrusters", info.thrusters);
+  if (!info.solver.empty()) j.field("solver", info.solver);
   j.key("injections").beginArray();
   for (const auto& in : info.injections) j.value(in);
   j.endArray();
@@ -149,6 +150,7 @@ std::string summaryText(const RunInfo& info, const Metrics& m) {
   o << "run " << info.run_id << " (" << info.mode << "): " << info.controller << " on " << info.profile
     << ", scenario " << info.scenario << ", feedforward " << info.feedforward << "\n";
   o << "  sensors " << info.sensors << ", thrusters " << info.thrusters;
+  if (!info.solver.empty()) o << ", solver " << info.solver;
   for (const auto& in : info.injections) o << ", inject " << in;
   o << "\n";
   o << "  settle_time_s       " << (m.settle_time_s ? opt(m.settle_time_s, " s") : std::string("never (did not settle)"));

@@ -26,6 +26,7 @@ struct RunInfo {
   std::string output_dir;
   std::string sensors = "ideal";      // issue #11: the sensor suite
   std::string thrusters = "ideal";    // and the thrust model
+  std::string solver;                 // the MPC laws' solver (control.mpc); empty for PD and PID
   std::vector<std::string> injections;
 };
 

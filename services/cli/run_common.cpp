@@ -11,6 +11,7 @@
 #include <fstream>
 #include <random>
 
+#include "common/config/setup.h"
 #include "common/util/install_layout.h"
 #include "common/util/output_file.h"
 
@@ -91,6 +92,8 @@ sim::RunInfo runInfo(const std::string& prefix, const RunFlags& f, const config:
   info.paper_lbmpc_settle_s = setup.scenario.paper_lbmpc_settle_s;
   info.sensors = setup.sensorSuite();
   info.thrusters = setup.thrusterModel();
+  const std::string& law = info.controller;
+  if (law == "mpc" || law == "lmpc" || law == "lbmpc") info.solver = config::mpcSolverName(c);
   for (const auto& in : setup.injections) info.injections.push_back(in.text);
   return info;
 }

@@ -39,6 +39,30 @@ TEST(SimCli, JsonHasEveryFieldOfTheArchitecture) {
   EXPECT_TRUE(std::filesystem::exists(dir + "/config.pbtxt"));
 }
 
+// The summary names the solver the run used: the constrained step on the
+// default job's realistic sensors, the penalty step on ideal ones (paper
+// E18), none for the PID law.
+TEST(SimCli, TheSummaryNamesTheSolverTheRunUsed) {
+  testing::TempDir runs;
+  const struct {
+    const char* args;
+    const char* solver;
+  } cases[] = {{"--controller lbmpc", "riccati_qp"}, {"--controller lbmpc --sensors ideal", "riccati"}, {"--controller pid", ""}};
+  for (const auto& c : cases) {
+    const auto j = runCommand(sim(runs, std::string(c.args) + " --duration 1 --json"), false);
+    ASSERT_EQ(j.exit_code, 0) << j.output;
+    const auto t = runCommand(sim(runs, std::string(c.args) + " --duration 1"), false);
+    ASSERT_EQ(t.exit_code, 0) << t.output;
+    if (*c.solver == '\0') {
+      EXPECT_EQ(j.output.find("\"solver\":"), std::string::npos) << j.output;
+      EXPECT_EQ(t.output.find(", solver "), std::string::npos) << t.output;
+    } else {
+      EXPECT_NE(j.output.find(std::string("\"solver\":\"") + c.solver + "\""), std::string::npos) << c.args << j.output;
+      EXPECT_NE(t.output.find(std::string(", solver ") + c.solver + "\n"), std::string::npos) << c.args << t.output;
+    }
+  }
+}
+
 TEST(SimCli, FlagsTakeBothFormsAndNegativeNumbers) {
   testing::TempDir runs;
   const auto r = runCommand(sim(runs, "--controller=pd --duration 1 --initial -1,-2,0.5,0,0,-0.3 --setpoint=0,0,0,0,0,0 --json"),
