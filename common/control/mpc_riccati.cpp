@@ -82,10 +82,10 @@ struct Sweeps {
       const size_t sk = static_cast<size_t>(k);
       const bool last = k == q.nh - 1;
       const TZU b = q.b[sk];
-      const TZU wb = w.lazyProduct(b);
-      const VU g = b.transpose().lazyProduct(mu) + q.gs[sk];
+      const TZU wb = timesB(q, w, b);
+      const VU g = bTv(q, b, mu) + q.gs[sk];
       for (int i = 0; i < n; ++i) {
-        q.diag(k * n + i) = b.col(i).dot(wb.col(i)) + q.r0[sk](i, i);
+        q.diag(k * n + i) = bTm(q, b, wb, i, i) + q.r0[sk](i, i);
         q.grad(k * n + i) = g(i);
       }
       const TZ a = q.a[sk];
@@ -102,7 +102,7 @@ struct Sweeps {
       }
       if (k == 0) break;
       const TZ wa = timesA(q, w, a);
-      mu = VZ(a.transpose().lazyProduct(mu));
+      mu = aTv(q, a, mu);
       for (int j = 0; j < q.nz; ++j) {  // W symmetric: the lower triangle, mirrored
         for (int i = j; i < q.nz; ++i) w(i, j) = w(j, i) = aTm(q, a, wa, i, j);
       }
@@ -118,21 +118,84 @@ struct Sweeps {
   // vectors (the position's: the model is invariant under translation, so
   // x_{k+1} depends on the position as the identity does): those columns
   // are copies, the products run over the others (issue #14).
+  //
+  // With the thrusters' lag (nz = 12 + n, z = (x, T)) every a and b has the
+  // same zeros: a = [Phi, alpha Gamma; 0, beta I], b = [(1 - alpha) Gamma;
+  // (1 - beta) I] (the lag's rows are diagonal). The products skip them: a
+  // column of a has 12 entries, plus beta on the diagonal in the lag's
+  // columns, a column of b 12 plus 1 - beta (issue #14: 4 of 10 of the
+  // default job's solve time was these 18 x 18 products, half of it on
+  // zeros). The same products up to rounding, not the same digits: a sum
+  // without its zero terms is grouped differently in the vector units.
+  static bool lagged(const Mpc::Riccati& q) { return q.nz > 12; }
   static TZ timesA(const Mpc::Riccati& q, const TZ& p, const TZ& a) {
     TZ out(q.nz, q.nz);
     for (int j = 0; j < q.unit; ++j) out.col(j) = p.col(j);
-    for (int j = q.unit; j < q.nz; ++j) out.col(j) = p.lazyProduct(a.col(j));
+    if (!lagged(q)) {
+      for (int j = q.unit; j < q.nz; ++j) out.col(j) = p.lazyProduct(a.col(j));
+      return out;
+    }
+    for (int j = q.unit; j < q.nz; ++j) {
+      out.col(j) = p.template leftCols<12>().lazyProduct(a.col(j).template head<12>());
+      if (j >= 12) out.col(j) += q.beta * p.col(j);
+    }
     return out;
   }
   static TUZ transposeTimesA(const Mpc::Riccati& q, const TZU& b, const TZ& a) {
     TUZ out(q.n, q.nz);
     for (int j = 0; j < q.unit; ++j) out.col(j) = b.row(j).transpose();
-    for (int j = q.unit; j < q.nz; ++j) out.col(j) = b.transpose().lazyProduct(a.col(j));
+    if (!lagged(q)) {
+      for (int j = q.unit; j < q.nz; ++j) out.col(j) = b.transpose().lazyProduct(a.col(j));
+      return out;
+    }
+    for (int j = q.unit; j < q.nz; ++j) {
+      out.col(j) = b.template topRows<12>().transpose().lazyProduct(a.col(j).template head<12>());
+      if (j >= 12) out.col(j) += q.beta * b.row(j).transpose();
+    }
     return out;
   }
   // a^T m's (i, j), the same way.
   static double aTm(const Mpc::Riccati& q, const TZ& a, const TZ& m, int i, int j) {
-    return i < q.unit ? m(i, j) : a.col(i).dot(m.col(j));
+    if (i < q.unit) return m(i, j);
+    if (!lagged(q)) return a.col(i).dot(m.col(j));
+    const double v = a.col(i).template head<12>().dot(m.col(j).template head<12>());
+    return i >= 12 ? v + q.beta * m(i, j) : v;
+  }
+  // a^T v.
+  static VZ aTv(const Mpc::Riccati& q, const TZ& a, const VZ& v) {
+    if (!lagged(q)) return a.transpose().lazyProduct(v);
+    VZ out(q.nz);
+    out.template head<12>() = a.template topLeftCorner<12, 12>().transpose().lazyProduct(v.template head<12>());
+    for (int i = 12; i < q.nz; ++i) out(i) = a.col(i).template head<12>().dot(v.template head<12>()) + q.beta * v(i);
+    return out;
+  }
+  // p b.
+  static TZU timesB(const Mpc::Riccati& q, const TZ& p, const TZU& b) {
+    if (!lagged(q)) return p.lazyProduct(b);
+    TZU out = p.template leftCols<12>().lazyProduct(b.template topRows<12>());
+    for (int i = 0; i < q.n; ++i) out.col(i) += (1.0 - q.beta) * p.col(12 + i);
+    return out;
+  }
+  // b's column i dot m's column j (m with nz rows).
+  template <typename M>
+  static double bTm(const Mpc::Riccati& q, const TZU& b, const M& m, int i, int j) {
+    if (!lagged(q)) return b.col(i).dot(m.col(j));
+    return b.col(i).template head<12>().dot(m.col(j).template head<12>()) + (1.0 - q.beta) * m(12 + i, j);
+  }
+  // b^T v.
+  static VU bTv(const Mpc::Riccati& q, const TZU& b, const VZ& v) {
+    if (!lagged(q)) return b.transpose().lazyProduct(v);
+    VU out = b.template topRows<12>().transpose().lazyProduct(v.template head<12>());
+    out += (1.0 - q.beta) * v.tail(q.n);
+    return out;
+  }
+  // a dz + b du: the state's next perturbation.
+  static VZ propagate(const Mpc::Riccati& q, const TZ& a, const TZU& b, const VZ& dz, const VU& du) {
+    if (!lagged(q)) return VZ(a.lazyProduct(dz) + b.lazyProduct(du));
+    VZ out(q.nz);
+    out.template head<12>() = a.template topRows<12>().lazyProduct(dz) + b.template topRows<12>().lazyProduct(du);
+    out.tail(q.n) = q.beta * dz.tail(q.n) + (1.0 - q.beta) * du;
+    return out;
   }
 
   // The cost-to-go of z_k (W, w) from that of z_{k+1} (*p, *pv) with the
@@ -144,7 +207,7 @@ struct Sweeps {
     const bool last = k == q.nh - 1;  // A^T P A and A^T pv: the Gramian's (Riccati::ata_last)
     const TZ pa = last ? TZ() : timesA(q, *p, a);
     *pv = last ? VZ(VZ(q.atpv_last) + f.transpose().lazyProduct(feed))
-               : VZ(a.transpose().lazyProduct(*pv) + f.transpose().lazyProduct(feed));
+               : VZ(aTv(q, a, *pv) + f.transpose().lazyProduct(feed));
     // W is symmetric (f^T gain = -f^T H^-1 f): its lower triangle, mirrored.
     for (int j = 0; j < q.nz; ++j) {
       for (int i = j; i < q.nz; ++i) {
@@ -209,7 +272,7 @@ struct Sweeps {
   static void stageModel(const Mpc::Riccati& q, int k, const TZ& a, const TZ& p, const VZ& pv, TU* h, TUZ* f,
                          VU* g, bool lower) {
     const TZU b = q.b[static_cast<size_t>(k)];
-    undampedStageModel(q, k, a, b, TZU(p.lazyProduct(b)), pv, h, f, g, lower);
+    undampedStageModel(q, k, a, b, timesB(q, p, b), pv, h, f, g, lower);
     h->diagonal() += q.damping.segment(k * q.n, q.n);
   }
   // The same without the damping, from pb = P B (the Gramian has it).
@@ -219,13 +282,17 @@ struct Sweeps {
     *h = q.r0[sk];
     if (lower) {
       for (int j = 0; j < q.n; ++j) {
-        for (int i = j; i < q.n; ++i) (*h)(i, j) += b.col(i).dot(pb.col(j));
+        for (int i = j; i < q.n; ++i) (*h)(i, j) += bTm(q, b, pb, i, j);
       }
-    } else {
+    } else if (!lagged(q)) {
       *h += b.transpose().lazyProduct(pb);
+    } else {
+      for (int j = 0; j < q.n; ++j) {
+        for (int i = 0; i < q.n; ++i) (*h)(i, j) += bTm(q, b, pb, i, j);
+      }
     }
     *f = transposeTimesA(q, pb, a);
-    *g = q.gs[sk] + b.transpose().lazyProduct(pv);
+    *g = q.gs[sk] + bTv(q, b, pv);
   }
 
   // The damped step: dx minimises |r + J dx|^2 + dx^T diag(damping) dx.
@@ -351,7 +418,7 @@ struct Sweeps {
             q.qgrad(j) = grad(i);
           }
         }
-        dz = VZ(TZ(q.a[sk]).lazyProduct(dz) + TZU(q.b[sk]).lazyProduct(du));
+        dz = propagate(q, TZ(q.a[sk]), TZU(q.b[sk]), dz, du);
       }
       if (!crossed && !released) {
         optimal = true;
@@ -388,7 +455,7 @@ struct Sweeps {
       if (feedback) q.dx.segment(k * n, n) = TUZ(q.gain[sk]) * dz + VU(q.feed[sk]);
       const VU du = q.dx.segment(k * n, n);
       dec -= 2.0 * q.gs[sk].dot(du) + du.dot(q.r0[sk] * du);
-      dz = VZ(TZ(q.a[sk]).lazyProduct(dz) + TZU(q.b[sk]).lazyProduct(du));
+      dz = propagate(q, TZ(q.a[sk]), TZU(q.b[sk]), dz, du);
       const State jx = s.sqrt_q.cwiseProduct(dz.template head<12>());
       dec -= 2.0 * q.r.template segment<12>(12 * k).dot(jx) + jx.squaredNorm();
     }

@@ -165,15 +165,17 @@ bool LogReader::next(LogEvent* out) {
       pos_ = report_.bytes_total;
       return false;
     }
-    std::string channel(static_cast<size_t>(chlen), '\0');
-    readAt(pos_ + kLcmHeaderBytes, channel.data(), channel.size());
-    if (!printableChannel(channel)) {
+    // Into the caller's strings, whose storage is reused from event to event
+    // (the channel names are longer than a short string's; issue #14). What
+    // they hold after a false return is unspecified.
+    out->channel.assign(static_cast<size_t>(chlen), '\0');
+    readAt(pos_ + kLcmHeaderBytes, out->channel.data(), out->channel.size());
+    if (!printableChannel(out->channel)) {
       if (!resync(pos_, "channel name is not printable")) return false;
       continue;
     }
     out->eventnum = eventnum;
     out->timestamp_us = ts;
-    out->channel = std::move(channel);
     out->data.assign(static_cast<size_t>(datalen), '\0');
     if (datalen > 0) readAt(pos_ + kLcmHeaderBytes + static_cast<uint64_t>(chlen), out->data.data(), out->data.size());
     out->offset = pos_;

@@ -51,7 +51,7 @@ class LogReader {
   LogReader(const LogReader&) = delete;
   LogReader& operator=(const LogReader&) = delete;
 
-  // The next event; false at the end of the file.
+  // The next event; false at the end of the file (then *out is unspecified).
   bool next(LogEvent* out);
   const ReadReport& report() const { return report_; }
 

@@ -31,16 +31,40 @@ bool plausibleTimestamp(int64_t us) { return us >= 0 && us < 4102444800LL * 1000
 
 namespace {
 
+// One protobuf message per type, parsed into again and again: a parse
+// into a used message keeps its repeated fields' storage, so the log's
+// 3000 navigation states (144 covariance entries each) do not allocate one
+// each (issue #14: allocation and first-touch page faults were half of
+// reading a 60 s log).
+struct Parsers {
+  telemetry::VehicleState vehicle_state;
+  telemetry::Disturbance disturbance;
+  telemetry::ThrustCommand thrust_command;
+  telemetry::ActuatorCommand actuator_command;
+  telemetry::ControllerStatus controller_status;
+  telemetry::AllocatorStatus allocator_status;
+  telemetry::Setpoint setpoint;
+  telemetry::Event event;
+  telemetry::NavigationState navigation_state;
+  telemetry::Imu imu;
+  telemetry::Attitude attitude;
+  telemetry::Depth depth;
+  telemetry::Dvl dvl;
+  telemetry::PositionFix position_fix;
+  telemetry::SensorSync sensor_sync;
+};
+
 template <typename P, typename M>
-bool decodeInto(const std::string& data, M* out) {
-  P p;
-  return p.ParseFromString(data) && telemetry::fromProto(p, out);
+bool decodeInto(const std::string& data, P* p, M* out) {
+  return p->ParseFromString(data) && telemetry::fromProto(*p, out);
 }
 
 }  // namespace
 
-LogData readLog(const std::string& path) {
+LogData readLog(const std::string& path, const ReadOptions& options) {
   LogData d;
+  const auto parsers = std::make_unique<Parsers>();
+  Parsers& ps = *parsers;
   d.files = logFiles(path);
   namespace t = transport::topic;
   telemetry::LogEvent ev;
@@ -88,70 +112,74 @@ LogData readLog(const std::string& path) {
         }
         if (ev.channel == t::kVehicleState) {
           msg::VehicleState m;
-          ok = decodeInto<telemetry::VehicleState>(ev.data, &m);
-          if (ok) d.steps->add(m);
+          ok = decodeInto(ev.data, &ps.vehicle_state, &m);
+          if (ok) d.steps->add(std::move(m));
         } else if (ev.channel == t::kDisturbance) {
           msg::Disturbance m;
-          ok = decodeInto<telemetry::Disturbance>(ev.data, &m);
-          if (ok) d.steps->add(m);
+          ok = decodeInto(ev.data, &ps.disturbance, &m);
+          if (ok) d.steps->add(std::move(m));
         } else if (ev.channel == t::kThrustCommand) {
           msg::ThrustCommand m;
-          ok = decodeInto<telemetry::ThrustCommand>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.thrust_command, &m);
           if (ok) {
             d.steps->add(m);
             thrusters_seen = std::max(thrusters_seen, std::min<int>(m.thruster_count(), 16));
           }
         } else if (ev.channel == t::kActuatorCommand) {
           msg::ActuatorCommand m;
-          ok = decodeInto<telemetry::ActuatorCommand>(ev.data, &m);
-          if (ok) d.steps->add(m);
+          ok = decodeInto(ev.data, &ps.actuator_command, &m);
+          if (ok) d.steps->add(std::move(m));
         } else if (ev.channel == t::kControllerStatus) {
           msg::ControllerStatus m;
-          ok = decodeInto<telemetry::ControllerStatus>(ev.data, &m);
-          if (ok) d.steps->add(m);
+          ok = decodeInto(ev.data, &ps.controller_status, &m);
+          if (ok) d.steps->add(std::move(m));
         } else if (ev.channel == t::kAllocatorStatus) {
           msg::AllocatorStatus m;
-          ok = decodeInto<telemetry::AllocatorStatus>(ev.data, &m);
-          if (ok) d.steps->add(m);
+          ok = decodeInto(ev.data, &ps.allocator_status, &m);
+          if (ok) d.steps->add(std::move(m));
         } else if (ev.channel == t::kSetpoint) {
           msg::Setpoint m;
-          ok = decodeInto<telemetry::Setpoint>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.setpoint, &m);
           if (ok) d.setpoints.emplace_back(ev.timestamp_us, m);
         } else if (ev.channel == t::kEvent) {
           msg::Event m;
-          ok = decodeInto<telemetry::Event>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.event, &m);
           if (ok) d.vehicle_events.push_back({m.t_s(), m.kind().to_string(), m.detail().to_string()});
         } else if (ev.channel == t::kNavigationState) {
           msg::NavigationState m;
-          ok = decodeInto<telemetry::NavigationState>(ev.data, &m);
-          if (ok) d.steps->add(m);
+          ok = decodeInto(ev.data, &ps.navigation_state, &m);
+          if (ok) d.steps->add(std::move(m));
+        } else if (!options.sensors && (ev.channel == t::kImu || ev.channel == t::kAttitude || ev.channel == t::kDepth ||
+                                        ev.channel == t::kDvl || ev.channel == t::kPositionFix ||
+                                        ev.channel == t::kSensorSync || ev.channel == t::kVehicleStateTelemetry)) {
+          // Counted above, not decoded (ReadOptions::sensors).
         } else if (ev.channel == t::kImu) {
           msg::Imu m;
-          ok = decodeInto<telemetry::Imu>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.imu, &m);
           if (ok) d.sensors[m.step()].imu.push_back(m);
         } else if (ev.channel == t::kAttitude) {
           msg::Attitude m;
-          ok = decodeInto<telemetry::Attitude>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.attitude, &m);
           if (ok) d.sensors[m.step()].attitude.push_back(m);
         } else if (ev.channel == t::kDepth) {
           msg::Depth m;
-          ok = decodeInto<telemetry::Depth>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.depth, &m);
           if (ok) d.sensors[m.step()].depth.push_back(m);
         } else if (ev.channel == t::kDvl) {
           msg::Dvl m;
-          ok = decodeInto<telemetry::Dvl>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.dvl, &m);
           if (ok) d.sensors[m.step()].dvl.push_back(m);
         } else if (ev.channel == t::kPositionFix) {
           msg::PositionFix m;
-          ok = decodeInto<telemetry::PositionFix>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.position_fix, &m);
           if (ok) d.sensors[m.step()].fix.push_back(m);
         } else if (ev.channel == t::kSensorSync) {
           msg::SensorSync m;
-          ok = decodeInto<telemetry::SensorSync>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.sensor_sync, &m);
           if (ok) d.sensors[m.step()].sync = m;
         } else if (ev.channel == t::kVehicleStateTelemetry) {
           msg::VehicleState m;
-          ok = decodeInto<telemetry::VehicleState>(ev.data, &m);
+          ok = decodeInto(ev.data, &ps.vehicle_state, &m);
         }
       }
       if (!ok) {

@@ -59,9 +59,20 @@ struct LogData {
 // `path` and, after it, its rotations (<stem>.1.lcm, <stem>.2.lcm, ...).
 std::vector<std::string> logFiles(const std::string& path);
 
+// What readLog decodes. Every event is read, counted and checked for damage
+// either way; what is left out is only not decoded (its channel's
+// `undecodable` stays 0).
+struct ReadOptions {
+  // The sensor samples (imu, attitude, depth, dvl, position_fix,
+  // sensor_sync: 45 % of a realistic-sensor log's events) and the topside's
+  // copy of the vehicle state, which only `log info` and `replay
+  // --into-navigator` use.
+  bool sensors = true;
+};
+
 // Reads every file; throws std::runtime_error when the first one cannot be
 // opened. Damage is in `reports`, not an exception.
-LogData readLog(const std::string& path);
+LogData readLog(const std::string& path, const ReadOptions& options = {});
 
 // One line per file: what was read and what was skipped.
 std::string describeReports(const LogData& d);

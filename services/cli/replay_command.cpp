@@ -302,7 +302,7 @@ int intoNavigator(const ReplayFlags& f, LogData* d, NavigatorReplay* out) {
   return 0;
 }
 
-int intoController(const ReplayFlags& f, const LogData& d, const NavigatorReplay* nav_replay = nullptr) {
+int intoController(const ReplayFlags& f, const LogData& d, double read_s, const NavigatorReplay* nav_replay = nullptr) {
   // The configuration: the one recorded in the log, or a changed one.
   config::LoadedConfig lc;
   const bool recorded = f.config_file.empty();
@@ -496,6 +496,7 @@ int intoController(const ReplayFlags& f, const LogData& d, const NavigatorReplay
     for (const auto& [r, c] : law_diff_reasons) j.field(r, c);
     j.endObject();
     j.field("wall_s", wall).field("sim_s", sim_s).field("realtime_factor", wall > 0 ? sim_s / wall : 0.0);
+    j.field("read_s", read_s);  // reading the log, before the loop (wall_s)
     if (nav_replay != nullptr) {
       j.key("navigator").beginObject();
       j.field("steps_compared", nav_replay->steps).field("max_abs_eta_difference", nav_replay->max_abs_eta);
@@ -602,9 +603,14 @@ int runReplay(const ReplayFlags& f) {
     return 2;
   }
   LogData d;
+  double read_s = 0.0;  // reading and decoding the log
   telemetry::quietProtobufLogs();  // damage is reported below, once
   try {
-    d = readLog(f.log);
+    ReadOptions ro;
+    ro.sensors = f.into_navigator;  // only the navigator's replay reads the samples
+    const auto read_start = std::chrono::steady_clock::now();
+    d = readLog(f.log, ro);
+    read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "holdfast replay: %s\n", e.what());
     return 2;
@@ -619,10 +625,10 @@ int runReplay(const ReplayFlags& f) {
   if (f.into_navigator) {
     NavigatorReplay nr;
     if (const int rc = intoNavigator(f, &d, &nr); rc != 0) return rc;
-    const int rc = intoController(f, d, &nr);
+    const int rc = intoController(f, d, read_s, &nr);
     return rc == 0 && nr.beyond > 0 ? 1 : rc;
   }
-  return f.into_controller ? intoController(f, d) : publish(f, d);
+  return f.into_controller ? intoController(f, d, read_s) : publish(f, d);
 }
 
 }  // namespace

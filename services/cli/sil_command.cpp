@@ -421,7 +421,9 @@ int runSil(const SilFlags& f) {
   if (from_log_wanted && logger != nullptr && logger->exit_code == 0 && logger->restarts == 0) {
     const std::string log_path = dir + "/holdfast.lcm";
     try {
-      const LogData d = readLog(log_path);
+      ReadOptions ro;
+      ro.sensors = false;  // the records and the events are all the summary takes
+      const LogData d = readLog(log_path, ro);
       model::State log_final;
       bool log_have_final = false;
       auto from_log = d.steps->records(total, setup.scenario.setpoint_eta, optimizer, &log_final, &log_have_final);

@@ -11,6 +11,11 @@ void StepAssembler::add(const msg::VehicleState& m) {
   states_[m.step()] = m;
 }
 
+void StepAssembler::add(msg::VehicleState&& m) {
+  newest_ = std::max(newest_, static_cast<long long>(m.step()));
+  put(&states_, std::move(m));
+}
+
 model::State StepAssembler::newestState() const {
   return states_.empty() ? model::State::Zero() : stateOf(states_.rbegin()->second);
 }

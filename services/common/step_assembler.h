@@ -4,6 +4,7 @@
 #pragma once
 
 #include <map>
+#include <utility>
 
 #include "common/sim/metrics.h"
 #include "services/common/messages.h"
@@ -22,6 +23,15 @@ class StepAssembler {
   void add(const msg::AllocatorStatus& m) { healths_[m.step()] = m; }
   void add(const msg::Setpoint&) {}
   void add(const msg::NavigationState& m) { navigation_[m.step()] = m; }
+  // The same, moved in, hinted at the end: a log's samples come in step
+  // order, so each is put in at the map's end without a search (issue #14).
+  void add(msg::VehicleState&& m);
+  void add(msg::Disturbance&& m) { put(&disturbances_, std::move(m)); }
+  void add(msg::ThrustCommand&& m) { put(&commands_, std::move(m)); }
+  void add(msg::ActuatorCommand&& m) { put(&actuators_, std::move(m)); }
+  void add(msg::ControllerStatus&& m) { put(&statuses_, std::move(m)); }
+  void add(msg::AllocatorStatus&& m) { put(&healths_, std::move(m)); }
+  void add(msg::NavigationState&& m) { put(&navigation_, std::move(m)); }
 
   // Records for steps [0, total) (total < 0: up to the newest state) and the
   // state after the last one. Where no actuator command was recorded for a
@@ -42,6 +52,11 @@ class StepAssembler {
   const std::map<long long, msg::NavigationState>& navigation() const { return navigation_; }
 
  private:
+  template <typename M>
+  static void put(std::map<long long, M>* map, M&& m) {
+    const long long k = m.step();
+    map->insert_or_assign(map->end(), k, std::move(m));
+  }
   int n_;
   std::map<long long, msg::VehicleState> states_;
   std::map<long long, msg::Disturbance> disturbances_;

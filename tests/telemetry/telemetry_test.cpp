@@ -257,6 +257,50 @@ TEST(LogFile, RotatesAndEveryFileDescribesItself) {
   EXPECT_EQ(d.steps->states().size(), 2000u);
 }
 
+// readLog parses every event of a type into the same protobuf message
+// (issue #14): a status without a warm start after one with 30 values must
+// come out without one, and a read that leaves the sensors out counts the
+// same events and keeps the same steps.
+TEST(LogFile, ReusedParsersDoNotCarryFieldsOverAndSensorsCanBeLeftOut) {
+  holdfast::testing::TempDir dir;
+  const std::string path = dir.file("s.lcm");
+  LogWriter w(path, 0, testRun());
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE(w.write("rt/holdfast/vehicle_state", 1000000 + 20000LL * i, payload(i)));
+    holdfast::msg::ControllerStatus m;  // toProto: every array at its IDL length
+    m.step(i);
+    if (i == 0) {
+      for (int j = 0; j < 30; ++j) m.warm_start().push_back(0.5 * j);
+    }
+    ControllerStatus st;
+    toProto(m, &st);
+    ASSERT_TRUE(w.write("rt/holdfast/controller_status", 1000001 + 20000LL * i, st.SerializeAsString()));
+    holdfast::msg::Imu mi;
+    mi.step(i);
+    Imu imu;
+    toProto(mi, &imu);
+    ASSERT_TRUE(w.write("rt/holdfast/imu", 1000002 + 20000LL * i, imu.SerializeAsString()));
+  }
+  w.close();
+  const cli::LogData all = cli::readLog(path);
+  cli::ReadOptions no_sensors;
+  no_sensors.sensors = false;
+  const cli::LogData some = cli::readLog(path, no_sensors);
+  for (const cli::LogData* d : {&all, &some}) {
+    ASSERT_EQ(d->steps->statuses().size(), 3u);
+    EXPECT_EQ(d->steps->statuses().at(0).warm_start().size(), 30u);
+    EXPECT_EQ(d->steps->statuses().at(0).warm_start()[29], 14.5);
+    EXPECT_TRUE(d->steps->statuses().at(1).warm_start().empty());
+    EXPECT_TRUE(d->steps->statuses().at(2).warm_start().empty());
+    EXPECT_EQ(d->steps->states().size(), 3u);
+    EXPECT_EQ(d->channels.at("rt/holdfast/imu").events, 3);
+    EXPECT_EQ(d->undecodable, 0);
+  }
+  EXPECT_EQ(all.events, some.events);
+  EXPECT_EQ(all.sensors.size(), 3u);
+  EXPECT_TRUE(some.sensors.empty());
+}
+
 TEST(LogDamage, TruncatedFileHasATornTailAndKeepsWhatCameBefore) {
   holdfast::testing::TempDir dir;
   const std::string path = writeLog(dir, 40);
