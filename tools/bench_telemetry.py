@@ -127,6 +127,8 @@ def replay_bench(bin_dir, tmp):
         d = json.loads(r.stdout)
         figures["replay run %d: replay loop, times real time" % (i + 1)] = d["realtime_factor"]
         figures["replay run %d: whole command, times real time" % (i + 1)] = d["sim_s"] / wall
+        figures["replay run %d: reading the log, replay loop, whole command [s]" % (i + 1)] = "%.3f, %.3f, %.3f" % (
+            d["read_s"], d["wall_s"], wall)
         figures["replay run %d: max |du| [N]" % (i + 1)] = d["max_abs_du"]
     figures["replay: chunks (threads)"] = d["chunks"]
     figures["replay: steps"] = d["steps_compared"]

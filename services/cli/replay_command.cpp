@@ -510,8 +510,8 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   } else {
     std::printf("replay of %s into the controller (%s)\n", f.log.c_str(),
                 recorded ? "the recorded configuration" : f.config_file.c_str());
-    std::printf("  steps compared          %lld (%.1f s simulated) in %.3f s: %.0fx real time\n", compared, sim_s, wall,
-                wall > 0 ? sim_s / wall : 0.0);
+    std::printf("  steps compared          %lld (%.1f s simulated) in %.3f s: %.0fx real time (the log read in %.3f s)\n",
+                compared, sim_s, wall, wall > 0 ? sim_s / wall : 0.0, read_s);
     std::printf("  max |du|                %.3g N (step %lld), mean %.3g N\n", max_du, max_du_step,
                 compared ? sum_du / static_cast<double>(compared) : 0.0);
     std::printf("  beyond %.0e N           %lld steps%s\n", f.tolerance, beyond,
