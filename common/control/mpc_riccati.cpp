@@ -127,7 +127,17 @@ struct Sweeps {
   // default job's solve time was these 18 x 18 products, half of it on
   // zeros). The same products up to rounding, not the same digits: a sum
   // without its zero terms is grouped differently in the vector units.
-  static bool lagged(const Mpc::Riccati& q) { return q.nz > 12; }
+  // At a fixed size the answer is known when compiling (12: never, 18:
+  // always), so the unlagged sizes run the code they ran before, with no
+  // test (callgrind: a runtime test here cost the N = 5 solve 1.6 % more
+  // instructions).
+  static bool lagged(const Mpc::Riccati& q) {
+    if constexpr (NZ != Eigen::Dynamic) {
+      return NZ > 12;
+    } else {
+      return q.nz > 12;
+    }
+  }
   static TZ timesA(const Mpc::Riccati& q, const TZ& p, const TZ& a) {
     TZ out(q.nz, q.nz);
     for (int j = 0; j < q.unit; ++j) out.col(j) = p.col(j);
