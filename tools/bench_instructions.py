@@ -38,6 +38,9 @@ BENCHMARKS = [
     ("BM_LbmpcSolveQpWarm/5", "constrained step (riccati_qp), N = 5"),
     ("BM_LbmpcSolveQpWarm/20", "constrained step (riccati_qp), N = 20"),
     ("BM_LbmpcSolveTinyWarm/5", "TinySolver's dense step (baseline), N = 5"),
+    # The default job's solve (T200 lag in the plan, nz = 18; Y = 3; riccati_qp) on the
+    # true states of its own closed loop: what replay and the lockstep SIL spend their time on.
+    ("BM_DefaultJobSolveWarm/5", "the default job's solve (lag, Y = 3, riccati_qp), N = 5"),
 ]
 
 

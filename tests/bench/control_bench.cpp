@@ -47,6 +47,8 @@ config::LoadedConfig load(const std::string& controller, int horizon, double dur
   o.deadline_ms = 0.0;  // a benchmark waits for every solve
   o.sensors = "ideal";    // the laws on the true state, thrust as commanded
   o.thrusters = "ideal";
+  // "lag": the T200 thrusters, their lag in the plan (nz = 18), as the default job's.
+  if (mpc_extra.find("lag") != std::string::npos) o.thrusters = "t200";
   config::LoadedConfig lc = config::loadForRun(profile(), "", o);
   if (!mpc_extra.empty()) {
     // "key=value;..." applied to control.mpc for variants.
@@ -77,7 +79,9 @@ config::LoadedConfig load(const std::string& controller, int horizon, double dur
 const std::vector<sim::StepRecord>& trajectory(const std::string& controller, int horizon, double duration,
                                                const std::string& variant) {
   static std::map<std::string, std::vector<sim::StepRecord>> cache;
-  const std::string cost = variant.find("y=realistic") != std::string::npos ? "y=realistic" : "";
+  // What changes the closed loop: the cost's Y and the thrusters.
+  std::string cost = variant.find("y=realistic") != std::string::npos ? "y=realistic" : "";
+  if (variant.find("lag") != std::string::npos) cost += ";lag";
   const std::string key = controller + "/" + std::to_string(horizon) + "/" + std::to_string(duration) + "/" + cost;
   auto it = cache.find(key);
   if (it == cache.end()) {
@@ -116,6 +120,16 @@ struct Replay {
         o(config::controllerOptions(load(controller, horizon, duration, variant).merged)) {
     o.mpc.contraction = controller != "mpc";
     inputs = testing::mpcInputsAlong(steps, o, controller != "lmpc");
+    if (o.mpc.thruster_time_constant_s > 0.0) {
+      // The lagged thrust at each state, as the controller estimates it: its
+      // filter over the thrust applied the period before.
+      const double beta = std::exp(-o.sample_period_s / o.mpc.thruster_time_constant_s);
+      model::ThrustVec est = model::ThrustVec::Zero(thrusters());
+      for (size_t i = 0; i < steps.size(); ++i) {
+        if (i > 0 && steps[i - 1].u_applied.size() == est.size()) est = beta * est + (1.0 - beta) * steps[i - 1].u_applied;
+        inputs[i].thrust_now = est;
+      }
+    }
   }
   int thrusters() const { return static_cast<int>(o.s.cols()); }
   // Calls f(input, step) for every recorded state, in order.
@@ -335,6 +349,10 @@ void BM_LbmpcSolveTinyWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, 
 void BM_LbmpcSolveTinyCold(benchmark::State& s) { solverBench(s, "lbmpc", false, "tiny"); }
 // The constrained step (solver "riccati_qp"): the box and (18) in every step.
 void BM_LbmpcSolveQpWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, "riccati_qp"); }
+// The default job's solve on the true states: the T200 lag in the plan
+// (the state augmented to nz = 18), Y = realistic_input_weight, the
+// constrained step (its realistic_solver).
+void BM_DefaultJobSolveWarm(benchmark::State& s) { solverBench(s, "lbmpc", true, "y=realistic;lag;riccati_qp"); }
 
 BENCHMARK(BM_LbmpcSolveWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveCold)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
@@ -347,6 +365,7 @@ BENCHMARK(BM_LbmpcSolveCeresProblem)->Arg(5)->Iterations(1)->Unit(benchmark::kMi
 BENCHMARK(BM_LbmpcSolveTinyWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveTinyCold)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_LbmpcSolveQpWarm)->Arg(5)->Arg(10)->Arg(20)->Arg(40)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_DefaultJobSolveWarm)->Arg(5)->Arg(20)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 // The whole controller step of the PID law (bounded allocation included).
 void BM_PidStep(benchmark::State& state) {
