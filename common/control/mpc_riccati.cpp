@@ -123,9 +123,10 @@ struct Sweeps {
   // same zeros: a = [Phi, alpha Gamma; 0, beta I], b = [(1 - alpha) Gamma;
   // (1 - beta) I] (the lag's rows are diagonal). The products skip them: a
   // column of a has 12 entries, plus beta on the diagonal in the lag's
-  // columns, a column of b 12 plus 1 - beta (issue #14: 4 of 10 of the
-  // default job's solve time was these 18 x 18 products, half of it on
-  // zeros). The same products up to rounding, not the same digits: a sum
+  // columns, a column of b 12 plus 1 - beta (issue #14: perf put 41 % of
+  // the samples of a replay of the default job's log in these products, and
+  // 102 of a's 324 entries are those zeros; callgrind: 13 % fewer
+  // instructions a solve). The same products up to rounding, not the same digits: a sum
   // without its zero terms is grouped differently in the vector units.
   // At a fixed size the answer is known when compiling (12: never, 18:
   // always), so the unlagged sizes run the code they ran before, with no
