@@ -24,6 +24,7 @@
 #include "services/cli/log_data.h"
 #include "services/cli/run_common.h"
 #include "services/cli/supervisor.h"
+#include "services/common/log_channel.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
 
@@ -481,6 +482,10 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   }
 
   const bool ok = beyond == 0 && (nav_replay == nullptr || nav_replay->beyond == 0);
+  // A build that changed the solver's arithmetic moves commands at rounding
+  // level (docs/telemetry.md): say so where it shows.
+  const std::string recorded_build = d.have_run ? d.run.version() : "";
+  const bool same_build = recorded_build == service::buildVersion();
   if (f.json) {
     JsonWriter j;
     j.beginObject();
@@ -492,6 +497,8 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
     j.field("controller_restarts", restarts).field("warm_starts_restored", warm_restored);
     j.field("max_abs_warm_start_difference", max_warm_diff).field("chunks", static_cast<long long>(chunks));
     j.field("max_seam_state_difference", max_seam_diff);
+    j.field("recorded_build", recorded_build).field("this_build", std::string(service::buildVersion()));
+    j.field("same_build", same_build);
     j.key("law_difference_reasons").beginObject();
     for (const auto& [r, c] : law_diff_reasons) j.field(r, c);
     j.endObject();
@@ -527,6 +534,11 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
     for (const auto& [r, c] : law_diff_reasons) std::printf("    %lld x %s\n", c, r.c_str());
     if (restarts) std::printf("  the recorded controller restarted %lld time(s); replayed from a fresh state\n", restarts);
     if (!plot_path.empty()) std::printf("  comparison plot: %s\n", plot_path.c_str());
+    if (!same_build) {
+      std::printf("  recorded by Holdfast %s, replayed by %s: where the builds' solver arithmetic differs, commands "
+                  "move at rounding level (compare with --tolerance 1e-6)\n",
+                  recorded_build.empty() ? "(unknown)" : recorded_build.c_str(), service::buildVersion());
+    }
     std::printf("  result: %s\n", ok ? "the controller reproduces the recorded commands" :
                                        (recorded ? "DIFFERENT from the recorded commands" : "the new configuration acts differently (above)"));
   }

@@ -14,12 +14,14 @@ int64_t toWallMicros(Clock::time_point arrived) {
   return telemetry::nowMicros() - std::chrono::duration_cast<std::chrono::microseconds>(age).count();
 }
 
+const char* buildVersion() { return HOLDFAST_VERSION; }
+
 telemetry::RunInfo runInfo(const std::string& run_id, const config::LoadedConfig& lc, const std::string& config_file,
                            const std::string& mode, const std::string& profile_name) {
   const config::ScenarioSpec sc = config::scenario(lc.merged, "");
   telemetry::RunInfo run;
   run.set_run_id(run_id);
-  run.set_version(HOLDFAST_VERSION);
+  run.set_version(buildVersion());
   run.set_start_time_us(telemetry::nowMicros());
   const std::time_t t = std::time(nullptr);
   std::tm tm{};

@@ -66,6 +66,10 @@ Channel subscribe(transport::Participant& p, const char* topic, const std::strin
 telemetry::RunInfo runInfo(const std::string& run_id, const config::LoadedConfig& lc, const std::string& config_file,
                            const std::string& mode, const std::string& profile_name);
 
+// This build, as runInfo records it in every log: "<version>+<commit>",
+// "-dirty" for a tree with changes (services/common/version.cmake).
+const char* buildVersion();
+
 // Logger stats of these channels (a periodic or closing record of the log).
 telemetry::LoggerStats channelStats(const std::vector<Channel>& channels, const char* reason);
 

@@ -10,6 +10,9 @@
 #include <sstream>
 #include <thread>
 
+#include "common/telemetry/log_reader.h"
+#include "common/telemetry/log_writer.h"
+#include "common/telemetry/schema.h"
 #include "common/transport/domain.h"
 #include "tests/support/process.h"
 #include "tests/support/sil_run.h"
@@ -134,6 +137,41 @@ TEST_F(LogCli, ReplayReproducesTheRecordedCommandsExactly) {
   }
   const auto text = runCommand(cli() + " replay " + log_ + " --into-controller");
   EXPECT_NE(text.output.find("reproduces the recorded commands"), std::string::npos) << text.output;
+  EXPECT_EQ(text.output.find("recorded by Holdfast"), std::string::npos) << text.output;  // the same build
+  const auto js = runCommand(cli() + " replay " + log_ + " --into-controller --json", false);
+  EXPECT_NE(js.output.find("\"same_build\":true"), std::string::npos) << js.output;
+}
+
+// A log another build wrote: replay names both builds, since a change of the
+// solver's arithmetic between them moves commands at rounding level.
+TEST_F(LogCli, ReplayNamesTheBuildThatRecordedALogFromAnotherBuild) {
+  testing::TempDir out;
+  const std::string copy = out.file("older.lcm");
+  {
+    telemetry::LogReader in(log_);
+    telemetry::LogEvent ev;
+    std::unique_ptr<telemetry::LogWriter> w;
+    while (in.next(&ev)) {
+      if (ev.channel == telemetry::kSchemaChannel) continue;  // the writer writes its own
+      if (ev.channel == telemetry::kRunChannel) {
+        telemetry::RunInfo run;
+        ASSERT_TRUE(run.ParseFromString(ev.data));
+        run.set_version("0.0.1+0000000");
+        w = std::make_unique<telemetry::LogWriter>(copy, 0, run);
+        continue;
+      }
+      ASSERT_TRUE(w) << "no run event before " << ev.channel;
+      ASSERT_TRUE(w->write(ev.channel, ev.timestamp_us, ev.data));
+    }
+    ASSERT_TRUE(w);
+    w->close();
+  }
+  const auto text = runCommand(cli() + " replay " + copy + " --into-controller");
+  EXPECT_EQ(text.exit_code, 0) << text.output;  // the same code: the same commands
+  EXPECT_NE(text.output.find("recorded by Holdfast 0.0.1+0000000, replayed by "), std::string::npos) << text.output;
+  const auto js = runCommand(cli() + " replay " + copy + " --into-controller --json", false);
+  EXPECT_NE(js.output.find("\"recorded_build\":\"0.0.1+0000000\""), std::string::npos) << js.output;
+  EXPECT_NE(js.output.find("\"same_build\":false"), std::string::npos) << js.output;
 }
 
 TEST_F(LogCli, ReplayWithAChangedTuningShowsWhereItActsDifferently) {
