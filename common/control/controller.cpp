@@ -37,6 +37,9 @@ Controller::Controller(ControllerOptions options)
   if (options_.deadline_clock == DeadlineClock::kModelled) options_.mpc.max_solver_time_s = 0.0;
   setHealth(std::vector<bool>(static_cast<size_t>(options_.s.cols()), true));
   thrust_est_ = ThrustVec::Zero(options_.s.cols());
+  if (options_.mpc.thruster_time_constant_s > 0.0) {
+    lag_ = ThrusterLag::over(options_.sample_period_s, options_.mpc.thruster_time_constant_s);
+  }
   const size_t plan_size = static_cast<size_t>(options_.mpc.horizon * options_.s.cols());
   warm_.assign(plan_size, 0.0);
   job_.warm.assign(plan_size, 0.0);
@@ -193,8 +196,7 @@ ControlOutput Controller::step(const ControlInput& in, Clock::time_point receive
   // The lagged thrust now: last period's applied command through the
   // thrusters' first-order response (used by the MPC when it models it).
   if (options_.mpc.thruster_time_constant_s > 0.0 && in.has_applied && in.u_applied.size() == n) {
-    const double beta = std::exp(-options_.sample_period_s / options_.mpc.thruster_time_constant_s);
-    thrust_est_ = beta * thrust_est_ + (1.0 - beta) * in.u_applied;
+    thrust_est_ = lag_.next(thrust_est_, in.u_applied);
   }
   // Disturbance feedforward (paper-notes "Feedforward").
   if (options_.feedforward == Feedforward::kObserver && have_prev_ && in.has_applied && in.u_applied.size() == n) {

@@ -32,6 +32,7 @@
 #include "common/control/mpc.h"
 #include "common/control/observer.h"
 #include "common/control/secondary_law.h"
+#include "common/control/thruster_lag.h"
 #include "common/control/types.h"
 
 namespace holdfast::control {
@@ -194,8 +195,9 @@ class Controller {
   bool neutral_ = false;  // the last step was neutral (reset() on entry)
   State x_prev_ = State::Zero();
   // The thrusters' lagged thrust, from the commands applied (the MPC's
-  // thrust at x0 when it models the lag).
+  // thrust at x0 when it models the lag), and that lag over one period.
   ThrustVec thrust_est_;
+  ThrusterLag lag_;
   // The warm start of the next solve: the plan of the last solve that
   // finished in time, shifted by one stage; after a step without one, the
   // previous warm start shifted again. A function of the recorded history,

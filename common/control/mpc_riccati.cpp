@@ -51,6 +51,13 @@ struct Sweeps {
   using TU = Eigen::Matrix<double, NU, NU, 0, MU, MU>;
   using VZ = Eigen::Matrix<double, NZ, 1, 0, MZ, 1>;
   using VU = Eigen::Matrix<double, NU, 1, 0, MU, 1>;
+  // Stage k's a and b where the linearisation stored them, viewed at this
+  // size rather than copied (a copy of 18 x 18 per stage and sweep: issue
+  // #14). The same values, read in place.
+  using AZ = Eigen::Map<const TZ>;
+  using BZ = Eigen::Map<const TZU>;
+  static AZ stageA(const Mpc::Riccati& q, size_t k) { return AZ(q.a[k].data(), q.nz, q.nz); }
+  static BZ stageB(const Mpc::Riccati& q, size_t k) { return BZ(q.b[k].data(), q.nz, q.n); }
 
   // The state cost at z_N: D^2 on x plus G^T G, and its linear term.
   static void terminal(const Mpc::Shared& s, const Mpc::Riccati& q, const Eigen::VectorXd& res, TZ* w, VZ* mu) {
@@ -81,14 +88,14 @@ struct Sweeps {
     for (int k = q.nh - 1; k >= 0; --k) {
       const size_t sk = static_cast<size_t>(k);
       const bool last = k == q.nh - 1;
-      const TZU b = q.b[sk];
+      const BZ b = stageB(q, sk);
       const TZU wb = timesB(q, w, b);
       const VU g = bTv(q, b, mu) + q.gs[sk];
       for (int i = 0; i < n; ++i) {
         q.diag(k * n + i) = bTm(q, b, wb, i, i) + q.r0[sk](i, i);
         q.grad(k * n + i) = g(i);
       }
-      const TZ a = q.a[sk];
+      const AZ a = stageA(q, sk);
       if (last) {
         // Every step's sweep at this linearisation starts with these
         // products of P_N = W_N.
@@ -139,7 +146,7 @@ struct Sweeps {
       return q.nz > 12;
     }
   }
-  static TZ timesA(const Mpc::Riccati& q, const TZ& p, const TZ& a) {
+  static TZ timesA(const Mpc::Riccati& q, const TZ& p, const AZ& a) {
     TZ out(q.nz, q.nz);
     for (int j = 0; j < q.unit; ++j) out.col(j) = p.col(j);
     if (!lagged(q)) {
@@ -152,7 +159,7 @@ struct Sweeps {
     }
     return out;
   }
-  static TUZ transposeTimesA(const Mpc::Riccati& q, const TZU& b, const TZ& a) {
+  static TUZ transposeTimesA(const Mpc::Riccati& q, const TZU& b, const AZ& a) {
     TUZ out(q.n, q.nz);
     for (int j = 0; j < q.unit; ++j) out.col(j) = b.row(j).transpose();
     if (!lagged(q)) {
@@ -166,14 +173,14 @@ struct Sweeps {
     return out;
   }
   // a^T m's (i, j), the same way.
-  static double aTm(const Mpc::Riccati& q, const TZ& a, const TZ& m, int i, int j) {
+  static double aTm(const Mpc::Riccati& q, const AZ& a, const TZ& m, int i, int j) {
     if (i < q.unit) return m(i, j);
     if (!lagged(q)) return a.col(i).dot(m.col(j));
     const double v = a.col(i).template head<12>().dot(m.col(j).template head<12>());
     return i >= 12 ? v + q.beta * m(i, j) : v;
   }
   // a^T v.
-  static VZ aTv(const Mpc::Riccati& q, const TZ& a, const VZ& v) {
+  static VZ aTv(const Mpc::Riccati& q, const AZ& a, const VZ& v) {
     if (!lagged(q)) return a.transpose().lazyProduct(v);
     VZ out(q.nz);
     out.template head<12>() = a.template topLeftCorner<12, 12>().transpose().lazyProduct(v.template head<12>());
@@ -181,7 +188,7 @@ struct Sweeps {
     return out;
   }
   // p b.
-  static TZU timesB(const Mpc::Riccati& q, const TZ& p, const TZU& b) {
+  static TZU timesB(const Mpc::Riccati& q, const TZ& p, const BZ& b) {
     if (!lagged(q)) return p.lazyProduct(b);
     TZU out = p.template leftCols<12>().lazyProduct(b.template topRows<12>());
     for (int i = 0; i < q.n; ++i) out.col(i) += (1.0 - q.beta) * p.col(12 + i);
@@ -189,19 +196,19 @@ struct Sweeps {
   }
   // b's column i dot m's column j (m with nz rows).
   template <typename M>
-  static double bTm(const Mpc::Riccati& q, const TZU& b, const M& m, int i, int j) {
+  static double bTm(const Mpc::Riccati& q, const BZ& b, const M& m, int i, int j) {
     if (!lagged(q)) return b.col(i).dot(m.col(j));
     return b.col(i).template head<12>().dot(m.col(j).template head<12>()) + (1.0 - q.beta) * m(12 + i, j);
   }
   // b^T v.
-  static VU bTv(const Mpc::Riccati& q, const TZU& b, const VZ& v) {
+  static VU bTv(const Mpc::Riccati& q, const BZ& b, const VZ& v) {
     if (!lagged(q)) return b.transpose().lazyProduct(v);
     VU out = b.template topRows<12>().transpose().lazyProduct(v.template head<12>());
     out += (1.0 - q.beta) * v.tail(q.n);
     return out;
   }
   // a dz + b du: the state's next perturbation.
-  static VZ propagate(const Mpc::Riccati& q, const TZ& a, const TZU& b, const VZ& dz, const VU& du) {
+  static VZ propagate(const Mpc::Riccati& q, const AZ& a, const BZ& b, const VZ& dz, const VU& du) {
     if (!lagged(q)) return VZ(a.lazyProduct(dz) + b.lazyProduct(du));
     VZ out(q.nz);
     out.template head<12>() = a.template topRows<12>().lazyProduct(dz) + b.template topRows<12>().lazyProduct(du);
@@ -213,7 +220,7 @@ struct Sweeps {
   // stage's move u = gain z + feed, f = B^T P A: W = A^T P A + f^T gain,
   // w = A^T pv + f^T feed (valid for any gain whose free rows are optimal),
   // plus the state cost of z_k.
-  static void costToGo(const Mpc::Shared& s, const Mpc::Riccati& q, int k, const TZ& a, const TUZ& f,
+  static void costToGo(const Mpc::Shared& s, const Mpc::Riccati& q, int k, const AZ& a, const TUZ& f,
                        const TUZ& gain, const VU& feed, TZ* p, VZ* pv) {
     const bool last = k == q.nh - 1;  // A^T P A and A^T pv: the Gramian's (Riccati::ata_last)
     const TZ pa = last ? TZ() : timesA(q, *p, a);
@@ -280,14 +287,14 @@ struct Sweeps {
   // gradient g = g_s + B^T pv. Both steps build it the same way; with
   // `lower` only h's lower triangle and diagonal (all that solveStage's
   // Cholesky factorisation reads: 21 of its 36 entries, the same values).
-  static void stageModel(const Mpc::Riccati& q, int k, const TZ& a, const TZ& p, const VZ& pv, TU* h, TUZ* f,
+  static void stageModel(const Mpc::Riccati& q, int k, const AZ& a, const TZ& p, const VZ& pv, TU* h, TUZ* f,
                          VU* g, bool lower) {
-    const TZU b = q.b[static_cast<size_t>(k)];
+    const BZ b = stageB(q, static_cast<size_t>(k));
     undampedStageModel(q, k, a, b, timesB(q, p, b), pv, h, f, g, lower);
     h->diagonal() += q.damping.segment(k * q.n, q.n);
   }
   // The same without the damping, from pb = P B (the Gramian has it).
-  static void undampedStageModel(const Mpc::Riccati& q, int k, const TZ& a, const TZU& b, const TZU& pb, const VZ& pv,
+  static void undampedStageModel(const Mpc::Riccati& q, int k, const AZ& a, const BZ& b, const TZU& pb, const VZ& pv,
                                  TU* h, TUZ* f, VU* g, bool lower) {
     const size_t sk = static_cast<size_t>(k);
     *h = q.r0[sk];
@@ -315,7 +322,7 @@ struct Sweeps {
     TZ p = q.w_end;
     VZ pv = q.mu_end;
     for (int k = nh - 1; k >= 0; --k) {
-      const TZ a = q.a[static_cast<size_t>(k)];
+      const AZ a = stageA(q, static_cast<size_t>(k));
       TU h;
       TUZ f;
       VU g;
@@ -365,7 +372,7 @@ struct Sweeps {
         const size_t sk = static_cast<size_t>(k);
         q.ps[sk] = p;
         q.pvs[sk] = pv;
-        const TZ a = q.a[sk];
+        const AZ a = stageA(q, sk);
         TU h;
         TUZ f;
         VU g;
@@ -429,7 +436,7 @@ struct Sweeps {
             q.qgrad(j) = grad(i);
           }
         }
-        dz = propagate(q, TZ(q.a[sk]), TZU(q.b[sk]), dz, du);
+        dz = propagate(q, stageA(q, sk), stageB(q, sk), dz, du);
       }
       if (!crossed && !released) {
         optimal = true;
@@ -466,7 +473,7 @@ struct Sweeps {
       if (feedback) q.dx.segment(k * n, n) = TUZ(q.gain[sk]) * dz + VU(q.feed[sk]);
       const VU du = q.dx.segment(k * n, n);
       dec -= 2.0 * q.gs[sk].dot(du) + du.dot(q.r0[sk] * du);
-      dz = propagate(q, TZ(q.a[sk]), TZU(q.b[sk]), dz, du);
+      dz = propagate(q, stageA(q, sk), stageB(q, sk), dz, du);
       const State jx = s.sqrt_q.cwiseProduct(dz.template head<12>());
       dec -= 2.0 * q.r.template segment<12>(12 * k).dot(jx) + jx.squaredNorm();
     }
@@ -493,9 +500,9 @@ void Mpc::makeRiccati() {
   q.n = n_;
   q.nz = s.lag ? 12 + n_ : 12;
   if (s.lag) {
-    const double mu = options_.sample_period_s, tau = options_.thruster_time_constant_s;
-    q.beta = std::exp(-mu / tau);
-    q.alpha = tau / mu * (1.0 - q.beta);
+    const ThrusterLag lag = ThrusterLag::over(options_.sample_period_s, options_.thruster_time_constant_s);
+    q.beta = lag.beta;
+    q.alpha = lag.alpha;
   }
   int row = 12 * (q.nh + 1);
   size_t scratch = 0;
@@ -510,6 +517,14 @@ void Mpc::makeRiccati() {
   const size_t nh = static_cast<size_t>(q.nh);
   q.a.assign(nh, MatZ::Zero(q.nz, q.nz));
   q.b.assign(nh, MatZN::Zero(q.nz, n_));
+  if (s.lag) {
+    // The lag's rows, the same at every stage and linearisation: set once;
+    // each linearisation writes only the blocks of Phi and Gamma.
+    for (size_t k = 0; k < nh; ++k) {
+      q.a[k].bottomRightCorner(n_, n_).diagonal().setConstant(q.beta);
+      q.b[k].bottomRows(n_).diagonal().setConstant(1.0 - q.beta);
+    }
+  }
   q.r0.assign(nh, MatN::Zero(n_, n_));
   q.gs.assign(nh, VecN::Zero(n_));
   q.gain.assign(nh, MatNZ::Zero(n_, q.nz));
@@ -614,13 +629,10 @@ MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
         b = gamma;
         continue;
       }
-      a.setZero(nz, nz);
+      // The lag's rows ([0, beta I] and (1 - beta) I) are makeRiccati's.
       a.topLeftCorner<12, 12>() = phi;
       a.topRightCorner(12, n) = q.alpha * gamma;
-      a.bottomRightCorner(n, n).diagonal().setConstant(q.beta);
-      b.setZero(nz, n);
       b.topRows<12>() = (1.0 - q.alpha) * gamma;
-      b.bottomRows(n).diagonal().setConstant(1.0 - q.beta);
     }
     // The position's columns of every a: unit vectors (exactly, as the
     // model's Jacobian makes them), else the sweeps use none.

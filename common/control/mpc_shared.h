@@ -9,6 +9,7 @@
 
 #include "common/control/mpc.h"
 #include "common/control/small_qp.h"
+#include "common/control/thruster_lag.h"
 #include "common/model/jacobian.h"
 
 namespace holdfast::control {

@@ -20,21 +20,25 @@ void dRotation(double cf, double sf, double ct, double st, double cp, double sp,
       0, 0, 0;
 }
 
-// df/dx at x, whose attitude's trigonometry is `a`.
-Mat12 stateJacobian(const VehicleParams& p, const State& x, const Trig<double>& a) {
+using Mat12x9 = Eigen::Matrix<double, 12, 9>;
+
+// df/dx at x, whose attitude's trigonometry is `a`, less its first three
+// columns (the position's), which are zero: nothing in f depends on the
+// position. rk4Jacobians and the Riccati sweeps rely on that; the finite
+// differences of tests/model/jacobian_test.cpp check every column. Column c
+// here is df/dx's column 3 + c: RK4's products need only these, built here
+// in place rather than copied out of the 12 x 12 (issue #14).
+Mat12x9 movingJacobian(const VehicleParams& p, const State& x, const Trig<double>& a) {
   const Vec3 v1 = x.segment<3>(6), v2 = x.segment<3>(9);
-  // Columns 0..2 (the position) stay zero: nothing in f depends on it.
-  // rk4StepWithJacobians and the Riccati sweeps rely on that; the finite
-  // differences of tests/model/jacobian_test.cpp check every column.
-  Mat12 j = Mat12::Zero();
+  Mat12x9 j = Mat12x9::Zero();
 
   // Kinematics: d(R v1)/dTheta and R; d(T v2)/dTheta and T.
   Mat3 dphi, dtheta, dpsi;
   dRotation(a.cf, a.sf, a.ct, a.st, a.cp, a.sp, &dphi, &dtheta, &dpsi);
-  j.block<3, 1>(0, 3) = dphi * v1;
-  j.block<3, 1>(0, 4) = dtheta * v1;
-  j.block<3, 1>(0, 5) = dpsi * v1;
-  j.block<3, 3>(0, 6) = rotation(a);
+  j.block<3, 1>(0, 0) = dphi * v1;
+  j.block<3, 1>(0, 1) = dtheta * v1;
+  j.block<3, 1>(0, 2) = dpsi * v1;
+  j.block<3, 3>(0, 3) = rotation(a);
   if (p.kinematics == Kinematics::kFull) {
     const double sf = a.sf, cf = a.cf, ct = a.ct, tt = a.tt;
     const double sec2 = 1.0 / (ct * ct);
@@ -45,15 +49,15 @@ Mat12 stateJacobian(const VehicleParams& p, const State& x, const Trig<double>& 
     dtt << 0, sf * sec2, cf * sec2,  //
         0, 0, 0,                     //
         0, sf * tt / ct, cf * tt / ct;
-    j.block<3, 1>(3, 3) = dtf * v2;
-    j.block<3, 1>(3, 4) = dtt * v2;
-    j.block<3, 3>(3, 9) = eulerRate(a);
+    j.block<3, 1>(3, 0) = dtf * v2;
+    j.block<3, 1>(3, 1) = dtt * v2;
+    j.block<3, 3>(3, 6) = eulerRate(a);
   } else {
-    j.block<3, 3>(3, 9) = Mat3::Identity();
+    j.block<3, 3>(3, 6) = Mat3::Identity();
   }
 
   // Dynamics: nu_dot = M^-1 (tau - C(nu) nu - D(nu) nu - g(eta)).
-  Eigen::Matrix<double, 6, 12> dn = Eigen::Matrix<double, 6, 12>::Zero();
+  Eigen::Matrix<double, 6, 9> dn = Eigen::Matrix<double, 6, 9>::Zero();
   if (p.restoring_forces) {
     const double sf = a.sf, cf = a.cf, st = a.st, ct = a.ct;
     const double w = p.weight_n, b = p.buoyancy_n, wb = w - b;
@@ -67,7 +71,7 @@ Mat12 stateJacobian(const VehicleParams& p, const State& x, const Trig<double>& 
         ys * ct * sf + zs * ct * cf, ys * st * cf - zs * st * sf,  //
         -xs * ct * sf, zs * ct - xs * st * cf,           //
         -xs * ct * cf, xs * st * sf - ys * ct;
-    dn.block<6, 2>(0, 3) = -dg;
+    dn.block<6, 2>(0, 0) = -dg;
   }
   const Vec3 m1v1 = p.inertia.head<3>().cwiseProduct(v1);
   const Vec3 m2v2 = p.inertia.tail<3>().cwiseProduct(v2);
@@ -79,9 +83,9 @@ Mat12 stateJacobian(const VehicleParams& p, const State& x, const Trig<double>& 
   dc.block<3, 3>(0, 3) = skew<double>(m1v1);
   dc.block<3, 3>(3, 0) = skew<double>(m1v1) - skew<double>(v1) * m1;
   dc.block<3, 3>(3, 3) = skew<double>(m2v2) - skew<double>(v2) * m2;
-  dn.block<6, 6>(0, 6) = dc;
+  dn.block<6, 6>(0, 3) = dc;
   for (int i = 0; i < 6; ++i) {
-    dn(i, 6 + i) -= p.linear_drag(i) + 2.0 * p.quadratic_drag(i) * std::abs(x(6 + i));
+    dn(i, 3 + i) -= p.linear_drag(i) + 2.0 * p.quadratic_drag(i) * std::abs(x(6 + i));
   }
   for (int i = 0; i < 6; ++i) j.row(6 + i) = dn.row(i) / p.inertia(i);
   return j;
@@ -91,7 +95,12 @@ Trig<double> trigOf(const State& x) { return Trig<double>(x(3), x(4), x(5)); }
 
 }  // namespace
 
-Mat12 stateJacobian(const VehicleParams& p, const State& x) { return stateJacobian(p, x, trigOf(x)); }
+Mat12 stateJacobian(const VehicleParams& p, const State& x) {
+  Mat12 j;
+  j.leftCols<3>().setZero();
+  j.rightCols<9>() = movingJacobian(p, x, trigOf(x));
+  return j;
+}
 
 State rk4Step(const VehicleParams& p, const AllocMatrix& s, const State& x, const ThrustVec& u,
               const Vec6& tau_body, double h, Rk4Stages* st) {
@@ -123,17 +132,15 @@ State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const S
 
 void rk4Jacobians(const VehicleParams& p, const AllocMatrix& s, const Rk4Stages& st, double h,
                   Mat12* phi, Mat12xN* gamma) {
-  const Mat12 f1 = stateJacobian(p, st.x[0], st.a[0]), f2 = stateJacobian(p, st.x[1], st.a[1]),
-              f3 = stateJacobian(p, st.x[2], st.a[2]), f4 = stateJacobian(p, st.x[3], st.a[3]);
   // The position does not enter f (the model is invariant under translation):
   // df/dx's first three columns are zero, so are those of every kix below,
   // and phi's are the identity's. The products run over the other nine
   // columns only, and f M = f.rightCols<9>() M.bottomRows<9>() for any M:
-  // 12 x 9 x 9 instead of 12 x 12 x 12 (issue #14).
-  using Mat12x9 = Eigen::Matrix<double, 12, 9>;
+  // 12 x 9 x 9 instead of 12 x 12 x 12 (issue #14). g_i = f_i.rightCols<9>().
+  const Mat12x9 g1 = movingJacobian(p, st.x[0], st.a[0]), g2 = movingJacobian(p, st.x[1], st.a[1]),
+                g3 = movingJacobian(p, st.x[2], st.a[2]), g4 = movingJacobian(p, st.x[3], st.a[3]);
   using Mat9 = Eigen::Matrix<double, 9, 9>;
   using Vec9 = Eigen::Matrix<double, 9, 1>;
-  const Mat12x9 g1 = f1.rightCols<9>(), g2 = f2.rightCols<9>(), g3 = f3.rightCols<9>(), g4 = f4.rightCols<9>();
   if (phi != nullptr) {
     const Mat9 i9 = Mat9::Identity();
     // lazyProduct: coefficient-wise fixed-size products, unrolled by the
@@ -156,7 +163,7 @@ void rk4Jacobians(const VehicleParams& p, const AllocMatrix& s, const Rk4Stages&
       for (int i = 0; i < 6; ++i) gv(i) = s(i, c) / p.inertia(i);
       State g = State::Zero();
       g.tail<6>() = gv;
-      const State k2u = f2.rightCols<6>().lazyProduct(Vec6(0.5 * h * gv)) + g;
+      const State k2u = g2.rightCols<6>().lazyProduct(Vec6(0.5 * h * gv)) + g;
       const State k3u = g3.lazyProduct(Vec9(0.5 * h * k2u.tail<9>())) + g;
       const State k4u = g4.lazyProduct(Vec9(h * k3u.tail<9>())) + g;
       gamma->col(c) = (h / 6.0) * (g + 2.0 * k2u + 2.0 * k3u + k4u);

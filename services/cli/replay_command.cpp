@@ -16,6 +16,7 @@
 
 #include "common/config/loader.h"
 #include "common/config/setup.h"
+#include "common/control/thruster_lag.h"
 #include "common/telemetry/schema.h"
 #include "common/transport/transport.h"
 #include "common/util/json.h"
@@ -89,10 +90,10 @@ model::ThrustVec thrustEstimate(const LogData& d, const control::ControllerOptio
   const int n = static_cast<int>(co.s.cols());
   model::ThrustVec est = model::ThrustVec::Zero(n);
   if (!(co.mpc.thruster_time_constant_s > 0.0)) return est;
-  const double beta = std::exp(-co.sample_period_s / co.mpc.thruster_time_constant_s);
+  const control::ThrusterLag lag = control::ThrusterLag::over(co.sample_period_s, co.mpc.thruster_time_constant_s);
   for (const auto& [j, a] : d.steps->actuators()) {
     if (j > k - 2) break;
-    est = beta * est + (1.0 - beta) * service::thrustOf(a.thrust(), n);
+    est = lag.next(est, service::thrustOf(a.thrust(), n));
   }
   return est;
 }

@@ -16,6 +16,7 @@
 
 #include "common/config/overrides.h"
 #include "common/config/setup.h"
+#include "common/control/thruster_lag.h"
 #include "common/model/allocation.h"
 #include "common/model/plant.h"
 #include "common/nav/eskf.h"
@@ -123,10 +124,10 @@ struct Replay {
     if (o.mpc.thruster_time_constant_s > 0.0) {
       // The lagged thrust at each state, as the controller estimates it: its
       // filter over the thrust applied the period before.
-      const double beta = std::exp(-o.sample_period_s / o.mpc.thruster_time_constant_s);
+      const control::ThrusterLag lag = control::ThrusterLag::over(o.sample_period_s, o.mpc.thruster_time_constant_s);
       model::ThrustVec est = model::ThrustVec::Zero(thrusters());
       for (size_t i = 0; i < steps.size(); ++i) {
-        if (i > 0 && steps[i - 1].u_applied.size() == est.size()) est = beta * est + (1.0 - beta) * steps[i - 1].u_applied;
+        if (i > 0 && steps[i - 1].u_applied.size() == est.size()) est = lag.next(est, steps[i - 1].u_applied);
         inputs[i].thrust_now = est;
       }
     }
