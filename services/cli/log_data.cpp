@@ -1,7 +1,14 @@
 #include "services/cli/log_data.h"
 
+#include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdint>
+#include <cstdlib>
 #include <filesystem>
+#include <system_error>
 
 #include "common/config/loader.h"
 #include "common/config/setup.h"
@@ -54,6 +61,46 @@ struct Parsers {
   telemetry::SensorSync sensor_sync;
 };
 
+// The heap that the decoded log will fill, grown once by `bytes` and
+// advised into transparent huge pages (what glibc's own tunable
+// glibc.malloc.hugetlb=1 does, which can only be set in the environment
+// before the process starts). Decoding a 60 s log touches about 19 MB of
+// new heap, and first-touch faults of 4 KiB pages were half of reading it:
+// with 2 MiB pages replay read the default job's log in 0.023-0.026 s
+// instead of 0.047-0.052 s (issue #14). Only the main heap (brk), where
+// readLog's containers live: allocations up to 32 MiB stay on it rather than
+// in mappings of their own, and its free top, where they will go, is the
+// range advised. Where THP is off ("never") the advice does nothing; where
+// there is no brk heap (a sanitizer's allocator) nothing is advised. Not for
+// the real-time services: a huge page fault can stall to compact memory,
+// which an offline reader can afford.
+void heapInHugePages(size_t bytes) {
+#if defined(__GLIBC__) && defined(MADV_HUGEPAGE) && defined(M_TOP_PAD) && (__GLIBC__ > 2 || __GLIBC_MINOR__ >= 33)
+  constexpr size_t kHuge = size_t{2} << 20, kOnHeap = size_t{32} << 20;
+  bytes = std::min<size_t>((bytes + kHuge - 1) / kHuge * kHuge, size_t{1} << 30);
+  if (bytes < 2 * kHuge) return;
+  mallopt(M_MMAP_THRESHOLD, static_cast<int>(kOnHeap));
+  mallopt(M_TRIM_THRESHOLD, static_cast<int>(bytes + kHuge));
+  mallopt(M_TOP_PAD, static_cast<int>(bytes));
+  if (mallinfo2().keepcost < bytes) {
+    // A block larger than the heap's free top makes it grow by the block and
+    // the pad; freed, the block goes back to the top, which is kept. Through
+    // a volatile pointer, else the compiler drops the unused pair.
+    static void* volatile grow;
+    grow = std::malloc(std::min(mallinfo2().keepcost + kHuge, kOnHeap - kHuge));
+    std::free(grow);
+  }
+  const void* brk = sbrk(0);
+  if (brk == reinterpret_cast<void*>(-1)) return;
+  const uintptr_t hi = reinterpret_cast<uintptr_t>(brk), top = mallinfo2().keepcost;  // the free top ends at brk
+  if (top > hi) return;
+  const uintptr_t start = (hi - top + kHuge - 1) / kHuge * kHuge, end = hi / kHuge * kHuge;
+  if (end > start) madvise(reinterpret_cast<void*>(start), end - start, MADV_HUGEPAGE);  // advice: failure is harmless
+#else
+  (void)bytes;
+#endif
+}
+
 template <typename P, typename M>
 bool decodeInto(const std::string& data, P* p, M* out) {
   return p->ParseFromString(data) && telemetry::fromProto(*p, out);
@@ -66,6 +113,14 @@ LogData readLog(const std::string& path, const ReadOptions& options) {
   const auto parsers = std::make_unique<Parsers>();
   Parsers& ps = *parsers;
   d.files = logFiles(path);
+  // The decoded steps take about 1.5 times the log's size (3 with the sensors).
+  size_t log_bytes = 0;
+  for (const auto& file : d.files) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(file, ec);
+    if (!ec) log_bytes += static_cast<size_t>(size);
+  }
+  heapInHugePages(log_bytes * (options.sensors ? 3 : 2));
   namespace t = transport::topic;
   telemetry::LogEvent ev;
   int thrusters_seen = 0;  // for a log without its run metadata

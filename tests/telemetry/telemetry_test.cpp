@@ -8,6 +8,7 @@
 
 #include <sys/stat.h>
 
+#include <cctype>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -299,6 +300,35 @@ TEST(LogFile, ReusedParsersDoNotCarryFieldsOverAndSensorsCanBeLeftOut) {
   EXPECT_EQ(all.events, some.events);
   EXPECT_EQ(all.sensors.size(), 3u);
   EXPECT_TRUE(some.sensors.empty());
+}
+
+// The heap that a decoded log fills is advised into transparent huge pages
+// (issue #14: first-touch faults of 4 KiB pages were half of reading the
+// default job's 60 s log). The advice shows in /proc/self/smaps as the
+// "hg" flag of the heap's mappings, whatever the system's THP mode.
+TEST(LogFile, ReadingALogAdvisesItsHeapIntoHugePages) {
+  if (!std::filesystem::exists("/sys/kernel/mm/transparent_hugepage/enabled")) {
+    GTEST_SKIP() << "NoTransparentHugePages: this kernel has no /sys/kernel/mm/transparent_hugepage";
+  }
+  const auto advisedHeap = [] {
+    std::ifstream smaps("/proc/self/smaps");
+    std::string line;
+    bool heap = false, advised = false;
+    while (std::getline(smaps, line)) {
+      if (line.find(" [heap]") != std::string::npos) heap = true;
+      else if (!line.empty() && std::isxdigit(static_cast<unsigned char>(line[0])) && line.find('-') < 17) heap = false;
+      if (heap && line.rfind("VmFlags:", 0) == 0 && (line + " ").find(" hg ") != std::string::npos) advised = true;
+    }
+    return advised;
+  };
+  holdfast::testing::TempDir dir;
+  const std::string path = writeLog(dir, 25000);  // 4 MB: the heap grows by twice that
+  ASSERT_GT(std::filesystem::file_size(path), 3u << 20);
+  cli::ReadOptions no_sensors;
+  no_sensors.sensors = false;
+  const cli::LogData d = cli::readLog(path, no_sensors);
+  EXPECT_EQ(d.steps->states().size(), 25000u);
+  EXPECT_TRUE(advisedHeap()) << "no mapping of the heap carries the huge-page advice (VmFlags hg) after reading a 4 MB log";
 }
 
 TEST(LogDamage, TruncatedFileHasATornTailAndKeepsWhatCameBefore) {
