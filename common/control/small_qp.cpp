@@ -5,11 +5,28 @@
 
 namespace holdfast::control {
 
-SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* xp, int max_iterations, double tol) {
-  using Mat = SmallQp::Mat;
-  using Vec = SmallQp::Vec;
+namespace {
+
+// At a compile-time size where it is known (six thrusters), else dynamic:
+// Eigen's dynamic-size LLT and triangular solves go through its blocked
+// kernels, which at 6 x 6 cost more than the arithmetic (issue #14:
+// callgrind put 17.5 % of the constrained step's N = 5 solve here, 7.4 %
+// in the triangular solver alone).
+template <int N>
+SmallQpResult solveAt(const SmallQp& qp, SmallQp::Vec* xp, int max_iterations, double tol) {
+  constexpr int MN = N == Eigen::Dynamic ? kQpMaxVars : N;
+  using Mat = Eigen::Matrix<double, N, N, 0, MN, MN>;
+  using Vec = Eigen::Matrix<double, N, 1, 0, MN, 1>;
+  using MatWN = Eigen::Matrix<double, Eigen::Dynamic, N, 0, MN, MN>;  // A_W: nw x n
+  using MatNW = Eigen::Matrix<double, N, Eigen::Dynamic, 0, MN, MN>;  // H^-1 A_W^T: n x nw
+  using MatW = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MN, MN>;
+  using VecW = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MN, 1>;
   SmallQpResult out;
-  Vec& x = *xp;
+  Vec x = *xp;
+  const auto done = [&] {
+    *xp = x;
+    return out;
+  };
   const int n = static_cast<int>(qp.g.size());
   const int m = 2 * n + qp.rows;  // x_i <= hi_i, -x_i <= -lo_i, then the rows
   // Constraint j as a^T x <= b: its product with v and its right-hand side.
@@ -32,10 +49,12 @@ SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* xp, int max_iteratio
     }
   };
   for (int j = 0; j < m; ++j) {
-    if (dot(j, x) - rhs(j) > tol) return out;
+    if (dot(j, x) - rhs(j) > tol) return done();
   }
-  const Eigen::LLT<Mat> llt(qp.h);
-  if (llt.info() != Eigen::Success) return out;
+  const Mat h = qp.h;
+  const Vec g = qp.g;
+  const Eigen::LLT<Mat> llt(h);
+  if (llt.info() != Eigen::Success) return done();
   out.ok = true;
   // The working set: indices of constraints held as equalities. Started empty;
   // a blocking constraint is never a combination of the working ones (the
@@ -43,10 +62,12 @@ SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* xp, int max_iteratio
   int work[kQpMaxVars];
   int nw = 0;
   const auto inWork = [&](int j) { return std::find(work, work + nw, j) != work + nw; };
-  Mat aw, haw;  // A_W (nw x n) and H^-1 A_W^T (n x nw)
-  Vec a, p, gk, lambda;
+  MatWN aw;   // A_W (nw x n)
+  MatNW haw;  // H^-1 A_W^T (n x nw)
+  Vec a, p, gk;
+  VecW lambda;
   for (out.iterations = 0; out.iterations < max_iterations; ++out.iterations) {
-    gk = qp.h * x + qp.g;
+    gk = h * x + g;
     // The equality-constrained step: H p + gk + A_W^T lambda = 0, A_W p = 0.
     lambda.setZero(nw);
     const Vec hg = llt.solve(gk);  // H^-1 gk
@@ -56,18 +77,18 @@ SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* xp, int max_iteratio
         row(work[w], &a);
         aw.row(w) = a.transpose();
       }
-      haw = llt.solve(Mat(aw.transpose()));
-      const Mat s = aw * haw;
-      lambda = s.ldlt().solve(Vec(-(aw * hg)));
+      haw = llt.solve(MatNW(aw.transpose()));
+      const MatW s = aw * haw;
+      lambda = s.ldlt().solve(VecW(-(aw * hg)));
       p = -(hg + haw * lambda);
     } else {
       p = -hg;
     }
     if (!p.allFinite() || !lambda.allFinite()) {
       out.ok = false;
-      return out;
+      return done();
     }
-    if (p.lpNorm<Eigen::Infinity>() <= 1e-12 * (1.0 + x.lpNorm<Eigen::Infinity>())) {
+    if (p.template lpNorm<Eigen::Infinity>() <= 1e-12 * (1.0 + x.template lpNorm<Eigen::Infinity>())) {
       int drop = -1;
       double most = -tol;
       for (int w = 0; w < nw; ++w) {
@@ -78,7 +99,7 @@ SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* xp, int max_iteratio
       }
       if (drop < 0) {
         out.optimal = true;
-        return out;
+        return done();
       }
       work[drop] = work[--nw];
       continue;
@@ -99,7 +120,14 @@ SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* xp, int max_iteratio
     x += alpha * p;
     if (block >= 0 && nw < n) work[nw++] = block;
   }
-  return out;
+  return done();
+}
+
+}  // namespace
+
+SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* x, int max_iterations, double tol) {
+  if (qp.g.size() == 6) return solveAt<6>(qp, x, max_iterations, tol);
+  return solveAt<Eigen::Dynamic>(qp, x, max_iterations, tol);
 }
 
 }  // namespace holdfast::control

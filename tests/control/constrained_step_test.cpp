@@ -76,7 +76,7 @@ TEST(SmallQp, FindsTheOptimumThatEnumeratingEveryActiveSetFinds) {
   std::normal_distribution<double> gauss(0.0, 1.0);
   int constrained = 0;
   for (int trial = 0; trial < 200; ++trial) {
-    const int n = 4;
+    const int n = trial % 2 == 0 ? 4 : 6;  // 6: the fixed-size path (six thrusters); 4: the dynamic one
     SmallQp qp;
     Eigen::MatrixXd l = Eigen::MatrixXd::NullaryExpr(n, n, [&] { return gauss(rng); });
     qp.h = l * l.transpose() + 0.1 * Eigen::MatrixXd::Identity(n, n);
