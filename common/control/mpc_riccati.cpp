@@ -51,18 +51,34 @@ struct Sweeps {
   using TU = Eigen::Matrix<double, NU, NU, 0, MU, MU>;
   using VZ = Eigen::Matrix<double, NZ, 1, 0, MZ, 1>;
   using VU = Eigen::Matrix<double, NU, 1, 0, MU, 1>;
+  // nz and n: the compile-time sizes where they are fixed, so that the loops
+  // over them have constant bounds (unrolled; the same operations).
+  static int zs(const Mpc::Riccati& q) {
+    if constexpr (NZ != Eigen::Dynamic) {
+      return NZ;
+    } else {
+      return q.nz;
+    }
+  }
+  static int us(const Mpc::Riccati& q) {
+    if constexpr (NU != Eigen::Dynamic) {
+      return NU;
+    } else {
+      return q.n;
+    }
+  }
   // Stage k's a and b where the linearisation stored them, viewed at this
   // size rather than copied (a copy of 18 x 18 per stage and sweep: issue
   // #14). The same values, read in place.
   using AZ = Eigen::Map<const TZ>;
   using BZ = Eigen::Map<const TZU>;
-  static AZ stageA(const Mpc::Riccati& q, size_t k) { return AZ(q.a[k].data(), q.nz, q.nz); }
-  static BZ stageB(const Mpc::Riccati& q, size_t k) { return BZ(q.b[k].data(), q.nz, q.n); }
+  static AZ stageA(const Mpc::Riccati& q, size_t k) { return AZ(q.a[k].data(), zs(q), zs(q)); }
+  static BZ stageB(const Mpc::Riccati& q, size_t k) { return BZ(q.b[k].data(), zs(q), us(q)); }
 
   // The state cost at z_N: D^2 on x plus G^T G, and its linear term.
   static void terminal(const Mpc::Shared& s, const Mpc::Riccati& q, const Eigen::VectorXd& res, TZ* w, VZ* mu) {
-    w->setZero(q.nz, q.nz);
-    mu->setZero(q.nz);
+    w->setZero(zs(q), zs(q));
+    mu->setZero(zs(q));
     w->template topLeftCorner<12, 12>() = s.terminal_g.transpose().lazyProduct(s.terminal_g);
     mu->template head<12>() = s.terminal_g.transpose() * res.segment<12>(12 * q.nh);
     addStage(s, q.nh, res, w, mu);
@@ -79,7 +95,7 @@ struct Sweeps {
   // W_m = Q_m + A_m^T W_{m+1} A_m and mu_m = q_m + A_m^T mu_{m+1}.
   static void gramian(const Mpc::Shared& s, Mpc::Riccati* qp, const Eigen::VectorXd& res) {
     Mpc::Riccati& q = *qp;
-    const int n = q.n;
+    const int n = us(q);
     TZ w;
     VZ mu;
     terminal(s, q, res, &w, &mu);
@@ -110,8 +126,8 @@ struct Sweeps {
       if (k == 0) break;
       const TZ wa = timesA(q, w, a);
       mu = aTv(q, a, mu);
-      for (int j = 0; j < q.nz; ++j) {  // W symmetric: the lower triangle, mirrored
-        for (int i = j; i < q.nz; ++i) w(i, j) = w(j, i) = aTm(q, a, wa, i, j);
+      for (int j = 0; j < zs(q); ++j) {  // W symmetric: the lower triangle, mirrored
+        for (int i = j; i < zs(q); ++i) w(i, j) = w(j, i) = aTm(q, a, wa, i, j);
       }
       if (last) {  // and costToGo's A^T P A, A^T pv
         q.ata_last = w;
@@ -143,30 +159,30 @@ struct Sweeps {
     if constexpr (NZ != Eigen::Dynamic) {
       return NZ > 12;
     } else {
-      return q.nz > 12;
+      return zs(q) > 12;
     }
   }
   static TZ timesA(const Mpc::Riccati& q, const TZ& p, const AZ& a) {
-    TZ out(q.nz, q.nz);
+    TZ out(zs(q), zs(q));
     for (int j = 0; j < q.unit; ++j) out.col(j) = p.col(j);
     if (!lagged(q)) {
-      for (int j = q.unit; j < q.nz; ++j) out.col(j) = p.lazyProduct(a.col(j));
+      for (int j = q.unit; j < zs(q); ++j) out.col(j) = p.lazyProduct(a.col(j));
       return out;
     }
-    for (int j = q.unit; j < q.nz; ++j) {
+    for (int j = q.unit; j < zs(q); ++j) {
       out.col(j) = p.template leftCols<12>().lazyProduct(a.col(j).template head<12>());
       if (j >= 12) out.col(j) += q.beta * p.col(j);
     }
     return out;
   }
   static TUZ transposeTimesA(const Mpc::Riccati& q, const TZU& b, const AZ& a) {
-    TUZ out(q.n, q.nz);
+    TUZ out(us(q), zs(q));
     for (int j = 0; j < q.unit; ++j) out.col(j) = b.row(j).transpose();
     if (!lagged(q)) {
-      for (int j = q.unit; j < q.nz; ++j) out.col(j) = b.transpose().lazyProduct(a.col(j));
+      for (int j = q.unit; j < zs(q); ++j) out.col(j) = b.transpose().lazyProduct(a.col(j));
       return out;
     }
-    for (int j = q.unit; j < q.nz; ++j) {
+    for (int j = q.unit; j < zs(q); ++j) {
       out.col(j) = b.template topRows<12>().transpose().lazyProduct(a.col(j).template head<12>());
       if (j >= 12) out.col(j) += q.beta * b.row(j).transpose();
     }
@@ -182,16 +198,16 @@ struct Sweeps {
   // a^T v.
   static VZ aTv(const Mpc::Riccati& q, const AZ& a, const VZ& v) {
     if (!lagged(q)) return a.transpose().lazyProduct(v);
-    VZ out(q.nz);
+    VZ out(zs(q));
     out.template head<12>() = a.template topLeftCorner<12, 12>().transpose().lazyProduct(v.template head<12>());
-    for (int i = 12; i < q.nz; ++i) out(i) = a.col(i).template head<12>().dot(v.template head<12>()) + q.beta * v(i);
+    for (int i = 12; i < zs(q); ++i) out(i) = a.col(i).template head<12>().dot(v.template head<12>()) + q.beta * v(i);
     return out;
   }
   // p b.
   static TZU timesB(const Mpc::Riccati& q, const TZ& p, const BZ& b) {
     if (!lagged(q)) return p.lazyProduct(b);
     TZU out = p.template leftCols<12>().lazyProduct(b.template topRows<12>());
-    for (int i = 0; i < q.n; ++i) out.col(i) += (1.0 - q.beta) * p.col(12 + i);
+    for (int i = 0; i < us(q); ++i) out.col(i) += (1.0 - q.beta) * p.col(12 + i);
     return out;
   }
   // b's column i dot m's column j (m with nz rows).
@@ -204,15 +220,15 @@ struct Sweeps {
   static VU bTv(const Mpc::Riccati& q, const BZ& b, const VZ& v) {
     if (!lagged(q)) return b.transpose().lazyProduct(v);
     VU out = b.template topRows<12>().transpose().lazyProduct(v.template head<12>());
-    out += (1.0 - q.beta) * v.tail(q.n);
+    out += (1.0 - q.beta) * v.tail(us(q));
     return out;
   }
   // a dz + b du: the state's next perturbation.
   static VZ propagate(const Mpc::Riccati& q, const AZ& a, const BZ& b, const VZ& dz, const VU& du) {
     if (!lagged(q)) return VZ(a.lazyProduct(dz) + b.lazyProduct(du));
-    VZ out(q.nz);
+    VZ out(zs(q));
     out.template head<12>() = a.template topRows<12>().lazyProduct(dz) + b.template topRows<12>().lazyProduct(du);
-    out.tail(q.n) = q.beta * dz.tail(q.n) + (1.0 - q.beta) * du;
+    out.tail(us(q)) = q.beta * dz.tail(us(q)) + (1.0 - q.beta) * du;
     return out;
   }
 
@@ -227,8 +243,8 @@ struct Sweeps {
     *pv = last ? VZ(VZ(q.atpv_last) + f.transpose().lazyProduct(feed))
                : VZ(aTv(q, a, *pv) + f.transpose().lazyProduct(feed));
     // W is symmetric (f^T gain = -f^T H^-1 f): its lower triangle, mirrored.
-    for (int j = 0; j < q.nz; ++j) {
-      for (int i = j; i < q.nz; ++i) {
+    for (int j = 0; j < zs(q); ++j) {
+      for (int i = j; i < zs(q); ++i) {
         const double v = (last ? q.ata_last(i, j) : aTm(q, a, pa, i, j)) + f.col(i).dot(gain.col(j));
         (*p)(i, j) = v;
         (*p)(j, i) = v;
@@ -245,13 +261,18 @@ struct Sweeps {
   static bool solveStage(TU h, const TUZ& f, const VU& g, TUZ* gain, VU* feed) {
     const int n = static_cast<int>(h.rows());
     VU inv(n);  // 1 / L_jj
+    // Unrolled at the fixed size (n = 6): the same operations in the same order.
+#pragma GCC unroll 16
     for (int j = 0; j < n; ++j) {
       double d = h(j, j);
+#pragma GCC unroll 16
       for (int k = 0; k < j; ++k) d -= h(j, k) * h(j, k);
       if (!(d > 0.0)) return false;
       inv(j) = 1.0 / std::sqrt(d);
+#pragma GCC unroll 16
       for (int i = j + 1; i < n; ++i) {
         double v = h(i, j);
+#pragma GCC unroll 16
         for (int k = 0; k < j; ++k) v -= h(i, k) * h(j, k);
         h(i, j) = v * inv(j);
       }
@@ -262,7 +283,9 @@ struct Sweeps {
     // entry, in the same order: the same values (issue #14).
     TZU gt = -f.transpose();
     *feed = -g;
+#pragma GCC unroll 16
     for (int i = 0; i < n; ++i) {  // L y = rhs
+#pragma GCC unroll 16
       for (int k = 0; k < i; ++k) {
         gt.col(i) -= h(i, k) * gt.col(k);
         (*feed)(i) -= h(i, k) * (*feed)(k);
@@ -270,7 +293,9 @@ struct Sweeps {
       gt.col(i) *= inv(i);
       (*feed)(i) *= inv(i);
     }
+#pragma GCC unroll 16
     for (int i = n - 1; i >= 0; --i) {  // L^T x = y
+#pragma GCC unroll 16
       for (int k = i + 1; k < n; ++k) {
         gt.col(i) -= h(k, i) * gt.col(k);
         (*feed)(i) -= h(k, i) * (*feed)(k);
@@ -291,7 +316,7 @@ struct Sweeps {
                          VU* g, bool lower) {
     const BZ b = stageB(q, static_cast<size_t>(k));
     undampedStageModel(q, k, a, b, timesB(q, p, b), pv, h, f, g, lower);
-    h->diagonal() += q.damping.segment(k * q.n, q.n);
+    h->diagonal() += q.damping.segment(k * us(q), us(q));
   }
   // The same without the damping, from pb = P B (the Gramian has it).
   static void undampedStageModel(const Mpc::Riccati& q, int k, const AZ& a, const BZ& b, const TZU& pb, const VZ& pv,
@@ -299,14 +324,14 @@ struct Sweeps {
     const size_t sk = static_cast<size_t>(k);
     *h = q.r0[sk];
     if (lower) {
-      for (int j = 0; j < q.n; ++j) {
-        for (int i = j; i < q.n; ++i) (*h)(i, j) += bTm(q, b, pb, i, j);
+      for (int j = 0; j < us(q); ++j) {
+        for (int i = j; i < us(q); ++i) (*h)(i, j) += bTm(q, b, pb, i, j);
       }
     } else if (!lagged(q)) {
       *h += b.transpose().lazyProduct(pb);
     } else {
-      for (int j = 0; j < q.n; ++j) {
-        for (int i = 0; i < q.n; ++i) (*h)(i, j) += bTm(q, b, pb, i, j);
+      for (int j = 0; j < us(q); ++j) {
+        for (int i = 0; i < us(q); ++i) (*h)(i, j) += bTm(q, b, pb, i, j);
       }
     }
     *f = transposeTimesA(q, pb, a);
@@ -328,7 +353,7 @@ struct Sweeps {
       VU g;
       if (k == nh - 1) {  // the Gramian's products of P_N (Riccati::h_last)
         h = q.h_last;
-        h.diagonal() += q.damping.segment(k * q.n, q.n);
+        h.diagonal() += q.damping.segment(k * us(q), us(q));
         f = q.f_last;
         g = q.g_last;
       } else {
@@ -359,7 +384,7 @@ struct Sweeps {
   // move's problem, with the later stages' cost-to-go, is a small dense QP.
   static bool constrainedStep(const Mpc::Shared& s, Mpc::Riccati* qp, double* model, int max_passes) {
     Mpc::Riccati& q = *qp;
-    const int n = q.n, nh = q.nh;
+    const int n = us(q), nh = q.nh;
     bool optimal = false;
     // The stages after `from` are as the last pass left them (no move of
     // theirs was fixed or freed): the sweep starts at `from`, from the
@@ -415,7 +440,7 @@ struct Sweeps {
       if (!solveSmallQp(qp0, &d0).ok) return false;
       // Forward: the moves, and which of the later ones break the box or
       // are held where they pull inward.
-      VZ dz = VZ::Zero(q.nz);
+      VZ dz = VZ::Zero(zs(q));
       bool crossed = false, released = false;
       int changed = 0;  // the last stage whose working set changes
       for (int k = 0; k < nh; ++k) {
@@ -465,8 +490,8 @@ struct Sweeps {
   // by term.
   static double forward(const Mpc::Shared& s, Mpc::Riccati* qp, bool feedback) {
     Mpc::Riccati& q = *qp;
-    const int n = q.n, nh = q.nh;
-    VZ dz = VZ::Zero(q.nz);
+    const int n = us(q), nh = q.nh;
+    VZ dz = VZ::Zero(zs(q));
     double dec = 0.0;
     for (int k = 0; k < nh; ++k) {
       const size_t sk = static_cast<size_t>(k);
