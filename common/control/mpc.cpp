@@ -450,8 +450,8 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
   if (options_.thruster_time_constant_s > 0.0) {
     // Over a stage of length mu a command u held from thrust T gives the
     // mean thrust alpha T + (1 - alpha) u and ends at beta T + (1 - beta) u.
-    const ThrusterLag lag = ThrusterLag::over(options_.sample_period_s, options_.thruster_time_constant_s);
-    const double beta = lag.beta, alpha = lag.alpha;
+    s.lag_over_stage = ThrusterLag::over(options_.sample_period_s, options_.thruster_time_constant_s);
+    const double beta = s.lag_over_stage.beta, alpha = s.lag_over_stage.alpha;
     s.lag = true;
     s.lag_c = Eigen::MatrixXd::Zero(nh, nh);
     s.lag_a = Eigen::VectorXd::Zero(nh);

@@ -525,9 +525,8 @@ void Mpc::makeRiccati() {
   q.n = n_;
   q.nz = s.lag ? 12 + n_ : 12;
   if (s.lag) {
-    const ThrusterLag lag = ThrusterLag::over(options_.sample_period_s, options_.thruster_time_constant_s);
-    q.beta = lag.beta;
-    q.alpha = lag.alpha;
+    q.beta = s.lag_over_stage.beta;  // the plan's lag (mpc.cpp), not computed again
+    q.alpha = s.lag_over_stage.alpha;
   }
   int row = 12 * (q.nh + 1);
   size_t scratch = 0;

@@ -46,6 +46,7 @@ struct Mpc::Shared {
   // Thruster lag (MpcOptions::thruster_time_constant_s): the effective
   // thrust of stage k is lag_a(k) T_0 + sum_j lag_c(k, j) u_j.
   bool lag = false;
+  ThrusterLag lag_over_stage;  // beta and alpha over one stage (set with `lag`)
   Eigen::MatrixXd lag_c;
   Eigen::VectorXd lag_a;
   // The thrust of stage k for the plan `params` (the plan itself without lag).
