@@ -10,6 +10,7 @@
 
 #include "common/control/mpc_shared.h"
 #include "common/model/jacobian.h"
+#include "common/util/vector_clones.h"
 
 namespace holdfast::control {
 
@@ -58,7 +59,8 @@ Eigen::Matrix<double, 12, 12> terminalCostToGo(const Vec6& inertia, const Vec6& 
   return t;
 }
 
-bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool want_j, Pass pass) const {
+HOLDFAST_VECTOR_CLONES bool Mpc::Shared::rollout(double const* const* params, double* residuals, bool want_j,
+                                                  Pass pass) const {
   const Shared& s = *this;
   const int n = s.n, nh = s.horizon, sub = s.opt->substeps;
   const double h = s.opt->sample_period_s / sub;

@@ -31,6 +31,7 @@
 
 #include "common/control/mpc.h"
 #include "common/control/mpc_shared.h"
+#include "common/util/vector_clones.h"
 
 namespace holdfast::control {
 
@@ -571,7 +572,7 @@ void Mpc::makeRiccati() {
   riccati_ = std::move(rc);
 }
 
-MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
+HOLDFAST_VECTOR_CLONES MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abort) {
   Riccati& q = *riccati_;
   const Shared& s = *shared_;
   const int nh = q.nh, n = q.n, nz = q.nz;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "common/util/vector_clones.h"
+
 namespace holdfast::model {
 
 namespace {
@@ -102,7 +104,7 @@ Mat12 stateJacobian(const VehicleParams& p, const State& x) {
   return j;
 }
 
-State rk4Step(const VehicleParams& p, const AllocMatrix& s, const State& x, const ThrustVec& u,
+HOLDFAST_VECTOR_CLONES State rk4Step(const VehicleParams& p, const AllocMatrix& s, const State& x, const ThrustVec& u,
               const Vec6& tau_body, double h, Rk4Stages* st) {
   const Vec6 tau = s * u + tau_body;
   // Each stage's trigonometry once, for its derivative and its Jacobian.
@@ -121,7 +123,7 @@ State rk4Step(const VehicleParams& p, const AllocMatrix& s, const State& x, cons
   return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
-State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const State& x,
+HOLDFAST_VECTOR_CLONES State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const State& x,
                            const ThrustVec& u, const Vec6& tau_body, double h, Mat12* phi,
                            Mat12xN* gamma) {
   Rk4Stages st;
@@ -130,7 +132,7 @@ State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const S
   return next;
 }
 
-void rk4Jacobians(const VehicleParams& p, const AllocMatrix& s, const Rk4Stages& st, double h,
+HOLDFAST_VECTOR_CLONES void rk4Jacobians(const VehicleParams& p, const AllocMatrix& s, const Rk4Stages& st, double h,
                   Mat12* phi, Mat12xN* gamma) {
   // The position does not enter f (the model is invariant under translation):
   // df/dx's first three columns are zero, so are those of every kix below,
