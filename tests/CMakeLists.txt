@@ -147,6 +147,13 @@ add_test(NAME BareBus.EveryHopOfEveryStepIsAnsweredAndTimed
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/bare_bus_test.py ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(BareBus.EveryHopOfEveryStepIsAnsweredAndTimed PROPERTIES LABELS integration TIMEOUT 180)
 
+# The solver's CPU-specific versions (common/util/vector_clones.h) compute the
+# same trajectory: natively and under qemu-x86_64 as a CPU with AVX2 and one
+# without AVX (issue #14).
+add_test(NAME VectorClones.EveryVersionComputesTheSameTrajectory
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sim/same_bits_on_every_cpu.py ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(VectorClones.EveryVersionComputesTheSameTrajectory PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 1200)
+
 holdfast_test(holdfast_slow_test LABEL slow
   SOURCES control/slow_test.cpp
   LIBS holdfast_sim)
