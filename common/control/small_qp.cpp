@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/util/vector_clones.h"
+
 namespace holdfast::control {
 
 namespace {
@@ -125,7 +127,7 @@ SmallQpResult solveAt(const SmallQp& qp, SmallQp::Vec* xp, int max_iterations, d
 
 }  // namespace
 
-SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* x, int max_iterations, double tol) {
+HOLDFAST_VECTOR_CLONES SmallQpResult solveSmallQp(const SmallQp& qp, SmallQp::Vec* x, int max_iterations, double tol) {
   if (qp.g.size() == 6) return solveAt<6>(qp, x, max_iterations, tol);
   return solveAt<Eigen::Dynamic>(qp, x, max_iterations, tol);
 }
