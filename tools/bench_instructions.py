@@ -117,7 +117,9 @@ def main():
             "per benchmark. The replays are the controllers part's (same states, same warm starts), so the "
             "iterations and mean cost must equal that part's. Unlike the solve times, the counts do not depend "
             "on the machine's load; they do depend on the compiler, its flags and the libraries' versions "
-            "(Debian 12's g++ 12, Release, Eigen scalar). Baseline in the same run: TinySolver's dense step, "
+            "(Debian 12's g++ 12, Release, Eigen scalar) and on the CPU version the solver runs: valgrind offers "
+            "AVX2 but not AVX-512, so callgrind counts the AVX2 version of the solver's hot functions "
+            "(common/util/vector_clones.h; before 2026-12-23 evening there was one version, SSE2). Baseline in the same run: TinySolver's dense step, "
             "which takes the same iterates. Took %.0f s." % (time.monotonic() - t_start))
     bench_report.write_section(os.path.join(root, "bench", "results.md"), "instructions",
                                "Controllers: instructions per solve (tools/holdfast bench instructions)", figures,
