@@ -104,8 +104,8 @@ Mat12 stateJacobian(const VehicleParams& p, const State& x) {
   return j;
 }
 
-HOLDFAST_VECTOR_CLONES State rk4Step(const VehicleParams& p, const AllocMatrix& s, const State& x, const ThrustVec& u,
-              const Vec6& tau_body, double h, Rk4Stages* st) {
+HOLDFAST_VECTOR_CLONES State rk4Step(const VehicleParams& p, const AllocMatrix& s, const State& x,
+                                     const ThrustVec& u, const Vec6& tau_body, double h, Rk4Stages* st) {
   const Vec6 tau = s * u + tau_body;
   // Each stage's trigonometry once, for its derivative and its Jacobian.
   st->x[0] = x;
@@ -124,16 +124,16 @@ HOLDFAST_VECTOR_CLONES State rk4Step(const VehicleParams& p, const AllocMatrix& 
 }
 
 HOLDFAST_VECTOR_CLONES State rk4StepWithJacobians(const VehicleParams& p, const AllocMatrix& s, const State& x,
-                           const ThrustVec& u, const Vec6& tau_body, double h, Mat12* phi,
-                           Mat12xN* gamma) {
+                                                  const ThrustVec& u, const Vec6& tau_body, double h, Mat12* phi,
+                                                  Mat12xN* gamma) {
   Rk4Stages st;
   const State next = rk4Step(p, s, x, u, tau_body, h, &st);
   if (phi != nullptr || gamma != nullptr) rk4Jacobians(p, s, st, h, phi, gamma);
   return next;
 }
 
-HOLDFAST_VECTOR_CLONES void rk4Jacobians(const VehicleParams& p, const AllocMatrix& s, const Rk4Stages& st, double h,
-                  Mat12* phi, Mat12xN* gamma) {
+HOLDFAST_VECTOR_CLONES void rk4Jacobians(const VehicleParams& p, const AllocMatrix& s, const Rk4Stages& st,
+                                         double h, Mat12* phi, Mat12xN* gamma) {
   // The position does not enter f (the model is invariant under translation):
   // df/dx's first three columns are zero, so are those of every kix below,
   // and phi's are the identity's. The products run over the other nine
