@@ -22,8 +22,7 @@ usage: same_bits_on_every_cpu.py BIN_DIR
 Exit 0 same, 1 different (or no qemu-x86_64: `tools/holdfast test` installs
 qemu-user-static), 77 (HOLDFAST_SKIP(not-amd64)) on another architecture.
 """
-import csv
-import json
+import importlib.util
 import os
 import platform
 import shutil
@@ -31,7 +30,14 @@ import subprocess
 import sys
 import tempfile
 
-TIMING = {"solve_ms", "step_ms"}
+# The trajectory comparison (every column but the wall-clock ones) and the
+# summary parsing of issue #15's arm64 check, not written again.
+_SPEC = importlib.util.spec_from_file_location(
+    "arm64_compare", os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "deploy", "debian",
+                                  "arm64-compare.py"))
+arm64_compare = importlib.util.module_from_spec(_SPEC)
+_SPEC.loader.exec_module(arm64_compare)
+
 LIBM_SSE2 = "glibc.cpu.hwcaps=-AVX2,-FMA"
 
 
@@ -47,21 +53,22 @@ def sim(cli, args, runs, prefix=(), env_extra=None):
     r = subprocess.run(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env, timeout=1200)
     if r.returncode != 0:
         raise SystemExit("%s: exit %d\n%s" % (" ".join(cmd), r.returncode, r.stderr[-3000:]))
-    summary = json.loads(r.stdout.strip().splitlines()[-1])
+    summary = arm64_compare.last_json(r.stdout)
     return os.path.join(runs, summary["run_id"], "sim.csv"), summary
 
 
 def differences(a_path, b_path):
-    with open(a_path, newline="") as fa, open(b_path, newline="") as fb:
-        a, b = list(csv.reader(fa)), list(csv.reader(fb))
-    if a[0] != b[0] or len(a) != len(b):
-        return "different columns or rows (%d, %d rows)" % (len(a), len(b)), len(a)
-    keep = [i for i, n in enumerate(a[0]) if n not in TIMING]
-    for r in range(1, len(a)):
-        for i in keep:
-            if a[r][i] != b[r][i]:
-                return "step %s, %s: %s vs %s" % (a[r][0], a[0][i], a[r][i], b[r][i]), len(a)
-    return None, len(a)
+    """None when the trajectories are the same, else where they first differ; and the rows."""
+    c = arm64_compare.compare_csv(a_path, b_path)
+    if "error" in c:
+        return c["error"], 0
+    rows = c["rows"][0]
+    if c["rows"][0] != c["rows"][1]:
+        return "%d rows against %d" % tuple(c["rows"]), rows
+    f = c["first_difference"]
+    if f is not None:
+        return "row %d (t = %s s), columns %s" % (f["row"], f["time_s"], ", ".join(f["columns"])), rows
+    return None, rows
 
 
 def main():
@@ -92,7 +99,7 @@ def main():
                 b_csv, b_sum = sim(cli, args, runs, b_pre, b_env)
                 diff, rows = differences(a_csv, b_csv)
                 verdict = "the same" if diff is None else "DIFFERENT at " + diff
-                print("%s: %s vs %s: %d rows %s (IAE %r / %r)" % (name, a_name, b_name, rows - 1, verdict,
+                print("%s: %s vs %s: %d rows %s (IAE %r / %r)" % (name, a_name, b_name, rows, verdict,
                                                                   a_sum.get("iae"), b_sum.get("iae")), flush=True)
                 failed |= diff is not None
     return 1 if failed else 0
