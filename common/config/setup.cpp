@@ -273,7 +273,8 @@ control::ControllerOptions controllerOptions(const Config& c) {
                                                     : control::Derivatives::kAnalytic;
   o.mpc.max_iterations = m.max_iterations();
   o.mpc.max_solver_time_s = m.max_solver_time_s();
-  o.mpc.function_tolerance = m.function_tolerance();
+  o.mpc.function_tolerance = realisticSensors(c) && m.has_realistic_function_tolerance() ? m.realistic_function_tolerance()
+                                                                                        : m.function_tolerance();
   o.mpc.normal_cholesky = m.linear_solver() == "dense_normal_cholesky";
   const std::string& solver = mpcSolverName(c);
   o.mpc.backend = solver == "problem"      ? control::SolverBackend::kProblem

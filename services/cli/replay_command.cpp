@@ -61,6 +61,7 @@ struct ChunkResult {
   std::vector<std::tuple<long long, double, model::ThrustVec, model::ThrustVec>> series;  // for --plot
   control::Controller::Snapshot end;  // the controller's state after the last step
   long long last_step = -1;
+  double wall_s = 0.0;  // this chunk's own time (its thread's)
 };
 
 // What the controller was given at step k: the recorded navigation state
@@ -139,6 +140,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
                         const std::optional<control::Controller::Snapshot>& start, const ReplayFlags& f,
                         bool force_recorded_misses) {
   ChunkResult r;
+  const auto t0 = std::chrono::steady_clock::now();
   const int n = static_cast<int>(co.s.cols());
   auto controller = std::make_unique<control::Controller>(co);
   const bool optimizer = control::usesOptimizer(co.kind);
@@ -234,6 +236,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
   }
   r.end = controller->snapshot();
   r.last_step = last_processed;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }
 
@@ -498,6 +501,9 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
     j.field("controller_restarts", restarts).field("warm_starts_restored", warm_restored);
     j.field("max_abs_warm_start_difference", max_warm_diff).field("chunks", static_cast<long long>(chunks));
     j.field("max_seam_state_difference", max_seam_diff);
+    j.key("chunk_wall_s").beginArray();
+    for (const auto& p : parts) j.value(p.wall_s);
+    j.endArray();
     j.field("recorded_build", recorded_build).field("this_build", std::string(service::buildVersion()));
     j.field("same_build", same_build);
     j.key("law_difference_reasons").beginObject();

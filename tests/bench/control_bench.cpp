@@ -67,8 +67,12 @@ config::LoadedConfig load(const std::string& controller, int horizon, double dur
     if (mpc_extra.find("riccati") != std::string::npos) m->set_solver("riccati");
     if (mpc_extra.find("riccati_qp") != std::string::npos) m->set_solver("riccati_qp");
     // The default job's input weight (it runs on realistic sensors) on the
-    // ideal states: paper E18, where the printed Y's optimum chatters.
-    if (mpc_extra.find("y=realistic") != std::string::npos) m->set_input_weight(m->realistic_input_weight());
+    // ideal states: paper E18, where the printed Y's optimum chatters;
+    // and its solver tolerance (realistic_function_tolerance).
+    if (mpc_extra.find("y=realistic") != std::string::npos) {
+      m->set_input_weight(m->realistic_input_weight());
+      if (m->has_realistic_function_tolerance()) m->set_function_tolerance(m->realistic_function_tolerance());
+    }
     config::validate(lc);
   }
   return lc;

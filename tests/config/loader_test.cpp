@@ -148,6 +148,9 @@ TEST(Profiles, TheSolverFollowsTheSensors) {
     const bool realistic = std::string(sensors) == "realistic";
     EXPECT_EQ(co.mpc.backend, realistic ? control::SolverBackend::kRiccatiQp : control::SolverBackend::kRiccati) << sensors;
     EXPECT_DOUBLE_EQ(co.mpc.input_weight, realistic ? 3.0 : 1e-2) << sensors;
+    // Issue #14: Ceres' default tolerance on realistic sensors, where the
+    // noise moves the plan more than the last iterations do.
+    EXPECT_DOUBLE_EQ(co.mpc.function_tolerance, realistic ? 1e-6 : 1e-10) << sensors;
   }
   for (const char* sensors : {"ideal", "realistic"}) {
     RunOverrides o;
@@ -168,6 +171,15 @@ TEST(Profiles, TheSolverFollowsTheSensors) {
       EXPECT_NE(what.find("\"riccati_qp\" (realistic_solver, sensors \"realistic\")"), std::string::npos) << what;
     }
   }
+}
+
+TEST(Errors, ARealisticFunctionToleranceOutOfRangeNamesTheField) {
+  ChildProfile p("control { mpc { realistic_function_tolerance: 0 } }\n");
+  const std::string e = errorOf(p.path);
+  EXPECT_NE(e.find("control.mpc.realistic_function_tolerance = 0: must be greater than 0"), std::string::npos) << e;
+  ChildProfile big("control { mpc { realistic_function_tolerance: 2 } }\n");
+  const std::string e2 = errorOf(big.path);
+  EXPECT_NE(e2.find("control.mpc.realistic_function_tolerance = 2"), std::string::npos) << e2;
 }
 
 // Issue #12: the failsafe {} block (docs/operations.md).

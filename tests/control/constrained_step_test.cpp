@@ -194,13 +194,19 @@ TEST(ConstrainedStep, TheWarmWorkingSetTakesFewerIterations) {
 }
 
 // The closed loop a user sees (20 s, ideal and realistic) against the
-// penalty step's: the IAE to 1 %, the settling to a quarter of a second. It
-// is a different solution (a lower cost at every horizon, bench/results.md),
-// not the same iterates: measured here 4.84 against 4.92 s (ideal) and 6.30
-// against 6.10 s (realistic).
+// penalty step's, the solver shipped before it: the IAE to 1 %, the
+// settling to a quarter of a second. It is a different solution (a lower
+// cost at every horizon, bench/results.md), not the same iterates: measured
+// here 4.84 against 4.92 s (ideal) and 6.30 against 6.10 s (realistic).
+// The penalty step runs as it was shipped, to function_tolerance 1e-10;
+// the constrained step as it is, to realistic_function_tolerance on
+// realistic sensors (issue #14: 6.30 s at either tolerance, while the
+// penalty step's settling moves to 5.98 s at 1e-6, and its 60 s moderate
+// run's from 55.76 to 59.68 s: docs/controllers.md "The default job's
+// tolerance").
 TEST(ConstrainedStep, TheClosedLoopIsThePenaltyStepsToOnePercentOfIae) {
   for (const bool ideal : {true, false}) {
-    const testing::LoopFigures a = testing::closedLoopWithSolver("riccati", ideal);
+    const testing::LoopFigures a = testing::closedLoopWithSolver("riccati", ideal, 20.0, false);
     const testing::LoopFigures b = testing::closedLoopWithSolver("riccati_qp", ideal);
     std::printf("%s: settle %.2f / %.2f s, IAE %.9g / %.9g (riccati / riccati_qp)\n", ideal ? "ideal" : "realistic",
                 a.settle_s, b.settle_s, a.iae, b.iae);

@@ -111,9 +111,10 @@ TEST(Determinism, ADefaultRunUnderACpuHogOnEveryCoreEqualsOneOnAQuietMachine) {
 // in sim, and the two agree step for step (no --deadline-ms 0 needed).
 TEST(Determinism, AModelledDeadlineMissFallsBackTheSameInSilAndSim) {
   testing::TempDir runs;
-  // The default job's solves take 2 to 7 iterations of 45 us on the modelled
-  // clock: the longer ones miss 0.1 ms (measured: 94 of 200 steps).
-  const std::string args = "--duration 4 --deadline-ms 0.1";
+  // The default job's solves take 1 to 4 iterations of 45 us on the modelled
+  // clock (2 or 3 at all but two steps of 60 s: realistic_function_tolerance,
+  // issue #14): those of 3 or more miss 0.08 ms (measured: 96 of 200 steps).
+  const std::string args = "--duration 4 --deadline-ms 0.08";
   const std::string sim_csv = runs.file("sim.csv");
   const auto s = testing::runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + testing::cli() +
                                      " sim --no-plot --json --csv " + sim_csv + " " + args, false);
@@ -121,7 +122,7 @@ TEST(Determinism, AModelledDeadlineMissFallsBackTheSameInSilAndSim) {
   const SilRun r = testing::sil(runs, args);
   ASSERT_EQ(r.exit_code, 0) << r.report();
   const double misses = number(s.output, "deadline_misses");
-  std::printf("modelled deadline 0.5 ms: %.0f of 200 steps missed it, in sim and in sil\n", misses);
+  std::printf("modelled deadline 0.08 ms: %.0f of 200 steps missed it, in sim and in sil\n", misses);
   EXPECT_GT(misses, 20) << s.output;
   EXPECT_LT(misses, 200) << s.output;
   EXPECT_EQ(number(r.json, "deadline_misses"), misses) << r.json;

@@ -37,11 +37,15 @@ inline config::RunOverrides overrides(const std::string& controller, const std::
 
 // The default job's closed loop for `duration` s (or on ideal sensors and
 // thrusters) with control.mpc.solver set: its settling time and IAE.
+// Without `realistic_tolerance` the solver stops at the profile's
+// function_tolerance on realistic sensors too, as before issue #14's
+// realistic_function_tolerance.
 struct LoopFigures {
   double settle_s = 0.0;
   double iae = 0.0;
 };
-inline LoopFigures closedLoopWithSolver(const std::string& solver, bool ideal, double duration = 20.0) {
+inline LoopFigures closedLoopWithSolver(const std::string& solver, bool ideal, double duration = 20.0,
+                                        bool realistic_tolerance = true) {
   config::RunOverrides o;
   o.duration_s = duration;
   o.deadline_ms = 0.0;
@@ -52,6 +56,7 @@ inline LoopFigures closedLoopWithSolver(const std::string& solver, bool ideal, d
   config::LoadedConfig lc = config::loadForRun(sourcePath("deploy/config/sasuv6.pbtxt"), "", o);
   lc.merged.mutable_control()->mutable_mpc()->set_solver(solver);
   lc.merged.mutable_control()->mutable_mpc()->clear_realistic_solver();  // `solver` on either sensors
+  if (!realistic_tolerance) lc.merged.mutable_control()->mutable_mpc()->clear_realistic_function_tolerance();
   const sim::RunResult r = sim::runClosedLoop(sim::makeRunSetup(lc.merged));
   LoopFigures f;
   if (r.plant_failed) throw std::runtime_error("plant failed: " + r.plant_error);

@@ -317,11 +317,12 @@ TEST(LogReplay, RecordedDeadlineMissesAreReplayedAsTheFallbackTheyWere) {
 
 TEST(LogReplay, ModelledDeadlineMissesReplayWithoutFlags) {
   testing::TempDir runs;
-  // The default job's constrained step takes 2 to 7 iterations of 45 us on
-  // the modelled clock; a 0.1 ms deadline (2.2 iterations) is missed by the
-  // longer solves, the same steps in every run (measured: 44 of 150 steps,
-  // the first 75 without an estimate yet).
-  const testing::SilRun r = testing::sil(runs, "--duration 3 --deadline-ms 0.1");
+  // The default job's constrained step takes 1 to 4 iterations of 45 us on
+  // the modelled clock (2 or 3 nearly always: realistic_function_tolerance,
+  // issue #14); a 0.08 ms deadline (1.8 iterations) is missed by the longer
+  // solves, the same steps in every run (measured: 46 of 150 steps, the
+  // first 75 without an estimate yet).
+  const testing::SilRun r = testing::sil(runs, "--duration 3 --deadline-ms 0.08");
   ASSERT_EQ(r.exit_code, 0) << r.report();
   EXPECT_GT(number(r.json, "deadline_misses"), 20) << r.json;
   const auto rep = runCommand(cli() + " replay " + logOf(r) + " --into-controller --json", false);
@@ -331,7 +332,7 @@ TEST(LogReplay, ModelledDeadlineMissesReplayWithoutFlags) {
   // Replayed on the modelled clock, not forced from the log: a changed
   // deadline changes the replay (here: the missed steps now solve, and differ).
   std::string cfg = slurp(std::filesystem::path(logOf(r)).parent_path() / "config.pbtxt");
-  const std::string key = "deadline_s: 0.0001";
+  const std::string key = "deadline_s: 8e-05";
   ASSERT_NE(cfg.find(key), std::string::npos) << cfg.substr(0, 200);
   cfg.replace(cfg.find(key), key.size(), "deadline_s: 0.01");
   const std::string changed = runs.write("changed.pbtxt", cfg);
