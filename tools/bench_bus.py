@@ -77,7 +77,20 @@ def bare_bus(bin_dir, profiles, mode, steps, rt_priority=0, cpus=None):
         plant = procs["plant"]
         plant.stdin.write("go\n")
         plant.stdin.flush()
-        out, err = plant.communicate(timeout=max(120, steps * 0.05))
+        try:
+            out, err = plant.communicate(timeout=max(120, steps * 0.05))
+        except subprocess.TimeoutExpired:
+            # The plant gives up by itself after 60 s without an answer
+            # ("stalled at step ..."), so this is a process that does not
+            # exit: say which, with what every role wrote, not a traceback.
+            report = []
+            for role, p in procs.items():
+                p.kill()
+                o, e = p.communicate()
+                report.append("  %s (%s): %s" % (role, "exited %d" % p.returncode if role != "plant" else "killed",
+                                                  (e or "").strip()[-600:] or "(no stderr)"))
+            raise SystemExit("bench_bus.py: the %s bare bus's plant did not finish %d steps in %.0f s; killed. "
+                             "What each process wrote:\n%s" % (mode, steps, max(120, steps * 0.05), "\n".join(report)))
         if plant.returncode != 0:
             raise SystemExit("bench_bus.py: the plant exited %d: %s" % (plant.returncode, err[-2000:]))
         result = json.loads(out.strip().splitlines()[-1])

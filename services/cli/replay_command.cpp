@@ -390,12 +390,19 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   // The chunks are cut for equal work, not equal steps: the transient's
   // solves take many more iterations than the hold's, so the first of two
   // equal halves took the longest. A step's work is taken as its recorded
-  // iterations plus two (the rest of a step, in iterations' worth), so the
-  // cuts, and with them the result, do not depend on the machine.
+  // iterations plus the rest of a step in iterations' worth, so the cuts,
+  // and with them the result, do not depend on the machine. The rest: 0.8
+  // (issue #14, the default job: a solve of 2 iterations took 0.0404 ms and
+  // one of 3 0.0596 ms in `holdfast sim`, so 0.019 ms an iteration and 0.002
+  // ms besides; the replay's step took 0.061 ms on one thread, 2.35
+  // iterations on average). It was 2, and the second chunk took 0.122 s
+  // against the first's 0.088-0.091 s.
+  constexpr double kStepWorkInIterations = 0.8;
   std::vector<double> work(keys.size() + 1, 0.0);  // work[i]: before keys[i]
   for (size_t i = 0; i < keys.size(); ++i) {
     const auto st = d.steps->statuses().find(keys[i]);
-    work[i + 1] = work[i] + 2.0 + (st == d.steps->statuses().end() ? 0.0 : std::max(0, st->second.iterations()));
+    work[i + 1] = work[i] + kStepWorkInIterations +
+                  (st == d.steps->statuses().end() ? 0.0 : std::max(0, st->second.iterations()));
   }
   std::vector<size_t> cuts{0};
   std::vector<std::optional<control::Controller::Snapshot>> starts{std::nullopt};
