@@ -148,9 +148,9 @@ TEST(Profiles, TheSolverFollowsTheSensors) {
     const bool realistic = std::string(sensors) == "realistic";
     EXPECT_EQ(co.mpc.backend, realistic ? control::SolverBackend::kRiccatiQp : control::SolverBackend::kRiccati) << sensors;
     EXPECT_DOUBLE_EQ(co.mpc.input_weight, realistic ? 3.0 : 1e-2) << sensors;
-    // Issue #14: Ceres' default tolerance on realistic sensors, where the
-    // noise moves the plan more than the last iterations do.
-    EXPECT_DOUBLE_EQ(co.mpc.function_tolerance, realistic ? 1e-6 : 1e-10) << sensors;
+    // Issue #14: a looser tolerance on realistic sensors, where the noise
+    // moves the plan more than the last iterations do.
+    EXPECT_DOUBLE_EQ(co.mpc.function_tolerance, realistic ? 1e-7 : 1e-10) << sensors;
   }
   for (const char* sensors : {"ideal", "realistic"}) {
     RunOverrides o;

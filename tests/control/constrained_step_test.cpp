@@ -201,7 +201,7 @@ TEST(ConstrainedStep, TheWarmWorkingSetTakesFewerIterations) {
 // The penalty step runs as it was shipped, to function_tolerance 1e-10;
 // the constrained step as it is, to realistic_function_tolerance on
 // realistic sensors (issue #14: 6.30 s at either tolerance, while the
-// penalty step's settling moves to 5.98 s at 1e-6, and its 60 s moderate
+// penalty step's settling moves to 5.98 s at 1e-7, and its 60 s moderate
 // run's from 55.76 to 59.68 s: docs/controllers.md "The default job's
 // tolerance").
 TEST(ConstrainedStep, TheClosedLoopIsThePenaltyStepsToOnePercentOfIae) {

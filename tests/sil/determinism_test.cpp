@@ -111,9 +111,10 @@ TEST(Determinism, ADefaultRunUnderACpuHogOnEveryCoreEqualsOneOnAQuietMachine) {
 // in sim, and the two agree step for step (no --deadline-ms 0 needed).
 TEST(Determinism, AModelledDeadlineMissFallsBackTheSameInSilAndSim) {
   testing::TempDir runs;
-  // The default job's solves take 1 to 4 iterations of 45 us on the modelled
-  // clock (2 or 3 at all but two steps of 60 s: realistic_function_tolerance,
-  // issue #14): those of 3 or more miss 0.08 ms (measured: 96 of 200 steps).
+  // The default job's solves take 2 to 4 iterations of 45 us on the modelled
+  // clock (2 or 3 at all but seven steps of 60 s: realistic_function_tolerance,
+  // issue #14): a 0.08 ms deadline is missed by the longer ones, the same
+  // steps in every run (measured: 97 of 200 steps).
   const std::string args = "--duration 4 --deadline-ms 0.08";
   const std::string sim_csv = runs.file("sim.csv");
   const auto s = testing::runCommand("HOLDFAST_RUNS_DIR=" + runs.path().string() + " " + testing::cli() +

@@ -317,10 +317,10 @@ TEST(LogReplay, RecordedDeadlineMissesAreReplayedAsTheFallbackTheyWere) {
 
 TEST(LogReplay, ModelledDeadlineMissesReplayWithoutFlags) {
   testing::TempDir runs;
-  // The default job's constrained step takes 1 to 4 iterations of 45 us on
+  // The default job's constrained step takes 2 to 4 iterations of 45 us on
   // the modelled clock (2 or 3 nearly always: realistic_function_tolerance,
   // issue #14); a 0.08 ms deadline (1.8 iterations) is missed by the longer
-  // solves, the same steps in every run (measured: 46 of 150 steps, the
+  // solves, the same steps in every run (measured: 47 of 150 steps, the
   // first 75 without an estimate yet).
   const testing::SilRun r = testing::sil(runs, "--duration 3 --deadline-ms 0.08");
   ASSERT_EQ(r.exit_code, 0) << r.report();
