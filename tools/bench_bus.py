@@ -85,10 +85,10 @@ def bare_bus(bin_dir, profiles, mode, steps, rt_priority=0, cpus=None):
             # exit: say which, with what every role wrote, not a traceback.
             report = []
             for role, p in procs.items():
+                state = "running, killed" if p.poll() is None else "had exited %d" % p.returncode
                 p.kill()
                 o, e = p.communicate()
-                report.append("  %s (%s): %s" % (role, "exited %d" % p.returncode if role != "plant" else "killed",
-                                                  (e or "").strip()[-600:] or "(no stderr)"))
+                report.append("  %s (%s): %s" % (role, state, (e or "").strip()[-600:] or "(no stderr)"))
             raise SystemExit("bench_bus.py: the %s bare bus's plant did not finish %d steps in %.0f s; killed. "
                              "What each process wrote:\n%s" % (mode, steps, max(120, steps * 0.05), "\n".join(report)))
         if plant.returncode != 0:

@@ -392,11 +392,11 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   // equal halves took the longest. A step's work is taken as its recorded
   // iterations plus the rest of a step in iterations' worth, so the cuts,
   // and with them the result, do not depend on the machine. The rest: 0.8
-  // (issue #14, the default job: a solve of 2 iterations took 0.0404 ms and
-  // one of 3 0.0596 ms in `holdfast sim`, so 0.019 ms an iteration and 0.002
-  // ms besides; the replay's step took 0.061 ms on one thread, 2.35
-  // iterations on average). It was 2, and the second chunk took 0.122 s
-  // against the first's 0.088-0.091 s.
+  // (issue #14, the default job at realistic_function_tolerance 1e-6: a
+  // solve of 2 iterations took 0.0404 ms and one of 3 0.0596 ms in `holdfast
+  // sim`, so 0.019 ms an iteration and 0.002 ms besides; the replay's step
+  // took 0.061 ms on one thread, 2.35 iterations on average). It was 2, and
+  // the second chunk took 0.122 s against the first's 0.088-0.091 s.
   constexpr double kStepWorkInIterations = 0.8;
   std::vector<double> work(keys.size() + 1, 0.0);  // work[i]: before keys[i]
   for (size_t i = 0; i < keys.size(); ++i) {
