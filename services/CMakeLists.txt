@@ -5,12 +5,15 @@ find_package(CLI11 REQUIRED)
 # the same tree); the executable is main().
 add_library(holdfast_cli_lib STATIC
   cli/app.cpp
+  cli/command_line.cpp
   cli/compare_command.cpp
   cli/config_command.cpp
+  cli/dds_cli.cpp
   cli/log_command.cpp
   cli/operator_command.cpp
   cli/recorder.cpp
   cli/replay_command.cpp
+  cli/replay_publish.cpp
   cli/run_common.cpp
   cli/sil_command.cpp
   cli/shm_command.cpp
@@ -19,9 +22,18 @@ add_library(holdfast_cli_lib STATIC
 target_link_libraries(holdfast_cli_lib
   PUBLIC holdfast_station_lib holdfast_logdata holdfast_sim holdfast_service holdfast_telemetry holdfast_config holdfast_util CLI11::CLI11
   PRIVATE holdfast_warnings)
+# Two executables (cli/dds_cli.h): holdfast-cli runs the subcommands that
+# need no DDS participant and hands the rest to holdfast-cli-dds. From the
+# same archives it pulls in only what those subcommands use, and with
+# --as-needed records no library they do not call: no Fast DDS, no OpenSSL
+# (tests/cli/offline_cli_test.py checks its NEEDED entries).
 add_executable(holdfast_cli cli/main.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
 target_link_libraries(holdfast_cli PRIVATE holdfast_cli_lib holdfast_warnings)
+target_link_options(holdfast_cli PRIVATE -Wl,--as-needed)
+add_executable(holdfast_cli_dds cli/dds_main.cpp)
+set_target_properties(holdfast_cli_dds PROPERTIES OUTPUT_NAME holdfast-cli-dds)
+target_link_libraries(holdfast_cli_dds PRIVATE holdfast_cli_lib holdfast_warnings)
 
 # Shared by the service mains: flags, config, participant, signals, READY/STATS.
 find_package(spdlog REQUIRED)
@@ -32,7 +44,8 @@ add_library(holdfast_service STATIC
   common/vehicle_view.cpp
   common/nav_messages.cpp
   common/service.cpp
-  common/step_assembler.cpp)
+  common/step_assembler.cpp
+  common/strict_numbers.cpp)
 target_link_libraries(holdfast_service
   PUBLIC holdfast_transport holdfast_config holdfast_control holdfast_sim CLI11::CLI11 spdlog::spdlog
   PRIVATE holdfast_util holdfast_warnings)

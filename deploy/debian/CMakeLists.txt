@@ -4,7 +4,7 @@
 #
 #   /usr/bin/holdfast                 the entry point (tools/holdfast; installed mode)
 #   /usr/bin/holdfast-make-pki        deploy/security/make-pki
-#   /usr/lib/holdfast/holdfast-*      the service binaries and holdfast-cli
+#   /usr/lib/holdfast/holdfast-*      the service binaries, holdfast-cli and holdfast-cli-dds
 #   /usr/share/holdfast/{config,dds,web,tools}
 #                                     profiles, DDS XML, the console, the plot scripts
 #   /etc/holdfast/{vehicle,topside}.env, config.pbtxt   conffiles
@@ -31,7 +31,7 @@ else()
   set(HOLDFAST_DEB_VERSION "${PROJECT_VERSION}")
 endif()
 # Binaries. RPATH: none (every library is Debian's, in the default path).
-set(HOLDFAST_INSTALLED_BINARIES holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
+set(HOLDFAST_INSTALLED_BINARIES holdfast_cli holdfast_cli_dds holdfast_plant holdfast_disturbance holdfast_controller
     holdfast_allocator holdfast_logger holdfast_navigator holdfast_station holdfast_link)
 install(TARGETS ${HOLDFAST_INSTALLED_BINARIES} RUNTIME DESTINATION lib/holdfast)
 # The compilers' .comment section, which dh_strip would remove (CPack's strip

@@ -7,7 +7,8 @@
 
 #include "common/util/format.h"
 #include "common/util/output_file.h"
-#include "services/common/service.h"
+#include "services/cli/replay.h"
+#include "services/common/strict_numbers.h"
 
 namespace holdfast::cli {
 
@@ -42,18 +43,24 @@ std::string unknownSubcommand(CLI::App& root, int argc, const char* const* argv)
 
 }  // namespace
 
-void buildCommandLine(CLI::App& app, std::vector<Command>& commands) {
+void buildOfflineCommandLine(CLI::App& app, std::vector<Command>& commands) {
   app.name("holdfast");
   app.require_subcommand(1);
   addConfigCommands(app, commands);
   addSimCommand(app, commands);
   addCompareCommand(app, commands);
-  addSilCommand(app, commands);
   addLogCommands(app, commands);
-  addReplayCommand(app, commands);
-  addOperatorCommands(app, commands);
-  addShmCommands(app, commands);
+  addReplayCommand(app, commands, nullptr);
   service::strictNumbers(&app);
+}
+
+bool namesSubcommand(CLI::App& app, int argc, const char* const* argv) {
+  if (argc < 2) return false;
+  const std::string word = argv[1];
+  for (CLI::App* s : app.get_subcommands([](CLI::App*) { return true; })) {
+    if (s->check_name(word)) return true;
+  }
+  return false;
 }
 
 int parseCommandLine(CLI::App& app, int argc, const char* const* argv, std::ostream& out, std::ostream& err) {

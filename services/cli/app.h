@@ -10,8 +10,20 @@
 
 namespace holdfast::cli {
 
-// Every subcommand, with strict numbers on every numeric flag.
+inline constexpr const char* kCliDescription =
+    "Holdfast: dynamic positioning with LBMPC (use it through tools/holdfast)";
+
+// Every subcommand, with strict numbers on every numeric flag: holdfast-cli-dds
+// (services/cli/command_line.cpp).
 void buildCommandLine(CLI::App& app, std::vector<Command>& commands);
+
+// The subcommands that need no DDS participant, the same way: holdfast-cli
+// (services/cli/dds_cli.h). `replay --publish` hands over to holdfast-cli-dds.
+void buildOfflineCommandLine(CLI::App& app, std::vector<Command>& commands);
+
+// Whether argv[1] is a subcommand of `app` (else holdfast-cli hands the
+// command line over: --help, an unknown word, a DDS subcommand).
+bool namesSubcommand(CLI::App& app, int argc, const char* const* argv);
 
 // Parses argv. Returns -1 when a command is to run (see runParsed), else the
 // exit status (0 after --help, 2 for a bad command line, the message in err).

@@ -19,7 +19,7 @@ void addSimCommand(CLI::App& root, std::vector<Command>& out);
 void addCompareCommand(CLI::App& root, std::vector<Command>& out);
 void addSilCommand(CLI::App& root, std::vector<Command>& out);
 void addLogCommands(CLI::App& root, std::vector<Command>& out);
-void addReplayCommand(CLI::App& root, std::vector<Command>& out);
+// addReplayCommand: services/cli/replay.h
 void addOperatorCommands(CLI::App& root, std::vector<Command>& out);  // setpoint, monitor
 void addShmCommands(CLI::App& root, std::vector<Command>& out);       // shm status, shm clean
 

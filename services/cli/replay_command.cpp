@@ -1,6 +1,6 @@
 // holdfast replay LOG --into-controller [--config FILE] [--tolerance X] [--plot]
 // holdfast replay LOG --into-navigator [--config FILE] [--tolerance X] [--json]
-// holdfast replay LOG --publish [--rate X] [--domain N]
+// holdfast replay LOG --publish [--rate X] [--domain N] (services/cli/replay_publish.cpp)
 #include <unistd.h>
 
 #include <chrono>
@@ -18,13 +18,13 @@
 #include "common/config/setup.h"
 #include "common/control/thruster_lag.h"
 #include "common/telemetry/schema.h"
-#include "common/transport/transport.h"
 #include "common/util/json.h"
 #include "common/util/output_file.h"
 #include "services/cli/commands.h"
+#include "services/cli/dds_cli.h"
 #include "services/cli/log_data.h"
+#include "services/cli/replay.h"
 #include "services/cli/run_common.h"
-#include "services/cli/supervisor.h"
 #include "services/common/log_channel.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
@@ -33,22 +33,6 @@ namespace holdfast::cli {
 
 namespace {
 
-struct ReplayFlags {
-  std::string log;
-  bool into_controller = false;
-  bool into_navigator = false;
-  bool publish = false;
-  std::string config_file;
-  double tolerance = 1e-9;
-  bool plot = false;
-  bool json = false;
-  double rate = 1.0;
-  int jobs = 0;
-  int domain = -1;
-  std::string dds_profile;
-  std::string secure_dir;
-  std::string identity = "holdfast-replay";
-};
 
 const char* statusName(int s) { return control::toString(static_cast<control::StepStatus>(s)); }
 
@@ -559,67 +543,7 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   return ok ? 0 : 1;
 }
 
-int publish(const ReplayFlags& f, const LogData& d) {
-  if (!(f.rate > 0.0) || !std::isfinite(f.rate)) {
-    std::fprintf(stderr, "holdfast replay: --rate %g: must be a positive number\n", f.rate);
-    return 2;
-  }
-  const int domain = f.domain >= 0 ? f.domain : 0;
-  transport::ParticipantOptions po;
-  po.domain = domain;
-  po.name = f.identity;
-  po.profiles_file = f.dds_profile.empty() ? sourcePath("deploy/dds/sil.xml") : f.dds_profile;
-  po.security_dir = f.secure_dir;
-  std::unique_ptr<transport::Participant> p;
-  try {
-    p = std::make_unique<transport::Participant>(po);
-  } catch (const transport::TransportError& e) {
-    std::fprintf(stderr, "holdfast replay: %s\n", e.what());
-    return 2;
-  }
-  namespace t = transport::topic;
-  // The controller's inputs, as the vehicle would give them: the recorded
-  // navigation state (logs from before issue #11: the plant's state as it).
-  auto state = p->writer<msg::NavigationState>(t::kNavigationState, "realtime");
-  auto dist = p->writer<msg::Disturbance>(t::kDisturbance, "realtime");
-  auto act = p->writer<msg::ActuatorCommand>(t::kActuatorCommand, "realtime");
-  auto health = p->writer<msg::AllocatorStatus>(t::kAllocatorStatus, "lockstep");
-  // Only the operator identity may publish setpoints (deploy/security/make-pki):
-  // under DDS Security the replay's own identity re-publishes the rest.
-  std::unique_ptr<transport::Writer<msg::Setpoint>> sp;
-  try {
-    sp = p->writer<msg::Setpoint>(t::kSetpoint, "setpoint");
-  } catch (const transport::TransportError& e) {
-    if (f.secure_dir.empty()) throw;
-    std::fprintf(stderr, "holdfast replay: not re-publishing the %zu recorded setpoints: identity %s may not publish "
-                 "%s (%s)\n", d.setpoints.size(), f.identity.c_str(), t::kSetpoint, e.what());
-  }
-  std::fprintf(stderr, "holdfast replay: publishing %zu steps of %s on DDS domain %d at %.2fx\n",
-               d.steps->states().size(), f.log.c_str(), domain, f.rate);
-  if (sp) {
-    for (const auto& [ts, s] : d.setpoints) sp->write(s);
-  }
-  const auto t0 = std::chrono::steady_clock::now();
-  const double sim0 = d.steps->states().empty() ? 0.0 : d.steps->states().begin()->second.sim_time_s();
-  long long published = 0;
-  for (const auto& [k, s] : d.steps->states()) {
-    const auto due = t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                              std::chrono::duration<double>((s.sim_time_s() - sim0) / f.rate));
-    std::this_thread::sleep_until(due);
-    if (const auto a = d.steps->actuators().find(k - 1); a != d.steps->actuators().end()) act->write(a->second);
-    if (const auto h = d.steps->healths().find(k - 1); h != d.steps->healths().end()) health->write(h->second);
-    if (const auto di = d.steps->disturbances().find(k); di != d.steps->disturbances().end()) dist->write(di->second);
-    const auto nv = d.steps->navigation().find(k);
-    msg::NavigationState out = nv != d.steps->navigation().end() ? nv->second : service::truthMessage(s);
-    out.state_stamp_ns(service::steadyNanos());
-    state->write(out);
-    ++published;
-  }
-  std::printf("published %lld states (and their disturbances, applied thrusts, health) on domain %d\n", published, domain);
-  return 0;
-}
-
-int runReplay(const ReplayFlags& f) {
+int runReplay(const ReplayFlags& f, ReplayPublisher publisher) {
   if ((f.into_controller || f.into_navigator) == f.publish) {
     std::fprintf(stderr, "holdfast replay: give exactly one of --into-controller, --into-navigator and --publish\n");
     return 2;
@@ -628,6 +552,8 @@ int runReplay(const ReplayFlags& f) {
     std::fprintf(stderr, "holdfast replay: --tolerance %g: must be a finite number >= 0\n", f.tolerance);
     return 2;
   }
+  // holdfast-cli links no Fast DDS: --publish is holdfast-cli-dds's, before the log is read.
+  if (f.publish && publisher == nullptr) return runInDdsCli();
   LogData d;
   double read_s = 0.0;  // reading and decoding the log
   telemetry::quietProtobufLogs();  // damage is reported below, once
@@ -654,12 +580,12 @@ int runReplay(const ReplayFlags& f) {
     const int rc = intoController(f, d, read_s, &nr);
     return rc == 0 && nr.beyond > 0 ? 1 : rc;
   }
-  return f.into_controller ? intoController(f, d, read_s) : publish(f, d);
+  return f.into_controller ? intoController(f, d, read_s) : publisher(f, d);
 }
 
 }  // namespace
 
-void addReplayCommand(CLI::App& root, std::vector<Command>& out) {
+void addReplayCommand(CLI::App& root, std::vector<Command>& out, ReplayPublisher publisher) {
   auto f = std::make_shared<ReplayFlags>();
   CLI::App* r = root.add_subcommand(
       "replay", "Feed a log into the controller and compare its commands with the recorded ones, or re-publish the "
@@ -680,7 +606,7 @@ void addReplayCommand(CLI::App& root, std::vector<Command>& out) {
   r->add_option("--dds-profile", f->dds_profile, "--publish: Fast DDS QoS XML");
   r->add_option("--secure", f->secure_dir, "--publish: DDS Security directory from deploy/security/make-pki");
   r->add_option("--identity", f->identity, "--publish: DDS participant name and security identity")->capture_default_str();
-  out.push_back({r, [f] { return runReplay(*f); }});
+  out.push_back({r, [f, publisher] { return runReplay(*f, publisher); }});
 }
 
 }  // namespace holdfast::cli

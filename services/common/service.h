@@ -18,6 +18,7 @@
 
 #include "common/config/loader.h"
 #include "common/transport/transport.h"
+#include "services/common/strict_numbers.h"
 
 namespace holdfast::service {
 
@@ -60,13 +61,6 @@ void applySchedulingOrWarn(const std::string& service, const CommonOptions& o);
 std::vector<int> allowedCpus();
 
 void addCommonOptions(CLI::App* app, CommonOptions* o);
-
-// Every numeric option of `app` and its subcommands (CLI11 type INT, UINT or
-// FLOAT) takes only a complete decimal number that fits its type: CLI11 2.1
-// alone accepts "" as 0, clamps 99999999999999999999 to the largest value,
-// reads 010 as octal and 0x10 as hex, and takes "nan" (issue #16). The
-// error names the flag and the value.
-void strictNumbers(CLI::App* app);
 
 // Parses argv (numbers strictly, strictNumbers); on a bad flag prints
 // CLI11's message and exits 2; --help exits 0.

@@ -129,6 +129,48 @@ TEST(Cli, AnUnknownSubcommandIsNamedWithTheChoices) {
   EXPECT_NE(r.output.find("check"), std::string::npos) << r.output;
 }
 
+// Issue #14: holdfast-cli runs the offline subcommands without loading Fast
+// DDS (half its start), and hands the rest to holdfast-cli-dds
+// (services/cli/dds_cli.h).
+TEST(Cli, TheOfflineCommandsLoadNoFastDdsAndTheRestRunInHoldfastCliDds) {
+  const auto needed = [](const std::string& bin) {
+    return runCommand("readelf -d " + bin + " | grep NEEDED").output;
+  };
+  const std::string offline = needed(binary("holdfast-cli")), dds = needed(binary("holdfast-cli-dds"));
+  ASSERT_NE(offline.find("libprotobuf"), std::string::npos) << offline;  // readelf ran
+  for (const char* lib : {"libfastrtps", "libssl", "libcrypto", "libtinyxml2", "libfoonathan", "libspdlog"}) {
+    EXPECT_EQ(offline.find(lib), std::string::npos) << "holdfast-cli needs " << lib << ":\n" << offline;
+  }
+  EXPECT_NE(dds.find("libfastrtps"), std::string::npos) << dds;
+
+  // Every subcommand is listed, and the DDS ones run.
+  const auto help = runCommand(binary("holdfast-cli") + " --help");
+  EXPECT_EQ(help.exit_code, 0) << help.output;
+  for (const char* word : {"config", "sim", "replay", "sil", "setpoint", "estop", "monitor", "shm"}) {
+    EXPECT_NE(help.output.find("\n  " + std::string(word) + " "), std::string::npos) << word << ":\n" << help.output;
+  }
+  const auto sil = runCommand(binary("holdfast-cli") + " sil --help");
+  EXPECT_EQ(sil.exit_code, 0) << sil.output;
+  EXPECT_NE(sil.output.find("Usage: holdfast sil"), std::string::npos) << sil.output;
+  testing::TempDir dir;
+  const auto shm = runCommand(binary("holdfast-cli") + " shm status --json --dir " + dir.path().string(), false);
+  EXPECT_EQ(shm.exit_code, 0) << shm.output;
+  EXPECT_EQ(shm.output.rfind("{", 0), 0u) << shm.output;
+
+  // Without holdfast-cli-dds beside it, the offline commands still run and
+  // the others say what is missing.
+  const std::string alone = (dir.path() / "holdfast-cli").string();
+  std::filesystem::copy_file(binary("holdfast-cli"), alone);
+  std::filesystem::permissions(alone, std::filesystem::perms::owner_all);
+  EXPECT_EQ(runCommand(alone + " config --help").exit_code, 0);
+  const auto missing = runCommand(alone + " sil --help");
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("holdfast-cli-dds, which could not be started: " + (dir.path() / "holdfast-cli-dds").string() +
+                                ": No such file or directory"),
+            std::string::npos)
+      << missing.output;
+}
+
 TEST(Cli, SilRefusesAStallTimeoutThatIsNotPositive) {
   for (const char* v : {"0", "-1", "nan"}) {
     const auto r = runCommand(binary("holdfast-cli") + " sil --no-plot --duration 1 --stall-timeout " + v);
