@@ -227,6 +227,7 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
                       "qp_iterations,qp_termination,ours_ms,qp_ms,ours_accepted\n");
   }
   int solve_index = 0;
+  const bool probe_misses = std::getenv("HOLDFAST_BENCH_IPOPT_PROBE") != nullptr;
   for (auto _ : state) {
     control::Mpc mpc(o.model, replay.thrusters(), o.mpc);
     control::Mpc qp(o.model, replay.thrusters(), qp_options);
@@ -284,6 +285,26 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
       ipopt_iterations.push_back(r.iterations);
       cost_ratio.push_back(peer.cost(in, mpc.plan()) / r.cost);
       qp_cost_ratio.push_back(peer.cost(in, qp.plan()) / r.cost);
+      // HOLDFAST_BENCH_IPOPT_PROBE=1: each constrained-step solve beyond 1 %
+      // of IPOPT's cost is solved twice more, from IPOPT's solution and from
+      // IPOPT's start (the shifted plan of the solver above) with 500
+      // iterations, to tell a solve stopped by the iteration cap from another
+      // local minimum (docs/controllers.md).
+      if (probe_misses && qp_cost_ratio.back() > 1.01) {
+        control::Mpc from_ipopt(o.model, replay.thrusters(), qp_options);
+        from_ipopt.setPlan(r.plan);
+        const control::MpcSummary fs = from_ipopt.solve(in, nullptr);
+        control::MpcOptions long_options = qp_options;
+        long_options.max_iterations = 500;
+        control::Mpc longer(o.model, replay.thrusters(), long_options);
+        longer.setPlan(start);
+        const control::MpcSummary ls = longer.solve(in, nullptr);
+        std::fprintf(stderr, "holdfast_bench: probe, solve %d: cost / IPOPT's %.5f (%d iterations, %s); from IPOPT's solution "
+                     "%.5f (%d, %s); 500 iterations from IPOPT's start %.5f (%d, %s)\n",
+                     solve_index - 1, qp_cost_ratio.back(), qp_sum.iterations, qp_sum.termination,
+                     peer.cost(in, from_ipopt.plan()) / r.cost, fs.iterations, fs.termination,
+                     peer.cost(in, longer.plan()) / r.cost, ls.iterations, ls.termination);
+      }
       ipopt_worst_violation = std::max(ipopt_worst_violation, peer.violation(in, r.plan).worst());
     });
   }
