@@ -26,7 +26,8 @@ target_link_libraries(holdfast_cli_lib
 # need no DDS participant and hands the rest to holdfast-cli-dds. From the
 # same archives it pulls in only what those subcommands use, and with
 # --as-needed records no library they do not call: no Fast DDS, no OpenSSL
-# (tests/cli/offline_cli_test.py checks its NEEDED entries).
+# (Cli.TheOfflineCommandsLoadNoFastDdsAndTheRestRunInHoldfastCliDds in
+# tests/sim/sim_cli_test.cpp checks its NEEDED entries).
 add_executable(holdfast_cli cli/main.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
 target_link_libraries(holdfast_cli PRIVATE holdfast_cli_lib holdfast_warnings)

@@ -4,7 +4,8 @@
 // sim, compare, log, replay --into-controller and --into-navigator) and does
 // not link Fast DDS: loading libfastrtps and what only it needs (OpenSSL,
 // tinyxml2, foonathan_memory) was half of the 25 ms that `holdfast-cli config
-// --help` took, and the replay of a 60 s log has 120 ms in all.
+// --help` took, and issue #14's 500x gives the replay of a 60 s log 120 ms
+// in all.
 //
 // Every other command line (sil, setpoint, arm, disarm, estop, reset,
 // monitor, shm, replay --publish, --help, an unknown word) it hands, whole,

@@ -1,7 +1,7 @@
 // `holdfast replay`: its flags, and its one mode that needs Fast DDS.
 //
 // --into-controller and --into-navigator run in holdfast-cli, which does not
-// link Fast DDS (issue #14: a fifth of the process start); --publish runs in
+// link Fast DDS (issue #14: half of the process start); --publish runs in
 // holdfast-cli-dds, which registers `publishLog` (services/cli/dds_cli.h).
 #pragma once
 
