@@ -52,7 +52,7 @@ target_link_libraries(holdfast_service
   PRIVATE holdfast_util holdfast_warnings)
 
 # A log read into memory (holdfast log, replay; the telemetry tests and fuzzer).
-add_library(holdfast_logdata STATIC cli/log_data.cpp)
+add_library(holdfast_logdata STATIC cli/log_data.cpp cli/controller_log.cpp)
 target_link_libraries(holdfast_logdata PUBLIC holdfast_service holdfast_telemetry holdfast_config PRIVATE holdfast_warnings)
 
 # The five processes of the design, named exactly holdfast-<service>.

@@ -110,7 +110,7 @@ add_dependencies(holdfast_bad_input_test holdfast_cli)
 # holdfast log / replay on logs the real SIL writes.
 holdfast_test(holdfast_log_cli_test LABEL integration
   SOURCES telemetry/log_cli_test.cpp
-  LIBS holdfast_config holdfast_transport holdfast_telemetry)
+  LIBS holdfast_config holdfast_transport holdfast_telemetry holdfast_logdata)
 add_dependencies(holdfast_log_cli_test holdfast_cli holdfast_plant holdfast_disturbance holdfast_controller
                  holdfast_allocator holdfast_logger)
 

@@ -1,5 +1,6 @@
 #include "common/telemetry/log_reader.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -166,18 +167,26 @@ bool LogReader::next(LogEvent* out) {
       return false;
     }
     // Into the caller's strings, whose storage is reused from event to event
-    // (the channel names are longer than a short string's; issue #14). What
-    // they hold after a false return is unspecified.
-    out->channel.assign(static_cast<size_t>(chlen), '\0');
-    readAt(pos_ + kLcmHeaderBytes, out->channel.data(), out->channel.size());
+    // (the channel names are longer than a short string's; issue #14), copied
+    // once from the window (assigning n zeros first and copying over them
+    // wrote every byte of a log twice). What they hold after a false return
+    // is unspecified.
+    const unsigned char* body = view(pos_ + kLcmHeaderBytes, static_cast<size_t>(total) - kLcmHeaderBytes, nullptr);
+    if (body == nullptr) {  // the file shrank under the reader, or a read failed
+      problem("offset " + std::to_string(pos_) + ": the event's " + std::to_string(total) +
+              " bytes could not be read (the file changed while it was read?)");
+      report_.bytes_skipped += left;
+      pos_ = report_.bytes_total;
+      return false;
+    }
+    out->channel.assign(reinterpret_cast<const char*>(body), static_cast<size_t>(chlen));
     if (!printableChannel(out->channel)) {
       if (!resync(pos_, "channel name is not printable")) return false;
       continue;
     }
     out->eventnum = eventnum;
     out->timestamp_us = ts;
-    out->data.assign(static_cast<size_t>(datalen), '\0');
-    if (datalen > 0) readAt(pos_ + kLcmHeaderBytes + static_cast<uint64_t>(chlen), out->data.data(), out->data.size());
+    out->data.assign(reinterpret_cast<const char*>(body) + chlen, static_cast<size_t>(datalen));
     out->offset = pos_;
     pos_ += total;
     ++report_.events;

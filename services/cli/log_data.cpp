@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <system_error>
+#include <unordered_map>
 
 #include "common/config/loader.h"
 #include "common/config/setup.h"
@@ -106,12 +107,255 @@ bool decodeInto(const std::string& data, P* p, M* out) {
   return p->ParseFromString(data) && telemetry::fromProto(*p, out);
 }
 
+// What a channel's events are decoded as.
+enum class Kind {
+  kSchema, kRun, kLogger, kVehicleState, kDisturbance, kThrustCommand, kActuatorCommand, kControllerStatus,
+  kAllocatorStatus, kSetpoint, kEvent, kNavigationState, kImu, kAttitude, kDepth, kDvl, kPositionFix, kSensorSync,
+  kVehicleStateTelemetry, kNotDecoded, kUnknown
+};
+
+Kind kindOf(const std::string& c, const ReadOptions& options) {
+  namespace t = transport::topic;
+  if (c == telemetry::kSchemaChannel) return Kind::kSchema;
+  if (c == telemetry::kRunChannel) return Kind::kRun;
+  if (c == telemetry::kLoggerChannel) return Kind::kLogger;
+  if (c == t::kVehicleState) return Kind::kVehicleState;
+  if (c == t::kDisturbance) return Kind::kDisturbance;
+  if (c == t::kThrustCommand) return Kind::kThrustCommand;
+  if (c == t::kActuatorCommand) return Kind::kActuatorCommand;
+  if (c == t::kControllerStatus) return Kind::kControllerStatus;
+  if (c == t::kAllocatorStatus) return Kind::kAllocatorStatus;
+  if (c == t::kSetpoint) return Kind::kSetpoint;
+  if (c == t::kEvent) return Kind::kEvent;
+  if (c == t::kNavigationState) return Kind::kNavigationState;
+  const std::pair<const char*, Kind> sensors[] = {{t::kImu, Kind::kImu},
+                                                  {t::kAttitude, Kind::kAttitude},
+                                                  {t::kDepth, Kind::kDepth},
+                                                  {t::kDvl, Kind::kDvl},
+                                                  {t::kPositionFix, Kind::kPositionFix},
+                                                  {t::kSensorSync, Kind::kSensorSync},
+                                                  {t::kVehicleStateTelemetry, Kind::kVehicleStateTelemetry}};
+  for (const auto& [name, kind] : sensors) {
+    if (c == name) return options.sensors ? kind : Kind::kNotDecoded;  // counted, not decoded (ReadOptions::sensors)
+  }
+  return Kind::kUnknown;
+}
+
+// The steps' maps, sized by the thruster count of the run's configuration
+// when the log has one so far, else 16.
+void ensureSteps(LogData* d) {
+  if (d->steps) return;
+  int n = 16;
+  if (d->have_run) {
+    try {
+      auto lc = std::make_shared<config::LoadedConfig>(
+          config::loadConfigText(d->run.config_text(), d->files.front() + " (recorded configuration)"));
+      n = config::actuators(lc->merged).count();
+      d->thrusters_from = "the run's configuration";
+      d->run_config = std::move(lc);
+    } catch (const std::exception&) {
+    }
+  }
+  d->thrusters = n;
+  d->steps = std::make_unique<service::StepAssembler>(n);
+}
+
+// Decodes events, in the order read, into one LogData: the whole log's, or
+// the part of a file that a second reader reads (mergeLater).
+class EventDecoder {
+ public:
+  EventDecoder(LogData* d, const ReadOptions& options) : d_(d), options_(options), ps_(std::make_unique<Parsers>()) {}
+  void add(const telemetry::LogEvent& ev);
+  int thrustersSeen() const { return thrusters_seen_; }
+
+ private:
+  // A channel's kind and counts, looked up once per event (issue #14: the
+  // channel compared against every topic name and then looked up in
+  // `channels` was a tenth of reading a log).
+  struct Slot {
+    Kind kind;
+    ChannelInfo* info;
+  };
+  Slot& slot(const std::string& channel) {
+    const auto it = slots_.find(channel);
+    if (it != slots_.end()) return it->second;
+    return slots_.emplace(channel, Slot{kindOf(channel, options_), &d_->channels[channel]}).first->second;
+  }
+  bool decode(Kind kind, const telemetry::LogEvent& ev);
+  // A step's message: into the whole steps, or only what the controller's replay keeps.
+  template <typename M>
+  void keep(M&& m) {
+    if (options_.controller_only) {
+      d_->controller.add(m);
+    } else {
+      d_->steps->add(std::move(m));
+    }
+  }
+
+  LogData* d_;
+  ReadOptions options_;
+  std::unique_ptr<Parsers> ps_;
+  std::unordered_map<std::string, Slot> slots_;
+  int thrusters_seen_ = 0;  // for a log without its run metadata
+};
+
+void EventDecoder::add(const telemetry::LogEvent& ev) {
+  LogData& d = *d_;
+  ++d.events;
+  if (d.events == 1 || ev.timestamp_us < d.first_us) d.first_us = ev.timestamp_us;
+  if (d.events == 1 || ev.timestamp_us > d.last_us) d.last_us = ev.timestamp_us;
+  if (!plausibleTimestamp(ev.timestamp_us)) ++d.implausible_timestamps;
+  const Slot& s = slot(ev.channel);
+  ChannelInfo& ci = *s.info;
+  if (ci.events == 0 || ev.timestamp_us < ci.first_us) ci.first_us = ev.timestamp_us;
+  if (ci.events == 0 || ev.timestamp_us > ci.last_us) ci.last_us = ev.timestamp_us;
+  ++ci.events;
+  if (!decode(s.kind, ev)) {
+    ++ci.undecodable;
+    ++d.undecodable;
+  }
+}
+
+bool EventDecoder::decode(Kind kind, const telemetry::LogEvent& ev) {
+  LogData& d = *d_;
+  Parsers& ps = *ps_;
+  switch (kind) {
+    case Kind::kSchema: {
+      if (!options_.check_schema) return true;
+      telemetry::Decoder probe;
+      const bool ok = probe.useSchema(ev.data, &d.schema_problem);
+      d.have_schema = d.have_schema || ok;
+      return ok;
+    }
+    case Kind::kRun: {
+      telemetry::RunInfo r;
+      const bool ok = r.ParseFromString(ev.data);
+      if (ok && !d.have_run) {
+        d.run = r;
+        d.have_run = true;
+      }
+      return ok;
+    }
+    case Kind::kLogger: {
+      telemetry::LoggerStats s;
+      const bool ok = s.ParseFromString(ev.data);
+      if (ok) d.logger_stats = s;
+      return ok;
+    }
+    case Kind::kNotDecoded:
+    case Kind::kUnknown:
+      return true;
+    default:
+      break;
+  }
+  ensureSteps(&d);  // the thruster count comes from the run's configuration when there is one
+  switch (kind) {
+    case Kind::kVehicleState: {
+      msg::VehicleState m;
+      const bool ok = decodeInto(ev.data, &ps.vehicle_state, &m);
+      if (ok) keep(std::move(m));
+      return ok;
+    }
+    case Kind::kDisturbance: {
+      msg::Disturbance m;
+      const bool ok = decodeInto(ev.data, &ps.disturbance, &m);
+      if (ok) keep(std::move(m));
+      return ok;
+    }
+    case Kind::kThrustCommand: {
+      msg::ThrustCommand m;
+      const bool ok = decodeInto(ev.data, &ps.thrust_command, &m);
+      if (ok) {
+        keep(std::move(m));
+        thrusters_seen_ = std::max(thrusters_seen_, std::min<int>(m.thruster_count(), 16));
+      }
+      return ok;
+    }
+    case Kind::kActuatorCommand: {
+      msg::ActuatorCommand m;
+      const bool ok = decodeInto(ev.data, &ps.actuator_command, &m);
+      if (ok) keep(std::move(m));
+      return ok;
+    }
+    case Kind::kControllerStatus: {
+      msg::ControllerStatus m;
+      const bool ok = decodeInto(ev.data, &ps.controller_status, &m);
+      if (ok) keep(std::move(m));
+      return ok;
+    }
+    case Kind::kAllocatorStatus: {
+      msg::AllocatorStatus m;
+      const bool ok = decodeInto(ev.data, &ps.allocator_status, &m);
+      if (ok) keep(std::move(m));
+      return ok;
+    }
+    case Kind::kSetpoint: {
+      msg::Setpoint m;
+      const bool ok = decodeInto(ev.data, &ps.setpoint, &m);
+      if (ok) d.setpoints.emplace_back(ev.timestamp_us, m);
+      return ok;
+    }
+    case Kind::kEvent: {
+      msg::Event m;
+      const bool ok = decodeInto(ev.data, &ps.event, &m);
+      if (ok) d.vehicle_events.push_back({m.t_s(), m.kind().to_string(), m.detail().to_string()});
+      return ok;
+    }
+    case Kind::kNavigationState: {
+      msg::NavigationState m;
+      const bool ok = decodeInto(ev.data, &ps.navigation_state, &m);
+      if (ok) keep(std::move(m));
+      return ok;
+    }
+    case Kind::kImu: {
+      msg::Imu m;
+      const bool ok = decodeInto(ev.data, &ps.imu, &m);
+      if (ok) d.sensors[m.step()].imu.push_back(m);
+      return ok;
+    }
+    case Kind::kAttitude: {
+      msg::Attitude m;
+      const bool ok = decodeInto(ev.data, &ps.attitude, &m);
+      if (ok) d.sensors[m.step()].attitude.push_back(m);
+      return ok;
+    }
+    case Kind::kDepth: {
+      msg::Depth m;
+      const bool ok = decodeInto(ev.data, &ps.depth, &m);
+      if (ok) d.sensors[m.step()].depth.push_back(m);
+      return ok;
+    }
+    case Kind::kDvl: {
+      msg::Dvl m;
+      const bool ok = decodeInto(ev.data, &ps.dvl, &m);
+      if (ok) d.sensors[m.step()].dvl.push_back(m);
+      return ok;
+    }
+    case Kind::kPositionFix: {
+      msg::PositionFix m;
+      const bool ok = decodeInto(ev.data, &ps.position_fix, &m);
+      if (ok) d.sensors[m.step()].fix.push_back(m);
+      return ok;
+    }
+    case Kind::kSensorSync: {
+      msg::SensorSync m;
+      const bool ok = decodeInto(ev.data, &ps.sensor_sync, &m);
+      if (ok) d.sensors[m.step()].sync = m;
+      return ok;
+    }
+    case Kind::kVehicleStateTelemetry: {
+      msg::VehicleState m;
+      return decodeInto(ev.data, &ps.vehicle_state, &m);
+    }
+    default:
+      return true;
+  }
+}
+
 }  // namespace
 
 LogData readLog(const std::string& path, const ReadOptions& options) {
   LogData d;
-  const auto parsers = std::make_unique<Parsers>();
-  Parsers& ps = *parsers;
   d.files = logFiles(path);
   // The decoded steps take about 1.5 times the log's size (3 with the sensors).
   size_t log_bytes = 0;
@@ -121,129 +365,14 @@ LogData readLog(const std::string& path, const ReadOptions& options) {
     if (!ec) log_bytes += static_cast<size_t>(size);
   }
   heapInHugePages(log_bytes * (options.sensors ? 3 : 2));
-  namespace t = transport::topic;
+  EventDecoder decoder(&d, options);
   telemetry::LogEvent ev;
-  int thrusters_seen = 0;  // for a log without its run metadata
   for (const auto& file : d.files) {
     telemetry::LogReader reader(file);
-    while (reader.next(&ev)) {
-      ++d.events;
-      if (d.events == 1 || ev.timestamp_us < d.first_us) d.first_us = ev.timestamp_us;
-      if (d.events == 1 || ev.timestamp_us > d.last_us) d.last_us = ev.timestamp_us;
-      if (!plausibleTimestamp(ev.timestamp_us)) ++d.implausible_timestamps;
-      ChannelInfo& ci = d.channels[ev.channel];
-      if (ci.events == 0 || ev.timestamp_us < ci.first_us) ci.first_us = ev.timestamp_us;
-      if (ci.events == 0 || ev.timestamp_us > ci.last_us) ci.last_us = ev.timestamp_us;
-      ++ci.events;
-      bool ok = true;
-      if (ev.channel == telemetry::kSchemaChannel) {
-        telemetry::Decoder probe;
-        ok = probe.useSchema(ev.data, &d.schema_problem);
-        d.have_schema = d.have_schema || ok;
-      } else if (ev.channel == telemetry::kRunChannel) {
-        telemetry::RunInfo r;
-        ok = r.ParseFromString(ev.data);
-        if (ok && !d.have_run) {
-          d.run = r;
-          d.have_run = true;
-        }
-      } else if (ev.channel == telemetry::kLoggerChannel) {
-        telemetry::LoggerStats s;
-        ok = s.ParseFromString(ev.data);
-        if (ok) d.logger_stats = s;
-      } else {
-        if (!d.steps) {
-          // The thruster count comes from the run's configuration when there is one.
-          int n = 16;
-          if (d.have_run) {
-            try {
-              n = config::actuators(config::loadConfigText(d.run.config_text(), "log").merged).count();
-              d.thrusters_from = "the run's configuration";
-            } catch (const std::exception&) {
-            }
-          }
-          d.thrusters = n;
-          d.steps = std::make_unique<service::StepAssembler>(n);
-        }
-        if (ev.channel == t::kVehicleState) {
-          msg::VehicleState m;
-          ok = decodeInto(ev.data, &ps.vehicle_state, &m);
-          if (ok) d.steps->add(std::move(m));
-        } else if (ev.channel == t::kDisturbance) {
-          msg::Disturbance m;
-          ok = decodeInto(ev.data, &ps.disturbance, &m);
-          if (ok) d.steps->add(std::move(m));
-        } else if (ev.channel == t::kThrustCommand) {
-          msg::ThrustCommand m;
-          ok = decodeInto(ev.data, &ps.thrust_command, &m);
-          if (ok) {
-            d.steps->add(m);
-            thrusters_seen = std::max(thrusters_seen, std::min<int>(m.thruster_count(), 16));
-          }
-        } else if (ev.channel == t::kActuatorCommand) {
-          msg::ActuatorCommand m;
-          ok = decodeInto(ev.data, &ps.actuator_command, &m);
-          if (ok) d.steps->add(std::move(m));
-        } else if (ev.channel == t::kControllerStatus) {
-          msg::ControllerStatus m;
-          ok = decodeInto(ev.data, &ps.controller_status, &m);
-          if (ok) d.steps->add(std::move(m));
-        } else if (ev.channel == t::kAllocatorStatus) {
-          msg::AllocatorStatus m;
-          ok = decodeInto(ev.data, &ps.allocator_status, &m);
-          if (ok) d.steps->add(std::move(m));
-        } else if (ev.channel == t::kSetpoint) {
-          msg::Setpoint m;
-          ok = decodeInto(ev.data, &ps.setpoint, &m);
-          if (ok) d.setpoints.emplace_back(ev.timestamp_us, m);
-        } else if (ev.channel == t::kEvent) {
-          msg::Event m;
-          ok = decodeInto(ev.data, &ps.event, &m);
-          if (ok) d.vehicle_events.push_back({m.t_s(), m.kind().to_string(), m.detail().to_string()});
-        } else if (ev.channel == t::kNavigationState) {
-          msg::NavigationState m;
-          ok = decodeInto(ev.data, &ps.navigation_state, &m);
-          if (ok) d.steps->add(std::move(m));
-        } else if (!options.sensors && (ev.channel == t::kImu || ev.channel == t::kAttitude || ev.channel == t::kDepth ||
-                                        ev.channel == t::kDvl || ev.channel == t::kPositionFix ||
-                                        ev.channel == t::kSensorSync || ev.channel == t::kVehicleStateTelemetry)) {
-          // Counted above, not decoded (ReadOptions::sensors).
-        } else if (ev.channel == t::kImu) {
-          msg::Imu m;
-          ok = decodeInto(ev.data, &ps.imu, &m);
-          if (ok) d.sensors[m.step()].imu.push_back(m);
-        } else if (ev.channel == t::kAttitude) {
-          msg::Attitude m;
-          ok = decodeInto(ev.data, &ps.attitude, &m);
-          if (ok) d.sensors[m.step()].attitude.push_back(m);
-        } else if (ev.channel == t::kDepth) {
-          msg::Depth m;
-          ok = decodeInto(ev.data, &ps.depth, &m);
-          if (ok) d.sensors[m.step()].depth.push_back(m);
-        } else if (ev.channel == t::kDvl) {
-          msg::Dvl m;
-          ok = decodeInto(ev.data, &ps.dvl, &m);
-          if (ok) d.sensors[m.step()].dvl.push_back(m);
-        } else if (ev.channel == t::kPositionFix) {
-          msg::PositionFix m;
-          ok = decodeInto(ev.data, &ps.position_fix, &m);
-          if (ok) d.sensors[m.step()].fix.push_back(m);
-        } else if (ev.channel == t::kSensorSync) {
-          msg::SensorSync m;
-          ok = decodeInto(ev.data, &ps.sensor_sync, &m);
-          if (ok) d.sensors[m.step()].sync = m;
-        } else if (ev.channel == t::kVehicleStateTelemetry) {
-          msg::VehicleState m;
-          ok = decodeInto(ev.data, &ps.vehicle_state, &m);
-        }
-      }
-      if (!ok) {
-        ++ci.undecodable;
-        ++d.undecodable;
-      }
-    }
+    while (reader.next(&ev)) decoder.add(ev);
     d.reports.push_back(reader.report());
   }
+  const int thrusters_seen = decoder.thrustersSeen();
   if (!d.steps) d.steps = std::make_unique<service::StepAssembler>(d.thrusters > 0 ? d.thrusters : 16);
   if (d.thrusters_from.empty() && thrusters_seen > 0) {
     d.thrusters = thrusters_seen;

@@ -3,15 +3,18 @@
 // metadata, counts per channel and the samples by step.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "common/config/loader.h"
 #include "common/telemetry/log_reader.h"
 #include "common/telemetry/schema.h"
 #include "idl/log_meta.pb.h"
+#include "services/cli/controller_log.h"
 #include "services/common/step_assembler.h"
 
 namespace holdfast::cli {
@@ -35,9 +38,14 @@ struct LogData {
   std::string schema_problem;
   bool have_run = false;
   telemetry::RunInfo run;
+  // The run's configuration as loadConfigText read it, named "<path>
+  // (recorded configuration)"; null when the log has none or it does not
+  // load. Read once: replay uses it rather than parse it again (issue #14).
+  std::shared_ptr<const config::LoadedConfig> run_config;
   std::optional<telemetry::LoggerStats> logger_stats;  // the last one
   std::map<std::string, ChannelInfo> channels;
   std::unique_ptr<service::StepAssembler> steps;  // sized from the run's config, else 16
+  ControllerLog controller;  // with ReadOptions::controller_only, instead of the samples in `steps`
   std::vector<std::pair<int64_t, msg::Setpoint>> setpoints;
   // Issue #12: the vehicle's events (rt/holdfast/event), in log order.
   std::vector<ops::Event> vehicle_events;
@@ -68,6 +76,14 @@ struct ReadOptions {
   // copy of the vehicle state, which only `log info` and `replay
   // --into-navigator` use.
   bool sensors = true;
+  // The steps' messages kept only as `controller` (what `replay
+  // --into-controller` reads of them, about a third of their size) and not
+  // in `steps`, which then holds no samples (issue #14).
+  bool controller_only = false;
+  // The schema event built into a descriptor pool, which only says whether
+  // the log decodes by itself (`have_schema`, for `log info`); 1.3 ms of
+  // reading the default job's log (issue #14).
+  bool check_schema = true;
 };
 
 // Reads every file; throws std::runtime_error when the first one cannot be

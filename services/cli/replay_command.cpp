@@ -56,55 +56,50 @@ struct ControllerState {
   bool valid = true;
   double t = 0.0;
 };
-std::optional<ControllerState> controllerState(const LogData& d, long long k) {
-  const auto& nav = d.steps->navigation();
-  if (!nav.empty()) {
-    const auto it = nav.find(k);
-    if (it == nav.end()) return std::nullopt;
-    return ControllerState{service::stateOf(it->second), it->second.initialised(), it->second.sim_time_s()};
-  }
-  const auto it = d.steps->states().find(k);
-  if (it == d.steps->states().end()) return std::nullopt;
-  return ControllerState{service::stateOf(it->second), true, it->second.sim_time_s()};
+std::optional<ControllerState> controllerState(const ControllerLog& c, long long k) {
+  const auto& poses = c.navigation.empty() ? c.states : c.navigation;
+  const auto it = poses.find(k);
+  if (it == poses.end()) return std::nullopt;
+  return ControllerState{it->second.x, it->second.valid, it->second.t};
 }
 
 // The thrusters' lagged thrust the controller held before step k: its
 // filter over the applied thrust of steps up to k - 2 (it updates at each
 // step with the previous one's), from the first recorded.
-model::ThrustVec thrustEstimate(const LogData& d, const control::ControllerOptions& co, long long k) {
+model::ThrustVec thrustEstimate(const ControllerLog& c, const control::ControllerOptions& co, long long k) {
   const int n = static_cast<int>(co.s.cols());
   model::ThrustVec est = model::ThrustVec::Zero(n);
   if (!(co.mpc.thruster_time_constant_s > 0.0)) return est;
   const control::ThrusterLag lag = control::ThrusterLag::over(co.sample_period_s, co.mpc.thruster_time_constant_s);
-  for (const auto& [j, a] : d.steps->actuators()) {
+  for (const auto& [j, a] : c.actuators) {
     if (j > k - 2) break;
-    est = lag.next(est, service::thrustOf(a.thrust(), n));
+    est = lag.next(est, service::thrustOf(a, n));
   }
   return est;
 }
 
 // The controller's state before step k as the log recorded it, when the log
 // holds everything it needs (else nullopt).
-std::optional<control::Controller::Snapshot> recordedSnapshot(const LogData& d, const control::ControllerOptions& co,
+std::optional<control::Controller::Snapshot> recordedSnapshot(const ControllerLog& c, const control::ControllerOptions& co,
                                                               long long k, size_t plan_size, bool optimizer) {
-  const auto& st = d.steps->statuses();
+  const auto& st = c.statuses;
   const auto now = st.find(k), before = st.find(k - 1);
-  const auto x_prev = controllerState(d, k - 1);
+  const auto x_prev = controllerState(c, k - 1);
   if (now == st.end() || before == st.end() || !x_prev || !x_prev->valid) return std::nullopt;
-  if (d.steps->commands().count(k - 1) == 0) return std::nullopt;
+  if (c.commands.count(k - 1) == 0) return std::nullopt;
   // Not at or right after a neutral step (DISARMED, ESTOP, ...): the
   // controller restarts its state there, which the status does not record.
   const int neutral = static_cast<int>(control::StepStatus::kNeutral);
-  if (now->second.status() == neutral || before->second.status() == neutral) return std::nullopt;
+  if (now->second.status == neutral || before->second.status == neutral) return std::nullopt;
   control::Controller::Snapshot s;
-  s.integral = service::vec6(now->second.integral());
-  s.disturbance_estimate = service::vec6(before->second.disturbance_estimate());
+  s.integral = service::vec6(now->second.integral);
+  s.disturbance_estimate = service::vec6(before->second.disturbance_estimate);
   s.have_prev = true;
   s.x_prev = x_prev->x;
-  s.thrust_est = thrustEstimate(d, co, k);
+  s.thrust_est = thrustEstimate(c, co, k);
   if (optimizer) {
-    if (now->second.warm_start().size() != plan_size) return std::nullopt;
-    s.warm = now->second.warm_start();
+    if (now->second.warm_start.size() != plan_size) return std::nullopt;
+    s.warm = now->second.warm_start;
   }
   return s;
 }
@@ -119,7 +114,7 @@ double snapshotDifference(const control::Controller::Snapshot& a, const control:
 }
 
 // Replays keys[begin, end) on a fresh controller, restored from `start` if given.
-ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, const config::ScenarioSpec& sc,
+ChunkResult replayChunk(const control::ControllerOptions& co, const ControllerLog& c, const config::ScenarioSpec& sc,
                         const std::vector<long long>& keys, size_t begin, size_t end,
                         const std::optional<control::Controller::Snapshot>& start, const ReplayFlags& f,
                         bool force_recorded_misses) {
@@ -129,11 +124,11 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
   auto controller = std::make_unique<control::Controller>(co);
   const bool optimizer = control::usesOptimizer(co.kind);
   const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
-  const auto& commands = d.steps->commands();
-  const auto& actuators = d.steps->actuators();
-  const auto& healths = d.steps->healths();
-  const auto& statuses = d.steps->statuses();
-  const auto& disturbances = d.steps->disturbances();
+  const auto& commands = c.commands;
+  const auto& actuators = c.actuators;
+  const auto& healths = c.healths;
+  const auto& statuses = c.statuses;
+  const auto& disturbances = c.disturbances;
   long long last_processed = -2;
   if (start && begin < end) {
     controller->restore(*start);
@@ -141,7 +136,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
   }
   for (size_t i = begin; i < end; ++i) {
     const long long k = keys[i];
-    const ControllerState st = *controllerState(d, k);
+    const ControllerState st = *controllerState(c, k);
     const auto& cmd = commands.at(k);
     if (last_processed >= 0 && last_processed != k - 1 && commands.find(k - 1) == commands.end()) {
       // The recorded controller was gone and came back: a new process, fresh state.
@@ -151,7 +146,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
     const bool continuing = last_processed == k - 1;
     if (const auto h = healths.find(k - 1); continuing && h != healths.end()) {
       std::vector<bool> mask(static_cast<size_t>(n));
-      for (int j = 0; j < n; ++j) mask[static_cast<size_t>(j)] = h->second.healthy()[static_cast<size_t>(j)];
+      for (int j = 0; j < n; ++j) mask[static_cast<size_t>(j)] = h->second[static_cast<size_t>(j)];
       controller->setHealth(mask);
     }
     control::ControlInput in;
@@ -160,31 +155,31 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
     in.x = st.x;
     in.state_valid = st.valid;
     const auto s = statuses.find(k);
-    in.eta_d = s != statuses.end() ? service::vec6(s->second.eta_d()) : sc.setpoint_eta;
+    in.eta_d = s != statuses.end() ? service::vec6(s->second.eta_d) : sc.setpoint_eta;
     if (s != statuses.end()) {
       // Guidance: the reference over the horizon, as recorded.
-      const auto& p = s->second.reference_preview();
+      const auto& p = s->second.reference_preview;
       for (size_t j = 0; j + 6 <= static_cast<size_t>(p.size()); j += 6) {
         model::Vec6 r;
-        for (int q = 0; q < 6; ++q) r(q) = p[static_cast<int>(j) + q];
+        for (size_t q = 0; q < 6; ++q) r(static_cast<int>(q)) = p[j + q];
         in.eta_preview.push_back(r);
       }
     }
-    if (const auto dist = disturbances.find(k); dist != disturbances.end()) in.tau_e_inertial = service::vec6(dist->second.tau_e());
+    if (const auto dist = disturbances.find(k); dist != disturbances.end()) in.tau_e_inertial = service::vec6(dist->second);
     if (const auto a = actuators.find(k - 1); continuing && a != actuators.end()) {
       in.has_applied = true;
-      in.u_applied = service::thrustOf(a->second.thrust(), n);
+      in.u_applied = service::thrustOf(a->second, n);
     }
-    const int rec_status = cmd.status();
+    const int rec_status = cmd.status;
     // The recorded vehicle mode: neutral steps are replayed neutral (the
     // supervisor's decision is an input here, like the setpoint).
     in.thrust_allowed = rec_status != static_cast<int>(control::StepStatus::kNeutral);
     in.force_fallback = force_recorded_misses && rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
-    const bool have_warm = optimizer && s != statuses.end() && s->second.warm_start().size() == plan_size;
+    const bool have_warm = optimizer && s != statuses.end() && s->second.warm_start.size() == plan_size;
     if (have_warm) {
       const auto mine = controller->snapshot();
       if (mine.warm.size() == plan_size) {
-        for (size_t j = 0; j < plan_size; ++j) r.max_warm_diff = std::max(r.max_warm_diff, std::abs(mine.warm[j] - s->second.warm_start()[j]));
+        for (size_t j = 0; j < plan_size; ++j) r.max_warm_diff = std::max(r.max_warm_diff, std::abs(mine.warm[j] - s->second.warm_start[j]));
       }
     }
     if (in.force_fallback) {
@@ -192,7 +187,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
       // A recorded deadline miss: the secondary law, and the warm start as recorded.
       if (have_warm) {
         auto snap = controller->snapshot();
-        snap.warm = s->second.warm_start();
+        snap.warm = s->second.warm_start;
         controller->restore(snap);
         ++r.warm_restored;
       }
@@ -200,7 +195,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
     const control::ControlOutput out = controller->step(in, std::chrono::steady_clock::now());
     last_processed = k;
 
-    const model::ThrustVec rec = service::thrustOf(cmd.thrust(), n);
+    const model::ThrustVec rec = service::thrustOf(cmd.thrust, n);
     const double du = (out.thrust - rec).cwiseAbs().maxCoeff();
     ++r.compared;
     r.sum_du += du;
@@ -212,7 +207,7 @@ ChunkResult replayChunk(const control::ControllerOptions& co, const LogData& d, 
       ++r.beyond;
       if (r.first_beyond < 0) r.first_beyond = k;
     }
-    if (static_cast<int>(out.law) != cmd.law() || static_cast<int>(out.status) != rec_status) {
+    if (static_cast<int>(out.law) != cmd.law || static_cast<int>(out.status) != rec_status) {
       ++r.law_diffs;
       ++r.law_diff_reasons[std::string("recorded ") + statusName(rec_status) + ", replayed " + control::toString(out.status)];
     }
@@ -293,7 +288,8 @@ int intoNavigator(const ReplayFlags& f, LogData* d, NavigatorReplay* out) {
 
 int intoController(const ReplayFlags& f, const LogData& d, double read_s, const NavigatorReplay* nav_replay = nullptr) {
   // The configuration: the one recorded in the log, or a changed one.
-  config::LoadedConfig lc;
+  config::LoadedConfig loaded;
+  const config::LoadedConfig* lcp = &loaded;
   const bool recorded = f.config_file.empty();
   try {
     if (recorded) {
@@ -301,14 +297,19 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
         std::fprintf(stderr, "holdfast replay: the log has no recorded configuration; give --config FILE\n");
         return 2;
       }
-      lc = config::loadConfigText(d.run.config_text(), f.log + " (recorded configuration)");
+      if (d.run_config) {
+        lcp = d.run_config.get();  // readLog loaded it, under the same name
+      } else {
+        loaded = config::loadConfigText(d.run.config_text(), f.log + " (recorded configuration)");  // the error
+      }
     } else {
-      lc = config::loadConfig(f.config_file);
+      loaded = config::loadConfig(f.config_file);
     }
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "holdfast replay: %s\n", e.what());
     return 2;
   }
+  const config::LoadedConfig& lc = *lcp;
   control::ControllerOptions co;
   try {
     co = config::controllerOptions(lc.merged);
@@ -363,9 +364,10 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   const bool optimizer = control::usesOptimizer(co.kind);
   const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
 
+  const ControllerLog& logged = d.controller;
   std::vector<long long> keys;  // the steps the controller answered
-  for (const auto& [k, c] : d.steps->commands()) {
-    if (controllerState(d, k)) keys.push_back(k);
+  for (const auto& [k, cmd] : logged.commands) {
+    if (controllerState(logged, k)) keys.push_back(k);
   }
   // With the recorded configuration the run splits into chunks, each started
   // from the controller state the log recorded there, and the seams are
@@ -384,9 +386,8 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   constexpr double kStepWorkInIterations = 0.8;
   std::vector<double> work(keys.size() + 1, 0.0);  // work[i]: before keys[i]
   for (size_t i = 0; i < keys.size(); ++i) {
-    const auto st = d.steps->statuses().find(keys[i]);
-    work[i + 1] = work[i] + kStepWorkInIterations +
-                  (st == d.steps->statuses().end() ? 0.0 : std::max(0, st->second.iterations()));
+    const auto st = logged.statuses.find(keys[i]);
+    work[i + 1] = work[i] + kStepWorkInIterations + (st == logged.statuses.end() ? 0.0 : std::max(0, st->second.iterations));
   }
   std::vector<size_t> cuts{0};
   std::vector<std::optional<control::Controller::Snapshot>> starts{std::nullopt};
@@ -394,7 +395,7 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
     const double share = work.back() * j / jobs;
     const size_t even = static_cast<size_t>(std::lower_bound(work.begin(), work.end(), share) - work.begin());
     for (size_t i = std::max(cuts.back() + 1, even); i < keys.size(); ++i) {
-      if (auto s = recordedSnapshot(d, co, keys[i], plan_size, optimizer); s && keys[i - 1] == keys[i] - 1) {
+      if (auto s = recordedSnapshot(logged, co, keys[i], plan_size, optimizer); s && keys[i - 1] == keys[i] - 1) {
         cuts.push_back(i);
         starts.push_back(std::move(s));
         break;
@@ -409,9 +410,9 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   {
     std::vector<std::thread> threads;
     for (size_t c = 1; c < chunks; ++c) {
-      threads.emplace_back([&, c] { parts[c] = replayChunk(co, d, sc, keys, cuts[c], cuts[c + 1], starts[c], f, force); });
+      threads.emplace_back([&, c] { parts[c] = replayChunk(co, logged, sc, keys, cuts[c], cuts[c + 1], starts[c], f, force); });
     }
-    parts[0] = replayChunk(co, d, sc, keys, cuts[0], cuts[1], starts[0], f, force);
+    parts[0] = replayChunk(co, logged, sc, keys, cuts[0], cuts[1], starts[0], f, force);
     for (auto& t : threads) t.join();
   }
   // Merge, and check the seams.
@@ -447,8 +448,8 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
     }
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const auto& states = d.steps->states();
-  const double sim_s = states.empty() ? 0.0 : states.rbegin()->second.sim_time_s() - states.begin()->second.sim_time_s();
+  const auto& states = logged.states;
+  const double sim_s = states.empty() ? 0.0 : states.rbegin()->second.t - states.begin()->second.t;
 
   std::string plot_path;
   if (f.plot && !series.empty()) {
@@ -554,12 +555,20 @@ int runReplay(const ReplayFlags& f, ReplayPublisher publisher) {
   }
   // holdfast-cli links no Fast DDS: --publish is holdfast-cli-dds's, before the log is read.
   if (f.publish && publisher == nullptr) return runInDdsCli();
-  LogData d;
+  // The decoded log lives to the end of the process, which exits right
+  // after: freeing its tens of thousands of map nodes took 2 ms of the
+  // 0.13 s command (issue #14). One object, reachable from here, so no
+  // sanitizer counts it as a leak.
+  static LogData* const kept = new LogData;
+  LogData& d = *kept;
+  d = LogData{};
   double read_s = 0.0;  // reading and decoding the log
   telemetry::quietProtobufLogs();  // damage is reported below, once
+  ReadOptions ro;
   try {
-    ReadOptions ro;
     ro.sensors = f.into_navigator;  // only the navigator's replay reads the samples
+    ro.controller_only = f.into_controller && !f.into_navigator;  // the rest wants the whole messages
+    ro.check_schema = false;
     const auto read_start = std::chrono::steady_clock::now();
     d = readLog(f.log, ro);
     read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
@@ -570,13 +579,15 @@ int runReplay(const ReplayFlags& f, ReplayPublisher publisher) {
   bool damaged = false;
   for (const auto& r : d.reports) damaged = damaged || r.bytes_skipped > 0 || r.torn_tail;
   if (damaged) std::fprintf(stderr, "holdfast replay: the log is damaged:\n%s", describeReports(d).c_str());
-  if (!d.readable() || d.steps->states().empty()) {
+  const bool no_states = ro.controller_only ? d.controller.states.empty() : d.steps->states().empty();
+  if (!d.readable() || no_states) {
     std::fprintf(stderr, "holdfast replay: nothing to replay in %s\n", f.log.c_str());
     return 1;
   }
   if (f.into_navigator) {
     NavigatorReplay nr;
     if (const int rc = intoNavigator(f, &d, &nr); rc != 0) return rc;
+    d.controller = ControllerLog::of(*d.steps);  // with the replayed estimates
     const int rc = intoController(f, d, read_s, &nr);
     return rc == 0 && nr.beyond > 0 ? 1 : rc;
   }

@@ -14,6 +14,7 @@
 #include "common/telemetry/log_writer.h"
 #include "common/telemetry/schema.h"
 #include "common/transport/domain.h"
+#include "services/cli/log_data.h"
 #include "tests/support/process.h"
 #include "tests/support/sil_run.h"
 #include "tests/support/files.h"
@@ -140,6 +141,77 @@ TEST_F(LogCli, ReplayReproducesTheRecordedCommandsExactly) {
   EXPECT_EQ(text.output.find("recorded by Holdfast"), std::string::npos) << text.output;  // the same build
   const auto js = runCommand(cli() + " replay " + log_ + " --into-controller --json", false);
   EXPECT_NE(js.output.find("\"same_build\":true"), std::string::npos) << js.output;
+}
+
+// What `replay --into-controller` keeps of a log (cli::ControllerLog, issue
+// #14) is what the whole messages of a full read hold for the controller:
+// every step of every channel, every value.
+TEST_F(LogCli, TheControllersReadKeepsWhatTheWholeMessagesHoldForTheController) {
+  cli::ReadOptions whole_options;
+  whole_options.sensors = false;
+  const cli::LogData whole = cli::readLog(log_, whole_options);
+  cli::ReadOptions slim_options = whole_options;
+  slim_options.controller_only = true;
+  slim_options.check_schema = false;
+  const cli::LogData slim = cli::readLog(log_, slim_options);
+  const cli::ControllerLog expected = cli::ControllerLog::of(*whole.steps);
+  const cli::ControllerLog& got = slim.controller;
+  EXPECT_TRUE(slim.steps->states().empty() && slim.steps->commands().empty());  // not kept twice
+  EXPECT_EQ(slim.events, whole.events);
+  EXPECT_EQ(slim.undecodable, 0);
+  EXPECT_EQ(slim.thrusters, whole.thrusters);
+  ASSERT_TRUE(slim.run_config != nullptr);
+  EXPECT_EQ(got.commands.size(), 501u);
+  EXPECT_EQ(got.navigation.size(), 501u);
+  const auto samePoses = [](const auto& a, const auto& b) {
+    if (a.size() != b.size()) return false;
+    for (auto i = a.begin(), j = b.begin(); i != a.end(); ++i, ++j) {
+      if (i->first != j->first || i->second.x != j->second.x || i->second.t != j->second.t ||
+          i->second.valid != j->second.valid) {
+        return false;
+      }
+    }
+    return true;
+  };
+  EXPECT_TRUE(samePoses(got.states, expected.states));
+  EXPECT_TRUE(samePoses(got.navigation, expected.navigation));
+  ASSERT_EQ(got.commands.size(), expected.commands.size());
+  for (auto i = got.commands.begin(), j = expected.commands.begin(); i != got.commands.end(); ++i, ++j) {
+    ASSERT_EQ(i->first, j->first);
+    EXPECT_EQ(i->second.thrust, j->second.thrust) << "step " << i->first;
+    EXPECT_EQ(i->second.law, j->second.law) << "step " << i->first;
+    EXPECT_EQ(i->second.status, j->second.status) << "step " << i->first;
+  }
+  ASSERT_EQ(got.statuses.size(), expected.statuses.size());
+  for (auto i = got.statuses.begin(), j = expected.statuses.begin(); i != got.statuses.end(); ++i, ++j) {
+    ASSERT_EQ(i->first, j->first);
+    const auto &a = i->second, &b = j->second;
+    EXPECT_TRUE(a.status == b.status && a.iterations == b.iterations && a.integral == b.integral &&
+                a.disturbance_estimate == b.disturbance_estimate && a.eta_d == b.eta_d && a.warm_start == b.warm_start &&
+                a.reference_preview == b.reference_preview)
+        << "step " << i->first;
+  }
+  EXPECT_FALSE(got.statuses.begin()->second.warm_start.empty());
+  EXPECT_EQ(got.actuators, expected.actuators);
+  EXPECT_EQ(got.healths, expected.healths);
+  EXPECT_EQ(got.disturbances, expected.disturbances);
+  EXPECT_EQ(got.actuators.size(), 501u);
+}
+
+// The navigation filter on the recorded sensor samples gives the recorded
+// estimates, and the controller on those estimates the recorded commands.
+TEST_F(LogCli, ReplayIntoTheNavigatorReproducesTheEstimatesAndTheCommands) {
+  const auto r = runCommand(cli() + " replay " + log_ + " --into-navigator --json", false);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const size_t nav = r.output.find("\"navigator\":{");
+  ASSERT_NE(nav, std::string::npos) << r.output;
+  const std::string navigator = r.output.substr(nav, r.output.find('}', nav) - nav);
+  EXPECT_EQ(number(navigator, "steps_compared"), 501) << r.output;
+  EXPECT_EQ(number(navigator, "steps_beyond_tolerance"), 0) << r.output;
+  EXPECT_EQ(number(navigator, "max_abs_covariance_difference"), 0) << r.output;
+  EXPECT_EQ(number(r.output, "steps_compared"), 501) << r.output;
+  EXPECT_EQ(number(r.output, "max_abs_du"), 0) << r.output;
+  EXPECT_EQ(number(r.output, "steps_beyond_tolerance"), 0) << r.output;
 }
 
 // A log another build wrote: replay names both builds, since a change of the

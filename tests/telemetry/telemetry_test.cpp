@@ -302,6 +302,47 @@ TEST(LogFile, ReusedParsersDoNotCarryFieldsOverAndSensorsCanBeLeftOut) {
   EXPECT_TRUE(some.sensors.empty());
 }
 
+// A step recorded twice on a channel keeps its later sample, whether the
+// read keeps the whole messages or only what the controller's replay reads
+// of them (ReadOptions::controller_only, issue #14); a schema left unchecked
+// is counted, not decoded.
+TEST(LogFile, TheControllersReadKeepsTheLaterSampleOfAStepAsTheWholeReadDoes) {
+  holdfast::testing::TempDir dir;
+  const std::string path = dir.file("twice.lcm");
+  LogWriter w(path, 0, testRun());
+  const auto command = [&](long long step, double thrust, int64_t t) {
+    holdfast::msg::ThrustCommand m;
+    m.step(step);
+    m.thruster_count(6);
+    m.thrust()[0] = thrust;
+    ThrustCommand p;
+    toProto(m, &p);
+    ASSERT_TRUE(w.write("rt/holdfast/thrust_command", t, p.SerializeAsString()));
+  };
+  command(0, 1.0, 1000000);
+  command(1, 2.0, 1020000);
+  command(1, 3.0, 1020001);  // step 1 again: this one counts
+  command(2, 4.0, 1040000);
+  w.close();
+  const cli::LogData whole = cli::readLog(path);
+  cli::ReadOptions o;
+  o.controller_only = true;
+  o.check_schema = false;
+  const cli::LogData slim = cli::readLog(path, o);
+  ASSERT_EQ(whole.steps->commands().size(), 3u);
+  EXPECT_EQ(whole.steps->commands().at(1).thrust()[0], 3.0);
+  ASSERT_EQ(slim.controller.commands.size(), 3u);
+  EXPECT_EQ(slim.controller.commands.at(1).thrust[0], 3.0);
+  EXPECT_EQ(cli::ControllerLog::of(*whole.steps).commands.at(1).thrust, slim.controller.commands.at(1).thrust);
+  EXPECT_TRUE(slim.steps->commands().empty());
+  EXPECT_EQ(slim.thrusters, 6);
+  EXPECT_EQ(slim.events, whole.events);
+  EXPECT_EQ(slim.undecodable, 0);
+  EXPECT_TRUE(whole.have_schema);
+  EXPECT_FALSE(slim.have_schema);
+  EXPECT_EQ(slim.channels.at("holdfast.schema").events, 1);
+}
+
 // The heap that a decoded log fills is advised into transparent huge pages
 // (issue #14: first-touch faults of 4 KiB pages were half of reading the
 // default job's 60 s log). The advice shows in /proc/self/smaps as the
