@@ -107,6 +107,16 @@ bool decodeInto(const std::string& data, P* p, M* out) {
   return p->ParseFromString(data) && telemetry::fromProto(*p, out);
 }
 
+// Decodes `data` as an M through the parser and hands it to `use`; false
+// when it does not decode.
+template <typename M, typename P, typename Use>
+bool decodeAs(const std::string& data, P* parser, Use&& use) {
+  M m;
+  if (!decodeInto(data, parser, &m)) return false;
+  use(std::move(m));
+  return true;
+}
+
 // What a channel's events are decoded as.
 enum class Kind {
   kSchema, kRun, kLogger, kVehicleState, kDisturbance, kThrustCommand, kActuatorCommand, kControllerStatus,
@@ -116,27 +126,24 @@ enum class Kind {
 
 Kind kindOf(const std::string& c, const ReadOptions& options) {
   namespace t = transport::topic;
-  if (c == telemetry::kSchemaChannel) return Kind::kSchema;
-  if (c == telemetry::kRunChannel) return Kind::kRun;
-  if (c == telemetry::kLoggerChannel) return Kind::kLogger;
-  if (c == t::kVehicleState) return Kind::kVehicleState;
-  if (c == t::kDisturbance) return Kind::kDisturbance;
-  if (c == t::kThrustCommand) return Kind::kThrustCommand;
-  if (c == t::kActuatorCommand) return Kind::kActuatorCommand;
-  if (c == t::kControllerStatus) return Kind::kControllerStatus;
-  if (c == t::kAllocatorStatus) return Kind::kAllocatorStatus;
-  if (c == t::kSetpoint) return Kind::kSetpoint;
-  if (c == t::kEvent) return Kind::kEvent;
-  if (c == t::kNavigationState) return Kind::kNavigationState;
-  const std::pair<const char*, Kind> sensors[] = {{t::kImu, Kind::kImu},
-                                                  {t::kAttitude, Kind::kAttitude},
-                                                  {t::kDepth, Kind::kDepth},
-                                                  {t::kDvl, Kind::kDvl},
-                                                  {t::kPositionFix, Kind::kPositionFix},
-                                                  {t::kSensorSync, Kind::kSensorSync},
-                                                  {t::kVehicleStateTelemetry, Kind::kVehicleStateTelemetry}};
-  for (const auto& [name, kind] : sensors) {
-    if (c == name) return options.sensors ? kind : Kind::kNotDecoded;  // counted, not decoded (ReadOptions::sensors)
+  struct Named {
+    const char* channel;
+    Kind kind;
+    bool sensor;  // decoded only with ReadOptions::sensors
+  };
+  static const Named kinds[] = {
+      {telemetry::kSchemaChannel, Kind::kSchema, false},   {telemetry::kRunChannel, Kind::kRun, false},
+      {telemetry::kLoggerChannel, Kind::kLogger, false},   {t::kVehicleState, Kind::kVehicleState, false},
+      {t::kDisturbance, Kind::kDisturbance, false},        {t::kThrustCommand, Kind::kThrustCommand, false},
+      {t::kActuatorCommand, Kind::kActuatorCommand, false}, {t::kControllerStatus, Kind::kControllerStatus, false},
+      {t::kAllocatorStatus, Kind::kAllocatorStatus, false}, {t::kSetpoint, Kind::kSetpoint, false},
+      {t::kEvent, Kind::kEvent, false},                    {t::kNavigationState, Kind::kNavigationState, false},
+      {t::kImu, Kind::kImu, true},                         {t::kAttitude, Kind::kAttitude, true},
+      {t::kDepth, Kind::kDepth, true},                     {t::kDvl, Kind::kDvl, true},
+      {t::kPositionFix, Kind::kPositionFix, true},         {t::kSensorSync, Kind::kSensorSync, true},
+      {t::kVehicleStateTelemetry, Kind::kVehicleStateTelemetry, true}};
+  for (const Named& k : kinds) {
+    if (c == k.channel) return k.sensor && !options.sensors ? Kind::kNotDecoded : k.kind;  // counted, not decoded
   }
   return Kind::kUnknown;
 }
@@ -185,12 +192,26 @@ class EventDecoder {
   // A step's message: into the whole steps, or only what the controller's replay keeps.
   template <typename M>
   void keep(M&& m) {
-    if (options_.controller_only) {
+    if (!options_.controller_only) {
+      d_->steps->add(std::move(m));
+    } else if (options_.follower == nullptr) {
       d_->controller.add(m);
     } else {
-      d_->steps->add(std::move(m));
+      ReadFollower& f = *options_.follower;
+      std::unique_lock<std::mutex> lock(f.mutex);
+      const StepChannel c = channelOf(m);
+      f.before(c, m.step(), lock);
+      d_->controller.add(m);
+      f.after(c, m.step());
     }
   }
+  static StepChannel channelOf(const msg::VehicleState&) { return StepChannel::kState; }
+  static StepChannel channelOf(const msg::NavigationState&) { return StepChannel::kNavigation; }
+  static StepChannel channelOf(const msg::ThrustCommand&) { return StepChannel::kCommand; }
+  static StepChannel channelOf(const msg::ActuatorCommand&) { return StepChannel::kActuator; }
+  static StepChannel channelOf(const msg::AllocatorStatus&) { return StepChannel::kHealth; }
+  static StepChannel channelOf(const msg::ControllerStatus&) { return StepChannel::kStatus; }
+  static StepChannel channelOf(const msg::Disturbance&) { return StepChannel::kDisturbance; }
 
   LogData* d_;
   ReadOptions options_;
@@ -249,104 +270,39 @@ bool EventDecoder::decode(Kind kind, const telemetry::LogEvent& ev) {
       break;
   }
   ensureSteps(&d);  // the thruster count comes from the run's configuration when there is one
+  const auto keeper = [this](auto&& m) { keep(std::move(m)); };
+  const std::string& b = ev.data;
   switch (kind) {
-    case Kind::kVehicleState: {
-      msg::VehicleState m;
-      const bool ok = decodeInto(ev.data, &ps.vehicle_state, &m);
-      if (ok) keep(std::move(m));
-      return ok;
-    }
-    case Kind::kDisturbance: {
-      msg::Disturbance m;
-      const bool ok = decodeInto(ev.data, &ps.disturbance, &m);
-      if (ok) keep(std::move(m));
-      return ok;
-    }
-    case Kind::kThrustCommand: {
-      msg::ThrustCommand m;
-      const bool ok = decodeInto(ev.data, &ps.thrust_command, &m);
-      if (ok) {
-        keep(std::move(m));
+    case Kind::kVehicleState: return decodeAs<msg::VehicleState>(b, &ps.vehicle_state, keeper);
+    case Kind::kDisturbance: return decodeAs<msg::Disturbance>(b, &ps.disturbance, keeper);
+    case Kind::kThrustCommand:
+      return decodeAs<msg::ThrustCommand>(b, &ps.thrust_command, [&](msg::ThrustCommand&& m) {
         thrusters_seen_ = std::max(thrusters_seen_, std::min<int>(m.thruster_count(), 16));
-      }
-      return ok;
-    }
-    case Kind::kActuatorCommand: {
-      msg::ActuatorCommand m;
-      const bool ok = decodeInto(ev.data, &ps.actuator_command, &m);
-      if (ok) keep(std::move(m));
-      return ok;
-    }
-    case Kind::kControllerStatus: {
-      msg::ControllerStatus m;
-      const bool ok = decodeInto(ev.data, &ps.controller_status, &m);
-      if (ok) keep(std::move(m));
-      return ok;
-    }
-    case Kind::kAllocatorStatus: {
-      msg::AllocatorStatus m;
-      const bool ok = decodeInto(ev.data, &ps.allocator_status, &m);
-      if (ok) keep(std::move(m));
-      return ok;
-    }
-    case Kind::kSetpoint: {
-      msg::Setpoint m;
-      const bool ok = decodeInto(ev.data, &ps.setpoint, &m);
-      if (ok) d.setpoints.emplace_back(ev.timestamp_us, m);
-      return ok;
-    }
-    case Kind::kEvent: {
-      msg::Event m;
-      const bool ok = decodeInto(ev.data, &ps.event, &m);
-      if (ok) d.vehicle_events.push_back({m.t_s(), m.kind().to_string(), m.detail().to_string()});
-      return ok;
-    }
-    case Kind::kNavigationState: {
-      msg::NavigationState m;
-      const bool ok = decodeInto(ev.data, &ps.navigation_state, &m);
-      if (ok) keep(std::move(m));
-      return ok;
-    }
-    case Kind::kImu: {
-      msg::Imu m;
-      const bool ok = decodeInto(ev.data, &ps.imu, &m);
-      if (ok) d.sensors[m.step()].imu.push_back(m);
-      return ok;
-    }
-    case Kind::kAttitude: {
-      msg::Attitude m;
-      const bool ok = decodeInto(ev.data, &ps.attitude, &m);
-      if (ok) d.sensors[m.step()].attitude.push_back(m);
-      return ok;
-    }
-    case Kind::kDepth: {
-      msg::Depth m;
-      const bool ok = decodeInto(ev.data, &ps.depth, &m);
-      if (ok) d.sensors[m.step()].depth.push_back(m);
-      return ok;
-    }
-    case Kind::kDvl: {
-      msg::Dvl m;
-      const bool ok = decodeInto(ev.data, &ps.dvl, &m);
-      if (ok) d.sensors[m.step()].dvl.push_back(m);
-      return ok;
-    }
-    case Kind::kPositionFix: {
-      msg::PositionFix m;
-      const bool ok = decodeInto(ev.data, &ps.position_fix, &m);
-      if (ok) d.sensors[m.step()].fix.push_back(m);
-      return ok;
-    }
-    case Kind::kSensorSync: {
-      msg::SensorSync m;
-      const bool ok = decodeInto(ev.data, &ps.sensor_sync, &m);
-      if (ok) d.sensors[m.step()].sync = m;
-      return ok;
-    }
-    case Kind::kVehicleStateTelemetry: {
-      msg::VehicleState m;
-      return decodeInto(ev.data, &ps.vehicle_state, &m);
-    }
+        keep(std::move(m));
+      });
+    case Kind::kActuatorCommand: return decodeAs<msg::ActuatorCommand>(b, &ps.actuator_command, keeper);
+    case Kind::kControllerStatus: return decodeAs<msg::ControllerStatus>(b, &ps.controller_status, keeper);
+    case Kind::kAllocatorStatus: return decodeAs<msg::AllocatorStatus>(b, &ps.allocator_status, keeper);
+    case Kind::kNavigationState: return decodeAs<msg::NavigationState>(b, &ps.navigation_state, keeper);
+    case Kind::kSetpoint:
+      return decodeAs<msg::Setpoint>(b, &ps.setpoint, [&](msg::Setpoint&& m) { d.setpoints.emplace_back(ev.timestamp_us, m); });
+    case Kind::kEvent:
+      return decodeAs<msg::Event>(b, &ps.event, [&](msg::Event&& m) {
+        d.vehicle_events.push_back({m.t_s(), m.kind().to_string(), m.detail().to_string()});
+      });
+    case Kind::kImu:
+      return decodeAs<msg::Imu>(b, &ps.imu, [&](msg::Imu&& m) { d.sensors[m.step()].imu.push_back(m); });
+    case Kind::kAttitude:
+      return decodeAs<msg::Attitude>(b, &ps.attitude, [&](msg::Attitude&& m) { d.sensors[m.step()].attitude.push_back(m); });
+    case Kind::kDepth:
+      return decodeAs<msg::Depth>(b, &ps.depth, [&](msg::Depth&& m) { d.sensors[m.step()].depth.push_back(m); });
+    case Kind::kDvl: return decodeAs<msg::Dvl>(b, &ps.dvl, [&](msg::Dvl&& m) { d.sensors[m.step()].dvl.push_back(m); });
+    case Kind::kPositionFix:
+      return decodeAs<msg::PositionFix>(b, &ps.position_fix, [&](msg::PositionFix&& m) { d.sensors[m.step()].fix.push_back(m); });
+    case Kind::kSensorSync:
+      return decodeAs<msg::SensorSync>(b, &ps.sensor_sync, [&](msg::SensorSync&& m) { d.sensors[m.step()].sync = m; });
+    case Kind::kVehicleStateTelemetry:
+      return decodeAs<msg::VehicleState>(b, &ps.vehicle_state, [](msg::VehicleState&&) {});
     default:
       return true;
   }
@@ -356,6 +312,32 @@ bool EventDecoder::decode(Kind kind, const telemetry::LogEvent& ev) {
 
 LogData readLog(const std::string& path, const ReadOptions& options) {
   LogData d;
+  readLogInto(path, options, &d);
+  return d;
+}
+
+LogData readLogHead(const std::string& path) {
+  LogData d;
+  d.files = {path};
+  ReadOptions options;
+  options.check_schema = false;
+  options.sensors = false;
+  EventDecoder decoder(&d, options);
+  telemetry::LogReader reader(path);
+  telemetry::LogEvent ev;
+  while (reader.next(&ev)) {
+    if (ev.channel != telemetry::kSchemaChannel && ev.channel != telemetry::kRunChannel &&
+        ev.channel != telemetry::kLoggerChannel) {
+      break;
+    }
+    decoder.add(ev);
+  }
+  if (d.have_run) ensureSteps(&d);
+  return d;
+}
+
+void readLogInto(const std::string& path, const ReadOptions& options, LogData* out) {
+  LogData& d = *out;
   d.files = logFiles(path);
   // The decoded steps take about 1.5 times the log's size (3 with the sensors).
   size_t log_bytes = 0;
@@ -379,7 +361,10 @@ LogData readLog(const std::string& path, const ReadOptions& options) {
     d.thrusters_from = "its thrust commands";
     d.steps->setThrusters(thrusters_seen);
   }
-  return d;
+  if (options.follower != nullptr) {
+    std::unique_lock<std::mutex> lock(options.follower->mutex);
+    options.follower->finished();
+  }
 }
 
 std::string describeReports(const LogData& d) {
