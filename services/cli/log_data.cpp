@@ -192,26 +192,12 @@ class EventDecoder {
   // A step's message: into the whole steps, or only what the controller's replay keeps.
   template <typename M>
   void keep(M&& m) {
-    if (!options_.controller_only) {
-      d_->steps->add(std::move(m));
-    } else if (options_.follower == nullptr) {
+    if (options_.controller_only) {
       d_->controller.add(m);
     } else {
-      ReadFollower& f = *options_.follower;
-      std::unique_lock<std::mutex> lock(f.mutex);
-      const StepChannel c = channelOf(m);
-      f.before(c, m.step(), lock);
-      d_->controller.add(m);
-      f.after(c, m.step());
+      d_->steps->add(std::move(m));
     }
   }
-  static StepChannel channelOf(const msg::VehicleState&) { return StepChannel::kState; }
-  static StepChannel channelOf(const msg::NavigationState&) { return StepChannel::kNavigation; }
-  static StepChannel channelOf(const msg::ThrustCommand&) { return StepChannel::kCommand; }
-  static StepChannel channelOf(const msg::ActuatorCommand&) { return StepChannel::kActuator; }
-  static StepChannel channelOf(const msg::AllocatorStatus&) { return StepChannel::kHealth; }
-  static StepChannel channelOf(const msg::ControllerStatus&) { return StepChannel::kStatus; }
-  static StepChannel channelOf(const msg::Disturbance&) { return StepChannel::kDisturbance; }
 
   LogData* d_;
   ReadOptions options_;
@@ -312,32 +298,6 @@ bool EventDecoder::decode(Kind kind, const telemetry::LogEvent& ev) {
 
 LogData readLog(const std::string& path, const ReadOptions& options) {
   LogData d;
-  readLogInto(path, options, &d);
-  return d;
-}
-
-LogData readLogHead(const std::string& path) {
-  LogData d;
-  d.files = {path};
-  ReadOptions options;
-  options.check_schema = false;
-  options.sensors = false;
-  EventDecoder decoder(&d, options);
-  telemetry::LogReader reader(path);
-  telemetry::LogEvent ev;
-  while (reader.next(&ev)) {
-    if (ev.channel != telemetry::kSchemaChannel && ev.channel != telemetry::kRunChannel &&
-        ev.channel != telemetry::kLoggerChannel) {
-      break;
-    }
-    decoder.add(ev);
-  }
-  if (d.have_run) ensureSteps(&d);
-  return d;
-}
-
-void readLogInto(const std::string& path, const ReadOptions& options, LogData* out) {
-  LogData& d = *out;
   d.files = logFiles(path);
   // The decoded steps take about 1.5 times the log's size (3 with the sensors).
   size_t log_bytes = 0;
@@ -361,10 +321,7 @@ void readLogInto(const std::string& path, const ReadOptions& options, LogData* o
     d.thrusters_from = "its thrust commands";
     d.steps->setThrusters(thrusters_seen);
   }
-  if (options.follower != nullptr) {
-    std::unique_lock<std::mutex> lock(options.follower->mutex);
-    options.follower->finished();
-  }
+  return d;
 }
 
 std::string describeReports(const LogData& d) {

@@ -6,7 +6,6 @@
 #include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -68,24 +67,6 @@ struct LogData {
 // `path` and, after it, its rotations (<stem>.1.lcm, <stem>.2.lcm, ...).
 std::vector<std::string> logFiles(const std::string& path);
 
-// The channels of the steps that ControllerLog keeps.
-enum class StepChannel { kState, kNavigation, kCommand, kActuator, kHealth, kStatus, kDisturbance };
-inline constexpr int kStepChannels = 7;
-
-// Another thread that reads `LogData::controller` while readLog fills it
-// (replay's first chunk, issue #14). readLog keeps each step sample under
-// `mutex`, with before() and after() around it; before() may wait on the
-// lock (a sample that is not the channel's newest: the follower has to stop
-// first). finished() is called, under the lock, when the read is over.
-class ReadFollower {
- public:
-  virtual ~ReadFollower() = default;
-  virtual void before(StepChannel channel, long long step, std::unique_lock<std::mutex>& lock) = 0;
-  virtual void after(StepChannel channel, long long step) = 0;
-  virtual void finished() = 0;
-  std::mutex mutex;
-};
-
 // What readLog decodes. Every event is read, counted and checked for damage
 // either way; what is left out is only not decoded (its channel's
 // `undecodable` stays 0).
@@ -103,19 +84,11 @@ struct ReadOptions {
   // the log decodes by itself (`have_schema`, for `log info`); 1.3 ms of
   // reading the default job's log (issue #14).
   bool check_schema = true;
-  // With controller_only: told of each step sample as it is kept.
-  ReadFollower* follower = nullptr;
 };
 
 // Reads every file; throws std::runtime_error when the first one cannot be
 // opened. Damage is in `reports`, not an exception.
 LogData readLog(const std::string& path, const ReadOptions& options = {});
-// The same into *d, which must be empty (a follower holds on to d->controller).
-void readLogInto(const std::string& path, const ReadOptions& options, LogData* d);
-// The events before the first step sample of the first file: the schema
-// and the run's metadata and configuration (run_config, thrusters), which
-// replay needs before it reads on.
-LogData readLogHead(const std::string& path);
 
 // One line per file: what was read and what was skipped.
 std::string describeReports(const LogData& d);

@@ -3,9 +3,7 @@
 // holdfast replay LOG --publish [--rate X] [--domain N] (services/cli/replay_publish.cpp)
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
-#include <condition_variable>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -13,7 +11,6 @@
 #include <algorithm>
 #include <limits>
 #include <map>
-#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -116,166 +113,110 @@ double snapshotDifference(const control::Controller::Snapshot& a, const control:
   return d;
 }
 
-// What the log recorded for the controller's step k (k answered: its
-// state and command are there), as pointers into the ControllerLog's maps
-// (null: not recorded).
-struct StepInputs {
-  long long k = 0;
-  ControllerState st;
-  const ControllerLog::Command* cmd = nullptr;
-  bool command_before = false;  // a command at k - 1
-  const std::array<bool, 16>* health_before = nullptr;
-  const ControllerLog::Status* status = nullptr;
-  const std::array<double, 6>* disturbance = nullptr;
-  const std::array<double, 16>* applied_before = nullptr;
-};
-
-template <typename M>
-const typename M::mapped_type* recordedAt(const M& map, long long k) {
-  const auto it = map.find(k);
-  return it == map.end() ? nullptr : &it->second;
-}
-
-StepInputs inputsAt(const ControllerLog& c, long long k, const ControllerState& st) {
-  StepInputs s;
-  s.k = k;
-  s.st = st;
-  s.cmd = &c.commands.at(k);
-  s.command_before = c.commands.count(k - 1) > 0;
-  s.health_before = recordedAt(c.healths, k - 1);
-  s.status = recordedAt(c.statuses, k);
-  s.disturbance = recordedAt(c.disturbances, k);
-  s.applied_before = recordedAt(c.actuators, k - 1);
-  return s;
-}
-
-// A contiguous run of the recorded steps on a fresh controller, restored
-// from `start` if given, each command compared with the recorded one.
-class ChunkReplayer {
- public:
-  ChunkReplayer(const control::ControllerOptions& co, const config::ScenarioSpec& sc, const ReplayFlags& f,
-                bool force_recorded_misses, const std::optional<control::Controller::Snapshot>& start, long long first)
-      : co_(co), sc_(sc), f_(f), force_(force_recorded_misses), t0_(std::chrono::steady_clock::now()),
-        n_(static_cast<int>(co.s.cols())), controller_(std::make_unique<control::Controller>(co)),
-        optimizer_(control::usesOptimizer(co.kind)),
-        plan_size_(static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n_)) {
-    if (start) {
-      controller_->restore(*start);
-      last_processed_ = first - 1;
-    }
-  }
-  void step(const StepInputs& in);
-  ChunkResult finish() {
-    r_.end = controller_->snapshot();
-    r_.last_step = last_processed_;
-    r_.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
-    return std::move(r_);
-  }
-
- private:
-  const control::ControllerOptions& co_;
-  const config::ScenarioSpec& sc_;
-  const ReplayFlags& f_;
-  const bool force_;
-  const std::chrono::steady_clock::time_point t0_;
-  const int n_;
-  std::unique_ptr<control::Controller> controller_;
-  const bool optimizer_;
-  const size_t plan_size_;
-  long long last_processed_ = -2;
-  ChunkResult r_;
-};
-
-void ChunkReplayer::step(const StepInputs& s) {
-  const long long k = s.k;
-  const int n = n_;
-  ChunkResult& r = r_;
-  const ControllerState& st = s.st;
-  const ControllerLog::Command& cmd = *s.cmd;
-  if (last_processed_ >= 0 && last_processed_ != k - 1 && !s.command_before) {
-    // The recorded controller was gone and came back: a new process, fresh state.
-    controller_ = std::make_unique<control::Controller>(co_);
-    ++r.restarts;
-  }
-  const bool continuing = last_processed_ == k - 1;
-  if (continuing && s.health_before != nullptr) {
-    std::vector<bool> mask(static_cast<size_t>(n));
-    for (int j = 0; j < n; ++j) mask[static_cast<size_t>(j)] = (*s.health_before)[static_cast<size_t>(j)];
-    controller_->setHealth(mask);
-  }
-  control::ControlInput in;
-  in.step = k;
-  in.time_s = st.t;
-  in.x = st.x;
-  in.state_valid = st.valid;
-  in.eta_d = s.status != nullptr ? service::vec6(s.status->eta_d) : sc_.setpoint_eta;
-  if (s.status != nullptr) {
-    // Guidance: the reference over the horizon, as recorded.
-    const auto& p = s.status->reference_preview;
-    for (size_t j = 0; j + 6 <= static_cast<size_t>(p.size()); j += 6) {
-      model::Vec6 ref;
-      for (size_t q = 0; q < 6; ++q) ref(static_cast<int>(q)) = p[j + q];
-      in.eta_preview.push_back(ref);
-    }
-  }
-  if (s.disturbance != nullptr) in.tau_e_inertial = service::vec6(*s.disturbance);
-  if (continuing && s.applied_before != nullptr) {
-    in.has_applied = true;
-    in.u_applied = service::thrustOf(*s.applied_before, n);
-  }
-  const int rec_status = cmd.status;
-  // The recorded vehicle mode: neutral steps are replayed neutral (the
-  // supervisor's decision is an input here, like the setpoint).
-  in.thrust_allowed = rec_status != static_cast<int>(control::StepStatus::kNeutral);
-  in.force_fallback = force_ && rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
-  const bool have_warm = optimizer_ && s.status != nullptr && s.status->warm_start.size() == plan_size_;
-  if (have_warm) {
-    const auto mine = controller_->snapshot();
-    if (mine.warm.size() == plan_size_) {
-      for (size_t j = 0; j < plan_size_; ++j) r.max_warm_diff = std::max(r.max_warm_diff, std::abs(mine.warm[j] - s.status->warm_start[j]));
-    }
-  }
-  if (in.force_fallback) {
-    ++r.replayed_deadline;
-    // A recorded deadline miss: the secondary law, and the warm start as recorded.
-    if (have_warm) {
-      auto snap = controller_->snapshot();
-      snap.warm = s.status->warm_start;
-      controller_->restore(snap);
-      ++r.warm_restored;
-    }
-  }
-  const control::ControlOutput out = controller_->step(in, std::chrono::steady_clock::now());
-  last_processed_ = k;
-
-  const model::ThrustVec rec = service::thrustOf(cmd.thrust, n);
-  const double du = (out.thrust - rec).cwiseAbs().maxCoeff();
-  ++r.compared;
-  r.sum_du += du;
-  if (du > r.max_du) {
-    r.max_du = du;
-    r.max_du_step = k;
-  }
-  if (du > f_.tolerance) {
-    ++r.beyond;
-    if (r.first_beyond < 0) r.first_beyond = k;
-  }
-  if (static_cast<int>(out.law) != cmd.law || static_cast<int>(out.status) != rec_status) {
-    ++r.law_diffs;
-    ++r.law_diff_reasons[std::string("recorded ") + statusName(rec_status) + ", replayed " + control::toString(out.status)];
-  }
-  if (f_.plot) r.series.emplace_back(k, st.t, rec, out.thrust);
-}
-
 // Replays keys[begin, end) on a fresh controller, restored from `start` if given.
 ChunkResult replayChunk(const control::ControllerOptions& co, const ControllerLog& c, const config::ScenarioSpec& sc,
                         const std::vector<long long>& keys, size_t begin, size_t end,
                         const std::optional<control::Controller::Snapshot>& start, const ReplayFlags& f,
                         bool force_recorded_misses) {
-  ChunkReplayer chunk(co, sc, f, force_recorded_misses, begin < end ? start : std::nullopt,
-                      begin < end ? keys[begin] : 0);
-  for (size_t i = begin; i < end; ++i) chunk.step(inputsAt(c, keys[i], *controllerState(c, keys[i])));
-  return chunk.finish();
+  ChunkResult r;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int n = static_cast<int>(co.s.cols());
+  auto controller = std::make_unique<control::Controller>(co);
+  const bool optimizer = control::usesOptimizer(co.kind);
+  const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
+  const auto& commands = c.commands;
+  const auto& actuators = c.actuators;
+  const auto& healths = c.healths;
+  const auto& statuses = c.statuses;
+  const auto& disturbances = c.disturbances;
+  long long last_processed = -2;
+  if (start && begin < end) {
+    controller->restore(*start);
+    last_processed = keys[begin] - 1;
+  }
+  for (size_t i = begin; i < end; ++i) {
+    const long long k = keys[i];
+    const ControllerState st = *controllerState(c, k);
+    const auto& cmd = commands.at(k);
+    if (last_processed >= 0 && last_processed != k - 1 && commands.find(k - 1) == commands.end()) {
+      // The recorded controller was gone and came back: a new process, fresh state.
+      controller = std::make_unique<control::Controller>(co);
+      ++r.restarts;
+    }
+    const bool continuing = last_processed == k - 1;
+    if (const auto h = healths.find(k - 1); continuing && h != healths.end()) {
+      std::vector<bool> mask(static_cast<size_t>(n));
+      for (int j = 0; j < n; ++j) mask[static_cast<size_t>(j)] = h->second[static_cast<size_t>(j)];
+      controller->setHealth(mask);
+    }
+    control::ControlInput in;
+    in.step = k;
+    in.time_s = st.t;
+    in.x = st.x;
+    in.state_valid = st.valid;
+    const auto s = statuses.find(k);
+    in.eta_d = s != statuses.end() ? service::vec6(s->second.eta_d) : sc.setpoint_eta;
+    if (s != statuses.end()) {
+      // Guidance: the reference over the horizon, as recorded.
+      const auto& p = s->second.reference_preview;
+      for (size_t j = 0; j + 6 <= static_cast<size_t>(p.size()); j += 6) {
+        model::Vec6 r;
+        for (size_t q = 0; q < 6; ++q) r(static_cast<int>(q)) = p[j + q];
+        in.eta_preview.push_back(r);
+      }
+    }
+    if (const auto dist = disturbances.find(k); dist != disturbances.end()) in.tau_e_inertial = service::vec6(dist->second);
+    if (const auto a = actuators.find(k - 1); continuing && a != actuators.end()) {
+      in.has_applied = true;
+      in.u_applied = service::thrustOf(a->second, n);
+    }
+    const int rec_status = cmd.status;
+    // The recorded vehicle mode: neutral steps are replayed neutral (the
+    // supervisor's decision is an input here, like the setpoint).
+    in.thrust_allowed = rec_status != static_cast<int>(control::StepStatus::kNeutral);
+    in.force_fallback = force_recorded_misses && rec_status == static_cast<int>(control::StepStatus::kDeadlineMissed);
+    const bool have_warm = optimizer && s != statuses.end() && s->second.warm_start.size() == plan_size;
+    if (have_warm) {
+      const auto mine = controller->snapshot();
+      if (mine.warm.size() == plan_size) {
+        for (size_t j = 0; j < plan_size; ++j) r.max_warm_diff = std::max(r.max_warm_diff, std::abs(mine.warm[j] - s->second.warm_start[j]));
+      }
+    }
+    if (in.force_fallback) {
+      ++r.replayed_deadline;
+      // A recorded deadline miss: the secondary law, and the warm start as recorded.
+      if (have_warm) {
+        auto snap = controller->snapshot();
+        snap.warm = s->second.warm_start;
+        controller->restore(snap);
+        ++r.warm_restored;
+      }
+    }
+    const control::ControlOutput out = controller->step(in, std::chrono::steady_clock::now());
+    last_processed = k;
+
+    const model::ThrustVec rec = service::thrustOf(cmd.thrust, n);
+    const double du = (out.thrust - rec).cwiseAbs().maxCoeff();
+    ++r.compared;
+    r.sum_du += du;
+    if (du > r.max_du) {
+      r.max_du = du;
+      r.max_du_step = k;
+    }
+    if (du > f.tolerance) {
+      ++r.beyond;
+      if (r.first_beyond < 0) r.first_beyond = k;
+    }
+    if (static_cast<int>(out.law) != cmd.law || static_cast<int>(out.status) != rec_status) {
+      ++r.law_diffs;
+      ++r.law_diff_reasons[std::string("recorded ") + statusName(rec_status) + ", replayed " + control::toString(out.status)];
+    }
+    if (f.plot) r.series.emplace_back(k, st.t, rec, out.thrust);
+  }
+  r.end = controller->snapshot();
+  r.last_step = last_processed;
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
 }
 
 // The recorded sensor samples into a fresh navigation filter, step by step,
@@ -345,40 +286,15 @@ int intoNavigator(const ReplayFlags& f, LogData* d, NavigatorReplay* out) {
   return 0;
 }
 
-// The chunks: --jobs, else 2 with the recorded configuration (1 on a one-core machine), else 1.
-int replayJobs(const ReplayFlags& f) {
-  if (f.jobs > 0) return f.jobs;
-  return f.config_file.empty() ? static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency()))) : 1;
-}
-
-// What replay --into-controller replays with: the configuration, recorded
-// or changed, and what follows from it. `lc` points at `loaded` or at the
-// log's run_config.
-struct ReplaySetup {
-  config::LoadedConfig loaded;
-  const config::LoadedConfig* lc = nullptr;
-  bool recorded = true;
-  control::ControllerOptions co;
-  int n = 0;
-  bool force = true;  // the log's deadline misses are replayed as recorded facts
-  config::ScenarioSpec sc;
-  bool optimizer = false;
-  size_t plan_size = 0;
-};
-
-// 0, or the exit status, having said what is wrong on `err` (nothing when null).
-int replaySetup(const ReplayFlags& f, const LogData& d, std::FILE* err, ReplaySetup* out) {
-  const auto complain = [err](const char* format, auto... args) {
-    if (err != nullptr) std::fprintf(err, format, args...);
-  };
+int intoController(const ReplayFlags& f, const LogData& d, double read_s, const NavigatorReplay* nav_replay = nullptr) {
   // The configuration: the one recorded in the log, or a changed one.
-  config::LoadedConfig& loaded = out->loaded;
+  config::LoadedConfig loaded;
   const config::LoadedConfig* lcp = &loaded;
   const bool recorded = f.config_file.empty();
   try {
     if (recorded) {
       if (!d.have_run || d.run.config_text().empty()) {
-        complain("holdfast replay: the log has no recorded configuration; give --config FILE\n");
+        std::fprintf(stderr, "holdfast replay: the log has no recorded configuration; give --config FILE\n");
         return 2;
       }
       if (d.run_config) {
@@ -390,31 +306,31 @@ int replaySetup(const ReplayFlags& f, const LogData& d, std::FILE* err, ReplaySe
       loaded = config::loadConfig(f.config_file);
     }
   } catch (const config::ConfigError& e) {
-    complain("holdfast replay: %s\n", e.what());
+    std::fprintf(stderr, "holdfast replay: %s\n", e.what());
     return 2;
   }
   const config::LoadedConfig& lc = *lcp;
-  control::ControllerOptions& co = out->co;
+  control::ControllerOptions co;
   try {
     co = config::controllerOptions(lc.merged);
   } catch (const config::ConfigError& e) {
-    complain("holdfast replay: %s\n", e.what());
+    std::fprintf(stderr, "holdfast replay: %s\n", e.what());
     return 2;
   }
   const int n = static_cast<int>(co.s.cols());
   if (d.thrusters_from.empty()) {
-    complain("holdfast replay: %s has neither run metadata (holdfast.run) nor thrust commands: how many "
-             "thrusters it drove is unknown, and nothing it recorded can be compared\n", f.log.c_str());
+    std::fprintf(stderr, "holdfast replay: %s has neither run metadata (holdfast.run) nor thrust commands: how many "
+                         "thrusters it drove is unknown, and nothing it recorded can be compared\n", f.log.c_str());
     return 2;
   }
   if (n != d.thrusters) {
-    complain("holdfast replay: the configuration has %d thrusters, the log %d (from %s)\n", n, d.thrusters,
-             d.thrusters_from.c_str());
+    std::fprintf(stderr, "holdfast replay: the configuration has %d thrusters, the log %d (from %s)\n", n, d.thrusters,
+                 d.thrusters_from.c_str());
     return 2;
   }
   if (!recorded && f.jobs > 1) {
-    complain("holdfast replay: --jobs %d: a changed configuration replays on one thread (the recorded "
-             "controller state that later chunks would start from belongs to the recorded tuning)\n", f.jobs);
+    std::fprintf(stderr, "holdfast replay: --jobs %d: a changed configuration replays on one thread (the recorded "
+                         "controller state that later chunks would start from belongs to the recorded tuning)\n", f.jobs);
     return 2;
   }
   // The solver stops on iterations, so its result does not depend on the
@@ -444,209 +360,9 @@ int replaySetup(const ReplayFlags& f, const LogData& d, std::FILE* err, ReplaySe
   } else {
     co.deadline_clock = control::DeadlineClock::kModelled;
   }
-  out->sc = config::scenario(lc.merged, "");
-  out->lc = lcp;
-  out->recorded = recorded;
-  out->n = n;
-  out->force = force;
-  out->optimizer = control::usesOptimizer(co.kind);
-  out->plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
-  return 0;
-}
-
-// Where cut j of `jobs` chunks lies, as a share of the whole work. With a
-// first chunk that follows the read (FollowingChunk) it starts about a
-// fifth of the loop earlier than the others (the default job's log: read
-// in 0.018-0.025 s, replayed in 0.09 s on two threads), so it takes 0.55
-// of two chunks' work; the rest is shared equally. A constant, not a
-// measurement: the cuts, and with them the result, depend on the log and
-// the flags alone.
-double cutShare(int j, int jobs, bool following) {
-  if (!following) return static_cast<double>(j) / jobs;
-  const double first = 1.0 / jobs + 0.1 * (1.0 - 1.0 / jobs);  // 0.55 of two
-  return first + (1.0 - first) * (j - 1) / (jobs - 1);
-}
-
-// The first chunk, replayed while readLog is still reading the log (issue
-// #14: reading the default job's log took 0.018-0.025 s of the 0.13 s
-// command, with the second core idle). It takes the recorded steps in order
-// as soon as every channel it reads has passed them, from the ControllerLog
-// that readLog fills under the follower's lock, and keeps to what a chunk
-// over the whole log computes:
-// - a channel's steps must arrive in increasing order (they do in the logs
-//   Holdfast writes), since then a step the channel has passed is final.
-//   A sample that is not its channel's newest stops the chunk before it is
-//   kept, and the chunk is then replayed from the whole log after the read;
-// - it stops at the cut, which is known only once the log is read: until
-//   then it takes only steps before a share of the work read so far, and if
-//   it passed the cut even so, it is replayed from the whole log too;
-// - its steps must be the answered steps that the whole log gives.
-// Which steps it replays, and from which state, follow from the log and the
-// flags alone; how far it got before the read ended only decides whether
-// its work is kept.
-class FollowingChunk : public ReadFollower {
- public:
-  FollowingChunk(const ControllerLog* log, const ReplaySetup* setup, const ReplayFlags* f, double share)
-      : log_(log), setup_(setup), f_(f), share_(share) {
-    latest_.fill(std::numeric_limits<long long>::min());
-    thread_ = std::thread([this] { run(); });
-  }
-  ~FollowingChunk() override { stop(); }
-  FollowingChunk(const FollowingChunk&) = delete;
-  FollowingChunk& operator=(const FollowingChunk&) = delete;
-
-  void before(StepChannel c, long long step, std::unique_lock<std::mutex>& lock) override {
-    if (step > latest_[static_cast<size_t>(c)]) return;
-    out_of_order_ = true;  // the chunk may hold this step's sample: it stops before the sample changes
-    cv_.notify_all();
-    cv_.wait(lock, [this] { return stopped_; });
-  }
-  void after(StepChannel c, long long step) override {
-    latest_[static_cast<size_t>(c)] = step;
-    if (c == StepChannel::kStatus) seen_work_ += stepWork(&log_->statuses.at(step));
-    // Woken only by what it waits for: a channel reaching its step, more
-    // work read (a status), or a next command.
-    if ((wait_for_ == Wait::kStep && step >= wait_step_) || (wait_for_ == Wait::kWork && c == StepChannel::kStatus) ||
-        (wait_for_ == Wait::kCommand && c == StepChannel::kCommand)) {
-      wait_for_ = Wait::kNothing;
-      cv_.notify_all();
-    }
-  }
-  void finished() override {
-    read_ = true;
-    cv_.notify_all();
-  }
-
-  // After the read, with the answered steps and the cut: true when the
-  // chunk's steps so far are keys' first ones and not past the cut (it then
-  // goes on to the cut); false when it has stopped and must be replayed.
-  bool keep(const std::vector<long long>& keys, size_t cut) {
-    {
-      std::unique_lock<std::mutex> lock(mutex);
-      if (!out_of_order_ && done_.size() <= cut && std::equal(done_.begin(), done_.end(), keys.begin())) {
-        cut_ = cut;
-        cut_known_ = true;
-        cv_.notify_all();
-        return true;
-      }
-    }
-    stop();
-    return false;
-  }
-  ChunkResult join() {
-    if (thread_.joinable()) thread_.join();
-    return std::move(result_);
-  }
-  void stop() {
-    {
-      std::unique_lock<std::mutex> lock(mutex);
-      stop_ = true;
-      cv_.notify_all();
-    }
-    if (thread_.joinable()) thread_.join();
-  }
-
-  // A step's share of the work (intoController's cuts).
-  static double stepWork(const ControllerLog::Status* status) {
-    return kStepWorkInIterations + (status == nullptr ? 0.0 : std::max(0, status->iterations));
-  }
-  // The rest of a step in iterations' worth (see intoController).
-  static constexpr double kStepWorkInIterations = 0.8;
-
- private:
-  // Every channel the step reads has passed step k, or the read is over.
-  bool ready(long long k, bool navigation) const {
-    if (read_) return true;
-    const StepChannel reads[] = {navigation ? StepChannel::kNavigation : StepChannel::kState, StepChannel::kCommand,
-                                 StepChannel::kActuator, StepChannel::kHealth, StepChannel::kStatus,
-                                 StepChannel::kDisturbance};
-    for (const StepChannel c : reads) {
-      if (latest_[static_cast<size_t>(c)] < k) return false;
-    }
-    return true;
-  }
-  enum class Wait { kNothing, kStep, kWork, kCommand };
-  void wait(std::unique_lock<std::mutex>& lock, Wait what, long long step = 0) {
-    wait_for_ = what;
-    wait_step_ = step;
-    cv_.wait(lock);
-    wait_for_ = Wait::kNothing;
-  }
-  void run() {
-    ChunkReplayer chunk(setup_->co, setup_->sc, *f_, setup_->force, std::nullopt, 0);
-    std::unique_lock<std::mutex> lock(mutex);
-    bool any = false;  // a command looked at
-    long long last = 0;
-    double work = 0.0;  // of the steps replayed
-    while (!stop_ && !out_of_order_ && !(cut_known_ && done_.size() >= cut_)) {
-      const auto next = any ? log_->commands.upper_bound(last) : log_->commands.begin();
-      // The controller read the navigation states where the log has them
-      // (controllerState), which is known once one has come or the read is over.
-      const bool navigation_known = read_ || latest_[static_cast<size_t>(StepChannel::kNavigation)] !=
-                                                 std::numeric_limits<long long>::min();
-      if (next == log_->commands.end()) {
-        if (read_) break;
-        wait(lock, Wait::kCommand);
-        continue;
-      }
-      const long long k = next->first;
-      if (!navigation_known || !ready(k, !log_->navigation.empty())) {
-        wait(lock, Wait::kStep, k);
-        continue;
-      }
-      const auto st = controllerState(*log_, k);
-      if (!st) {  // not a step the controller answered
-        any = true;
-        last = k;
-        continue;
-      }
-      const ControllerLog::Status* status = recordedAt(log_->statuses, k);
-      if (!cut_known_ && !(work < share_ * seen_work_)) {  // not surely before the cut
-        wait(lock, Wait::kWork);
-        continue;
-      }
-      any = true;
-      last = k;
-      const StepInputs in = inputsAt(*log_, k, *st);
-      done_.push_back(k);
-      work += stepWork(status);
-      lock.unlock();
-      chunk.step(in);
-      lock.lock();
-    }
-    result_ = chunk.finish();
-    stopped_ = true;
-    cv_.notify_all();
-  }
-
-  const ControllerLog* log_;
-  const ReplaySetup* setup_;
-  const ReplayFlags* f_;
-  const double share_;  // of the whole work, where the cut is
-  std::condition_variable cv_;
-  std::array<long long, kStepChannels> latest_{};  // each channel's newest step
-  double seen_work_ = 0.0;                         // of the statuses read
-  bool read_ = false, out_of_order_ = false, stop_ = false, stopped_ = false;
-  Wait wait_for_ = Wait::kNothing;
-  long long wait_step_ = 0;
-  bool cut_known_ = false;
-  size_t cut_ = 0;
-  std::vector<long long> done_;  // the steps replayed, in order
-  ChunkResult result_;
-  std::thread thread_;
-};
-
-int intoController(const ReplayFlags& f, const LogData& d, double read_s, const NavigatorReplay* nav_replay,
-                   FollowingChunk* following) {
-  ReplaySetup setup;
-  if (const int rc = replaySetup(f, d, stderr, &setup); rc != 0) return rc;
-  const bool recorded = setup.recorded;
-  const control::ControllerOptions& co = setup.co;
-  const int n = setup.n;
-  const bool force = setup.force;
-  const config::ScenarioSpec& sc = setup.sc;
-  const bool optimizer = setup.optimizer;
-  const size_t plan_size = setup.plan_size;
+  const config::ScenarioSpec sc = config::scenario(lc.merged, "");
+  const bool optimizer = control::usesOptimizer(co.kind);
+  const size_t plan_size = static_cast<size_t>(co.mpc.horizon) * static_cast<size_t>(n);
 
   const ControllerLog& logged = d.controller;
   std::vector<long long> keys;  // the steps the controller answered
@@ -656,7 +372,7 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   // With the recorded configuration the run splits into chunks, each started
   // from the controller state the log recorded there, and the seams are
   // checked: the state the chunk before ended in must be the recorded one.
-  const int jobs = replayJobs(f);
+  int jobs = f.jobs > 0 ? f.jobs : (recorded ? static_cast<int>(std::max(1u, std::min(2u, std::thread::hardware_concurrency()))) : 1);
   // The chunks are cut for equal work, not equal steps: the transient's
   // solves take many more iterations than the hold's, so the first of two
   // equal halves took the longest. A step's work is taken as its recorded
@@ -667,15 +383,16 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
   // sim`, so 0.019 ms an iteration and 0.002 ms besides; the replay's step
   // took 0.061 ms on one thread, 2.35 iterations on average). It was 2, and
   // the second chunk took 0.122 s against the first's 0.088-0.091 s.
-  // (FollowingChunk::kStepWorkInIterations.)
+  constexpr double kStepWorkInIterations = 0.8;
   std::vector<double> work(keys.size() + 1, 0.0);  // work[i]: before keys[i]
   for (size_t i = 0; i < keys.size(); ++i) {
-    work[i + 1] = work[i] + FollowingChunk::stepWork(recordedAt(logged.statuses, keys[i]));
+    const auto st = logged.statuses.find(keys[i]);
+    work[i + 1] = work[i] + kStepWorkInIterations + (st == logged.statuses.end() ? 0.0 : std::max(0, st->second.iterations));
   }
   std::vector<size_t> cuts{0};
   std::vector<std::optional<control::Controller::Snapshot>> starts{std::nullopt};
   for (int j = 1; j < jobs; ++j) {
-    const double share = work.back() * cutShare(j, jobs, following != nullptr);
+    const double share = work.back() * j / jobs;
     const size_t even = static_cast<size_t>(std::lower_bound(work.begin(), work.end(), share) - work.begin());
     for (size_t i = std::max(cuts.back() + 1, even); i < keys.size(); ++i) {
       if (auto s = recordedSnapshot(logged, co, keys[i], plan_size, optimizer); s && keys[i - 1] == keys[i] - 1) {
@@ -690,18 +407,12 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
 
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<ChunkResult> parts(chunks);
-  const bool followed = following != nullptr && following->keep(keys, cuts[1]);
   {
     std::vector<std::thread> threads;
-    for (size_t c = followed ? 2 : 1; c < chunks; ++c) {
+    for (size_t c = 1; c < chunks; ++c) {
       threads.emplace_back([&, c] { parts[c] = replayChunk(co, logged, sc, keys, cuts[c], cuts[c + 1], starts[c], f, force); });
     }
-    if (followed) {
-      if (chunks > 1) parts[1] = replayChunk(co, logged, sc, keys, cuts[1], cuts[2], starts[1], f, force);
-      parts[0] = following->join();
-    } else {
-      parts[0] = replayChunk(co, logged, sc, keys, cuts[0], cuts[1], starts[0], f, force);
-    }
+    parts[0] = replayChunk(co, logged, sc, keys, cuts[0], cuts[1], starts[0], f, force);
     for (auto& t : threads) t.join();
   }
   // Merge, and check the seams.
@@ -781,7 +492,7 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
     j.field("law_differences", law_diffs).field("replayed_deadline_fallbacks", replayed_deadline);
     j.field("controller_restarts", restarts).field("warm_starts_restored", warm_restored);
     j.field("max_abs_warm_start_difference", max_warm_diff).field("chunks", static_cast<long long>(chunks));
-    j.field("max_seam_state_difference", max_seam_diff).field("first_chunk_followed_the_read", followed);
+    j.field("max_seam_state_difference", max_seam_diff);
     j.key("chunk_wall_s").beginArray();
     for (const auto& p : parts) j.value(p.wall_s);
     j.endArray();
@@ -854,30 +565,12 @@ int runReplay(const ReplayFlags& f, ReplayPublisher publisher) {
   double read_s = 0.0;  // reading and decoding the log
   telemetry::quietProtobufLogs();  // damage is reported below, once
   ReadOptions ro;
-  ro.sensors = f.into_navigator;  // only the navigator's replay reads the samples
-  ro.controller_only = f.into_controller && !f.into_navigator;  // the rest wants the whole messages
-  ro.check_schema = false;
-  // The first chunk follows the read when the log's head has the recorded
-  // configuration and it loads; otherwise everything waits for the read,
-  // which then says what is wrong. Declared in this order: the chunk's
-  // thread stops before what it reads goes.
-  LogData head;
-  ReplaySetup follow_setup;
-  std::unique_ptr<FollowingChunk> following;
-  if (ro.controller_only && f.config_file.empty() && replayJobs(f) >= 2) {
-    try {
-      head = readLogHead(f.log);
-      if (head.run_config && replaySetup(f, head, nullptr, &follow_setup) == 0) {
-        following = std::make_unique<FollowingChunk>(&d.controller, &follow_setup, &f, cutShare(1, replayJobs(f), true));
-        ro.follower = following.get();
-      }
-    } catch (const std::exception&) {
-      // the read below says what is wrong
-    }
-  }
   try {
+    ro.sensors = f.into_navigator;  // only the navigator's replay reads the samples
+    ro.controller_only = f.into_controller && !f.into_navigator;  // the rest wants the whole messages
+    ro.check_schema = false;
     const auto read_start = std::chrono::steady_clock::now();
-    readLogInto(f.log, ro, &d);
+    d = readLog(f.log, ro);
     read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "holdfast replay: %s\n", e.what());
@@ -895,10 +588,10 @@ int runReplay(const ReplayFlags& f, ReplayPublisher publisher) {
     NavigatorReplay nr;
     if (const int rc = intoNavigator(f, &d, &nr); rc != 0) return rc;
     d.controller = ControllerLog::of(*d.steps);  // with the replayed estimates
-    const int rc = intoController(f, d, read_s, &nr, nullptr);
+    const int rc = intoController(f, d, read_s, &nr);
     return rc == 0 && nr.beyond > 0 ? 1 : rc;
   }
-  return f.into_controller ? intoController(f, d, read_s, nullptr, following.get()) : publisher(f, d);
+  return f.into_controller ? intoController(f, d, read_s) : publisher(f, d);
 }
 
 }  // namespace

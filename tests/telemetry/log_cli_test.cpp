@@ -135,10 +135,6 @@ TEST_F(LogCli, ReplayReproducesTheRecordedCommandsExactly) {
     EXPECT_EQ(number(r.output, "law_differences"), 0) << r.output;
     EXPECT_EQ(number(r.output, "max_abs_warm_start_difference"), 0) << r.output;
     EXPECT_EQ(number(r.output, "max_seam_state_difference"), 0) << r.output;
-    // Two chunks on this two-core machine: the first replayed as the log is read (issue #14).
-    const bool two = *jobs == '\0' && std::thread::hardware_concurrency() >= 2;
-    EXPECT_NE(r.output.find(two ? "\"first_chunk_followed_the_read\":true" : "\"first_chunk_followed_the_read\":false"),
-              std::string::npos) << r.output;
   }
   const auto text = runCommand(cli() + " replay " + log_ + " --into-controller");
   EXPECT_NE(text.output.find("reproduces the recorded commands"), std::string::npos) << text.output;
@@ -200,36 +196,6 @@ TEST_F(LogCli, TheControllersReadKeepsWhatTheWholeMessagesHoldForTheController) 
   EXPECT_EQ(got.healths, expected.healths);
   EXPECT_EQ(got.disturbances, expected.disturbances);
   EXPECT_EQ(got.actuators.size(), 501u);
-}
-
-// A sample that comes after its channel's later steps (here the first
-// thrust command, again at the end of the log) stops the first chunk that
-// follows the read before the sample is kept: the chunk is replayed from
-// the whole log, and the result is the one the log gives.
-TEST_F(LogCli, AStepRecordedAgainLaterStopsTheChunkThatFollowsTheReadAndTheResultStands) {
-  telemetry::LogReader reader(log_);
-  telemetry::LogEvent ev;
-  uint64_t from = 0, bytes = 0;
-  while (reader.next(&ev)) {
-    if (ev.channel == "rt/holdfast/thrust_command") {
-      from = ev.offset;
-      bytes = telemetry::kLcmHeaderBytes + ev.channel.size() + ev.data.size();
-      break;
-    }
-  }
-  ASSERT_GT(bytes, 0u);
-  const std::string whole = slurp(log_);
-  const std::string again = runs_->file("again.lcm");
-  spit(again, whole + whole.substr(from, bytes));
-  const auto r = runCommand(cli() + " replay " + again + " --into-controller --json", false);
-  ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(number(r.output, "steps_compared"), 501) << r.output;
-  EXPECT_EQ(number(r.output, "max_abs_du"), 0) << r.output;
-  EXPECT_EQ(number(r.output, "steps_beyond_tolerance"), 0) << r.output;
-  EXPECT_EQ(number(r.output, "max_seam_state_difference"), 0) << r.output;
-  EXPECT_NE(r.output.find("\"first_chunk_followed_the_read\":false"), std::string::npos) << r.output;
-  const auto info = runCommand(cli() + " log info " + again);
-  EXPECT_EQ(eventsListed(info.output, "rt/holdfast/thrust_command"), 502) << info.output;
 }
 
 // The navigation filter on the recorded sensor samples gives the recorded
