@@ -60,6 +60,17 @@ struct Parsers {
   telemetry::Dvl dvl;
   telemetry::PositionFix position_fix;
   telemetry::SensorSync sensor_sync;
+  // What ReadOptions::controller_only converts into, again and again
+  // (fromProto sets every field): ControllerLog keeps a part of each, so
+  // the whole message need not be built, and its vectors allocated, per
+  // event.
+  msg::VehicleState vehicle_state_msg;
+  msg::Disturbance disturbance_msg;
+  msg::ThrustCommand thrust_command_msg;
+  msg::ActuatorCommand actuator_command_msg;
+  msg::ControllerStatus controller_status_msg;
+  msg::AllocatorStatus allocator_status_msg;
+  msg::NavigationState navigation_state_msg;
 };
 
 // The heap that the decoded log will fill, grown once by `bytes` and
@@ -189,14 +200,16 @@ class EventDecoder {
     return slots_.emplace(channel, Slot{kindOf(channel, options_), &d_->channels[channel]}).first->second;
   }
   bool decode(Kind kind, const telemetry::LogEvent& ev);
-  // A step's message: into the whole steps, or only what the controller's replay keeps.
-  template <typename M>
-  void keep(M&& m) {
+  // A step's message: into the whole steps, or only what the controller's
+  // replay keeps of it, converted into `reused`.
+  template <typename M, typename P>
+  bool step(const std::string& data, P* parser, M* reused) {
     if (options_.controller_only) {
-      d_->controller.add(m);
-    } else {
-      d_->steps->add(std::move(m));
+      if (!decodeInto(data, parser, reused)) return false;
+      d_->controller.add(*reused);
+      return true;
     }
+    return decodeAs<M>(data, parser, [this](M&& m) { d_->steps->add(std::move(m)); });
   }
 
   LogData* d_;
@@ -256,20 +269,18 @@ bool EventDecoder::decode(Kind kind, const telemetry::LogEvent& ev) {
       break;
   }
   ensureSteps(&d);  // the thruster count comes from the run's configuration when there is one
-  const auto keeper = [this](auto&& m) { keep(std::move(m)); };
   const std::string& b = ev.data;
   switch (kind) {
-    case Kind::kVehicleState: return decodeAs<msg::VehicleState>(b, &ps.vehicle_state, keeper);
-    case Kind::kDisturbance: return decodeAs<msg::Disturbance>(b, &ps.disturbance, keeper);
+    case Kind::kVehicleState: return step(b, &ps.vehicle_state, &ps.vehicle_state_msg);
+    case Kind::kDisturbance: return step(b, &ps.disturbance, &ps.disturbance_msg);
     case Kind::kThrustCommand:
-      return decodeAs<msg::ThrustCommand>(b, &ps.thrust_command, [&](msg::ThrustCommand&& m) {
-        thrusters_seen_ = std::max(thrusters_seen_, std::min<int>(m.thruster_count(), 16));
-        keep(std::move(m));
-      });
-    case Kind::kActuatorCommand: return decodeAs<msg::ActuatorCommand>(b, &ps.actuator_command, keeper);
-    case Kind::kControllerStatus: return decodeAs<msg::ControllerStatus>(b, &ps.controller_status, keeper);
-    case Kind::kAllocatorStatus: return decodeAs<msg::AllocatorStatus>(b, &ps.allocator_status, keeper);
-    case Kind::kNavigationState: return decodeAs<msg::NavigationState>(b, &ps.navigation_state, keeper);
+      if (!step(b, &ps.thrust_command, &ps.thrust_command_msg)) return false;
+      thrusters_seen_ = std::max(thrusters_seen_, std::min<int>(static_cast<int>(ps.thrust_command.thruster_count()), 16));
+      return true;
+    case Kind::kActuatorCommand: return step(b, &ps.actuator_command, &ps.actuator_command_msg);
+    case Kind::kControllerStatus: return step(b, &ps.controller_status, &ps.controller_status_msg);
+    case Kind::kAllocatorStatus: return step(b, &ps.allocator_status, &ps.allocator_status_msg);
+    case Kind::kNavigationState: return step(b, &ps.navigation_state, &ps.navigation_state_msg);
     case Kind::kSetpoint:
       return decodeAs<msg::Setpoint>(b, &ps.setpoint, [&](msg::Setpoint&& m) { d.setpoints.emplace_back(ev.timestamp_us, m); });
     case Kind::kEvent:
