@@ -1,10 +1,12 @@
 // What `holdfast replay --into-controller` keeps of a log: per step, the
 // controller's inputs and what it answered, and nothing else of the seven
-// messages they came in (issue #14). Reading the default job's 60 s log
-// kept 4.7 kB a step as whole messages (a navigation state alone is
-// 1,584 bytes, 1,152 of them its covariance) and about 1.7 kB a step here;
-// on the VM the project is measured on, new memory was half of reading a
-// log, and a one-hour log's whole messages would take about 850 MB.
+// messages they came in (issue #14). As whole messages the default job's
+// log takes about 4.7 kB a step (the seven types' sizes, their vectors and
+// map nodes; a navigation state alone is 1,584 bytes, 1,152 of them its
+// covariance), here about 1.7 kB: the replay's peak RSS on its 60 s log
+// went from 30.4 MB to 21.1 MB, and a one-hour log no longer needs about
+// 850 MB. New memory is dear on the VM the project is measured on
+// (docs/telemetry.md).
 #pragma once
 
 #include <array>

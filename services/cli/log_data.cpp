@@ -178,8 +178,7 @@ void ensureSteps(LogData* d) {
   d->steps = std::make_unique<service::StepAssembler>(n);
 }
 
-// Decodes events, in the order read, into one LogData: the whole log's, or
-// the part of a file that a second reader reads (mergeLater).
+// Decodes events, in the order read, into one LogData.
 class EventDecoder {
  public:
   EventDecoder(LogData* d, const ReadOptions& options) : d_(d), options_(options), ps_(std::make_unique<Parsers>()) {}
@@ -187,9 +186,9 @@ class EventDecoder {
   int thrustersSeen() const { return thrusters_seen_; }
 
  private:
-  // A channel's kind and counts, looked up once per event (issue #14: the
-  // channel compared against every topic name and then looked up in
-  // `channels` was a tenth of reading a log).
+  // A channel's kind and counts, looked up once per event (issue #14: each
+  // event's channel was compared against every topic name, then looked up
+  // in `channels`).
   struct Slot {
     Kind kind;
     ChannelInfo* info;
