@@ -348,8 +348,9 @@ int intoController(const ReplayFlags& f, const LogData& d, double read_s, const 
         return c.control().mpc().has_lockstep_deadline() &&
                config::lockstepDeadlineClock(c) == control::DeadlineClock::kModelled;
       };
-      recorded_modelled = recorded ? modelled(lc.merged)
-                                   : modelled(config::loadConfigText(d.run.config_text(), f.log + " (recorded configuration)").merged);
+      recorded_modelled = recorded          ? modelled(lc.merged)
+                          : d.run_config ? modelled(d.run_config->merged)  // readLog loaded it
+                                         : modelled(config::loadConfigText(d.run.config_text(), f.log + " (recorded configuration)").merged);
     } catch (const config::ConfigError&) {
       recorded_modelled = false;  // an unreadable recorded config: treat its misses as recorded facts
     }
