@@ -17,7 +17,7 @@ endfunction()
 holdfast_test(holdfast_model_test LABEL unit
   SOURCES model/dynamics_test.cpp model/allocation_test.cpp model/plant_test.cpp
           model/integrator_test.cpp model/bounds_test.cpp
-          model/jacobian_test.cpp model/free_surface_test.cpp
+          model/jacobian_test.cpp model/free_surface_test.cpp model/fixed_products_test.cpp
   LIBS holdfast_model)
 
 holdfast_test(holdfast_config_test LABEL unit

@@ -31,11 +31,14 @@
 
 #include "common/control/mpc.h"
 #include "common/control/mpc_shared.h"
+#include "common/util/fixed_products.h"
 #include "common/util/vector_clones.h"
 
 namespace holdfast::control {
 
 namespace {
+
+using util::combine;
 
 // The sweeps over the stages, at compile-time sizes where they are known:
 // nz = 12 (no lag) or 18 (six thrusters with the lag), n = 6; otherwise
@@ -75,6 +78,12 @@ struct Sweeps {
   using BZ = Eigen::Map<const TZU>;
   static AZ stageA(const Mpc::Riccati& q, size_t k) { return AZ(q.a[k].data(), zs(q), zs(q)); }
   static BZ stageB(const Mpc::Riccati& q, size_t k) { return BZ(q.b[k].data(), zs(q), us(q)); }
+  // a's first 12 rows transposed (nz x 12, column-major): at[k nz + j] = a(k, j).
+  static const double* stageAT(const Mpc::Riccati& q, size_t k) { return q.at[k].data(); }
+  // At the fixed sizes the products below run as combine()'s loops over
+  // contiguous entries, which vectorise: the same values as the Eigen
+  // expressions the dynamic sizes still use, bit for bit (common/util/fixed_products.h).
+  static constexpr bool kFixed = NZ != Eigen::Dynamic && NU != Eigen::Dynamic;
 
   // The state cost at z_N: D^2 on x plus G^T G, and its linear term.
   static void terminal(const Mpc::Shared& s, const Mpc::Riccati& q, const Eigen::VectorXd& res, TZ* w, VZ* mu) {
@@ -125,10 +134,16 @@ struct Sweeps {
         q.g_last = gl;
       }
       if (k == 0) break;
+      const double* at = stageAT(q, sk);
       const TZ wa = timesA(q, w, a);
-      mu = aTv(q, a, mu);
+      mu = aTv(q, a, at, mu);
       for (int j = 0; j < zs(q); ++j) {  // W symmetric: the lower triangle, mirrored
-        for (int i = j; i < zs(q); ++i) w(i, j) = w(j, i) = aTm(q, a, wa, i, j);
+        if constexpr (kFixed) {
+          aTmColumn(q, at, wa, j, w.col(j).data());
+          for (int i = j + 1; i < NZ; ++i) w(j, i) = w(i, j);
+        } else {
+          for (int i = j; i < zs(q); ++i) w(i, j) = w(j, i) = aTm(q, a, wa, i, j);
+        }
       }
       if (last) {  // and costToGo's A^T P A, A^T pv
         q.ata_last = w;
@@ -166,6 +181,13 @@ struct Sweeps {
   static TZ timesA(const Mpc::Riccati& q, const TZ& p, const AZ& a) {
     TZ out(zs(q), zs(q));
     for (int j = 0; j < q.unit; ++j) out.col(j) = p.col(j);
+    if constexpr (kFixed) {  // p.leftCols<12>() a.col(j).head<12>(), plus beta p.col(j) in the lag's columns
+      for (int j = q.unit; j < NZ; ++j) {
+        combine<12, NZ>(p.data(), a.col(j).data(), 0, NZ, out.col(j).data());
+        if (lagged(q) && j >= 12) out.col(j) += q.beta * p.col(j);
+      }
+      return out;
+    }
     if (!lagged(q)) {
       for (int j = q.unit; j < zs(q); ++j) out.col(j) = p.lazyProduct(a.col(j));
       return out;
@@ -176,7 +198,20 @@ struct Sweeps {
     }
     return out;
   }
-  static TUZ transposeTimesA(const Mpc::Riccati& q, const TZU& b, const AZ& a) {
+  static TUZ transposeTimesA(const Mpc::Riccati& q, const TZU& b, const AZ& a, const double* at) {
+    if constexpr (kFixed) {
+      // Its transpose a^T b, column c a loop over j of a's column j dot b's
+      // column c: over a's rows transposed (at), contiguous in j.
+      TZU t;
+      for (int c = 0; c < NU; ++c) {
+        for (int j = 0; j < q.unit; ++j) t(j, c) = b(j, c);
+        combine<12, NZ>(at, b.col(c).data(), q.unit, NZ, t.col(c).data());
+        if (lagged(q)) {
+          for (int j = 12; j < NZ; ++j) t(j, c) += q.beta * b(j, c);
+        }
+      }
+      return t.transpose();
+    }
     TUZ out(us(q), zs(q));
     for (int j = 0; j < q.unit; ++j) out.col(j) = b.row(j).transpose();
     if (!lagged(q)) {
@@ -196,8 +231,25 @@ struct Sweeps {
     const double v = a.col(i).template head<12>().dot(m.col(j).template head<12>());
     return i >= 12 ? v + q.beta * m(i, j) : v;
   }
+  // Column j of a^T m from row j down: aTm(q, a, m, i, j) into col[i] for
+  // i >= j, as a loop over i (fixed sizes; at: stageAT).
+  static void aTmColumn(const Mpc::Riccati& q, const double* at, const TZ& m, int j, double* col) {
+    for (int i = j; i < q.unit; ++i) col[i] = m(i, j);
+    combine<12, NZ>(at, m.col(j).data(), std::max(j, q.unit), NZ, col);
+    if (lagged(q)) {
+      for (int i = std::max(j, 12); i < NZ; ++i) col[i] += q.beta * m(i, j);
+    }
+  }
   // a^T v.
-  static VZ aTv(const Mpc::Riccati& q, const AZ& a, const VZ& v) {
+  static VZ aTv(const Mpc::Riccati& q, const AZ& a, const double* at, const VZ& v) {
+    if constexpr (kFixed) {
+      VZ out;
+      combine<12, NZ>(at, v.data(), 0, NZ, out.data());
+      if (lagged(q)) {
+        for (int i = 12; i < NZ; ++i) out(i) += q.beta * v(i);
+      }
+      return out;
+    }
     if (!lagged(q)) return a.transpose().lazyProduct(v);
     VZ out(zs(q));
     out.template head<12>() = a.template topLeftCorner<12, 12>().transpose().lazyProduct(v.template head<12>());
@@ -206,6 +258,14 @@ struct Sweeps {
   }
   // p b.
   static TZU timesB(const Mpc::Riccati& q, const TZ& p, const BZ& b) {
+    if constexpr (kFixed) {
+      TZU out;
+      for (int c = 0; c < NU; ++c) {
+        combine<12, NZ>(p.data(), b.col(c).data(), 0, NZ, out.col(c).data());
+        if (lagged(q)) out.col(c) += (1.0 - q.beta) * p.col(12 + c);
+      }
+      return out;
+    }
     if (!lagged(q)) return p.lazyProduct(b);
     TZU out = p.template leftCols<12>().lazyProduct(b.template topRows<12>());
     for (int i = 0; i < us(q); ++i) out.col(i) += (1.0 - q.beta) * p.col(12 + i);
@@ -226,6 +286,15 @@ struct Sweeps {
   }
   // a dz + b du: the state's next perturbation.
   static VZ propagate(const Mpc::Riccati& q, const AZ& a, const BZ& b, const VZ& dz, const VU& du) {
+    if constexpr (kFixed) {
+      VZ out;
+      std::array<double, 12> x, y;
+      combine<NZ, NZ>(a.data(), dz.data(), 0, 12, x.data());
+      combine<NU, NZ>(b.data(), du.data(), 0, 12, y.data());
+      for (int i = 0; i < 12; ++i) out(i) = x[static_cast<size_t>(i)] + y[static_cast<size_t>(i)];
+      if (lagged(q)) out.template tail<NU>() = q.beta * dz.template tail<NU>() + (1.0 - q.beta) * du;
+      return out;
+    }
     if (!lagged(q)) return VZ(a.lazyProduct(dz) + b.lazyProduct(du));
     VZ out(zs(q));
     out.template head<12>() = a.template topRows<12>().lazyProduct(dz) + b.template topRows<12>().lazyProduct(du);
@@ -240,10 +309,28 @@ struct Sweeps {
   static void costToGo(const Mpc::Shared& s, const Mpc::Riccati& q, int k, const AZ& a, const TUZ& f,
                        const TUZ& gain, const VU& feed, TZ* p, VZ* pv) {
     const bool last = k == q.nh - 1;  // A^T P A and A^T pv: the Gramian's (Riccati::ata_last)
+    const double* at = stageAT(q, static_cast<size_t>(k));
     const TZ pa = last ? TZ() : timesA(q, *p, a);
     *pv = last ? VZ(VZ(q.atpv_last) + f.transpose().lazyProduct(feed))
-               : VZ(aTv(q, a, *pv) + f.transpose().lazyProduct(feed));
+               : VZ(aTv(q, a, at, *pv) + f.transpose().lazyProduct(feed));
     // W is symmetric (f^T gain = -f^T H^-1 f): its lower triangle, mirrored.
+    if constexpr (kFixed) {
+      const TZU ft = f.transpose();  // f.col(i).dot(gain.col(j)) as a loop over i
+      for (int j = 0; j < NZ; ++j) {
+        double* col = p->col(j).data();
+        if (last) {
+          for (int i = j; i < NZ; ++i) col[i] = q.ata_last(i, j);
+        } else {
+          aTmColumn(q, at, pa, j, col);
+        }
+        VZ fg;
+        combine<NU, NZ>(ft.data(), gain.col(j).data(), j, NZ, fg.data());
+        for (int i = j; i < NZ; ++i) col[i] += fg(i);
+        for (int i = j + 1; i < NZ; ++i) (*p)(j, i) = col[i];
+      }
+      addStage(s, k, q.r, p, pv);
+      return;
+    }
     for (int j = 0; j < zs(q); ++j) {
       for (int i = j; i < zs(q); ++i) {
         const double v = (last ? q.ata_last(i, j) : aTm(q, a, pa, i, j)) + f.col(i).dot(gain.col(j));
@@ -335,7 +422,7 @@ struct Sweeps {
         for (int i = 0; i < us(q); ++i) (*h)(i, j) += bTm(q, b, pb, i, j);
       }
     }
-    *f = transposeTimesA(q, pb, a);
+    *f = transposeTimesA(q, pb, a, stageAT(q, sk));
     *g = q.gs[sk] + bTv(q, b, pv);
   }
 
@@ -541,6 +628,7 @@ void Mpc::makeRiccati() {
   q.jac_scratch.assign(scratch, 0.0);
   const size_t nh = static_cast<size_t>(q.nh);
   q.a.assign(nh, MatZ::Zero(q.nz, q.nz));
+  q.at.assign(nh, MatZ::Zero(q.nz, 12));
   q.b.assign(nh, MatZN::Zero(q.nz, n_));
   if (s.lag) {
     // The lag's rows, the same at every stage and linearisation: set once;
@@ -649,15 +737,18 @@ HOLDFAST_VECTOR_CLONES MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abo
       const model::Mat12xN& gamma = s.gamma[static_cast<size_t>(k)];
       MatZ& a = q.a[static_cast<size_t>(k)];
       MatZN& b = q.b[static_cast<size_t>(k)];
+      MatZ& at = q.at[static_cast<size_t>(k)];
       if (!s.lag) {
         a = phi;
         b = gamma;
+        at = phi.transpose();
         continue;
       }
       // The lag's rows ([0, beta I] and (1 - beta) I) are makeRiccati's.
       a.topLeftCorner<12, 12>() = phi;
       a.topRightCorner(12, n) = q.alpha * gamma;
       b.topRows<12>() = (1.0 - q.alpha) * gamma;
+      at = a.topRows<12>().transpose();
     }
     // The position's columns of every a: unit vectors (exactly, as the
     // model's Jacobian makes them), else the sweeps use none.

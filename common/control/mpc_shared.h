@@ -121,6 +121,7 @@ struct Mpc::Riccati {
   std::vector<double> jac_scratch;
   // Linearisation at the current plan.
   std::vector<MatZ> a;
+  std::vector<MatZ> at;  // a's first 12 rows transposed (nz x 12): the sweeps' products over a's rows vectorise
   std::vector<MatZN> b;
   std::vector<MatN> r0;  // J_k^s^T J_k^s
   std::vector<VecN> gs;  // J_k^s^T r_k^s

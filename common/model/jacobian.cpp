@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "common/util/fixed_products.h"
 #include "common/util/vector_clones.h"
 
 namespace holdfast::model {
@@ -143,15 +144,26 @@ HOLDFAST_VECTOR_CLONES void rk4Jacobians(const VehicleParams& p, const AllocMatr
                 g3 = movingJacobian(p, st.x[2], st.a[2]), g4 = movingJacobian(p, st.x[3], st.a[3]);
   using Mat9 = Eigen::Matrix<double, 9, 9>;
   using Vec9 = Eigen::Matrix<double, 9, 1>;
+  // The products g m: g.lazyProduct(m)'s values (coefficient-wise
+  // fixed-size products; Eigen's default here is its blocked product, three
+  // times slower), as loops over the rows that vectorise (util::combine,
+  // the same bits; issue #14).
+  const auto times = [](const Mat12x9& g, const Mat9& m) {
+    Mat12x9 out;
+    for (int j = 0; j < 9; ++j) util::combine<9, 12>(g.data(), m.col(j).data(), 0, 12, out.col(j).data());
+    return out;
+  };
+  const auto timesVec = [](const Mat12x9& g, const Vec9& v) {
+    State out;
+    util::combine<9, 12>(g.data(), v.data(), 0, 12, out.data());
+    return out;
+  };
   if (phi != nullptr) {
     const Mat9 i9 = Mat9::Identity();
-    // lazyProduct: coefficient-wise fixed-size products, unrolled by the
-    // compiler; Eigen's default here is its blocked product, three times
-    // slower (issue #14).
     const Mat12x9& k1x = g1;
-    const Mat12x9 k2x = g2.lazyProduct(Mat9(i9 + 0.5 * h * k1x.bottomRows<9>()));
-    const Mat12x9 k3x = g3.lazyProduct(Mat9(i9 + 0.5 * h * k2x.bottomRows<9>()));
-    const Mat12x9 k4x = g4.lazyProduct(Mat9(i9 + h * k3x.bottomRows<9>()));
+    const Mat12x9 k2x = times(g2, Mat9(i9 + 0.5 * h * k1x.bottomRows<9>()));
+    const Mat12x9 k3x = times(g3, Mat9(i9 + 0.5 * h * k2x.bottomRows<9>()));
+    const Mat12x9 k4x = times(g4, Mat9(i9 + h * k3x.bottomRows<9>()));
     phi->setIdentity();
     phi->rightCols<9>() += (h / 6.0) * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
   }
@@ -165,9 +177,12 @@ HOLDFAST_VECTOR_CLONES void rk4Jacobians(const VehicleParams& p, const AllocMatr
       for (int i = 0; i < 6; ++i) gv(i) = s(i, c) / p.inertia(i);
       State g = State::Zero();
       g.tail<6>() = gv;
-      const State k2u = g2.rightCols<6>().lazyProduct(Vec6(0.5 * h * gv)) + g;
-      const State k3u = g3.lazyProduct(Vec9(0.5 * h * k2u.tail<9>())) + g;
-      const State k4u = g4.lazyProduct(Vec9(h * k3u.tail<9>())) + g;
+      const Vec6 hgv = 0.5 * h * gv;
+      State g2u;  // g2.rightCols<6>().lazyProduct(hgv): its columns 3..8
+      util::combine<6, 12>(g2.data() + 3 * 12, hgv.data(), 0, 12, g2u.data());
+      const State k2u = g2u + g;
+      const State k3u = timesVec(g3, Vec9(0.5 * h * k2u.tail<9>())) + g;
+      const State k4u = timesVec(g4, Vec9(h * k3u.tail<9>())) + g;
       gamma->col(c) = (h / 6.0) * (g + 2.0 * k2u + 2.0 * k3u + k4u);
     }
   }
