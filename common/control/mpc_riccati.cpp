@@ -89,7 +89,12 @@ struct Sweeps {
   static void terminal(const Mpc::Shared& s, const Mpc::Riccati& q, const Eigen::VectorXd& res, TZ* w, VZ* mu) {
     w->setZero(zs(q), zs(q));
     mu->setZero(zs(q));
-    w->template topLeftCorner<12, 12>() = s.terminal_g.transpose().lazyProduct(s.terminal_g);
+    if constexpr (kFixed) {  // G^T G by columns over G transposed, as the lazy product gives it
+      const model::Mat12 gt = s.terminal_g.transpose();
+      for (int j = 0; j < 12; ++j) combine<12, 12>(gt.data(), s.terminal_g.col(j).data(), 0, 12, w->col(j).data());
+    } else {
+      w->template topLeftCorner<12, 12>() = s.terminal_g.transpose().lazyProduct(s.terminal_g);
+    }
     mu->template head<12>() = s.terminal_g.transpose() * res.segment<12>(12 * q.nh);
     addStage(s, q.nh, res, w, mu);
   }
@@ -137,11 +142,13 @@ struct Sweeps {
       const double* at = stageAT(q, sk);
       const TZ wa = timesA(q, w, a);
       mu = aTv(q, a, at, mu);
-      for (int j = 0; j < zs(q); ++j) {  // W symmetric: the lower triangle, mirrored
-        if constexpr (kFixed) {
-          aTmColumn(q, at, wa, j, w.col(j).data());
-          for (int i = j + 1; i < NZ; ++i) w(j, i) = w(i, j);
-        } else {
+      // W symmetric: the lower triangle, mirrored.
+      if constexpr (kFixed) {
+        TZ full;
+        for (int j = 0; j < NZ; ++j) aTmColumn(q, at, wa, j, full.col(j).data());
+        lowerMirrored(full, &w);
+      } else {
+        for (int j = 0; j < zs(q); ++j) {
           for (int i = j; i < zs(q); ++i) w(i, j) = w(j, i) = aTm(q, a, wa, i, j);
         }
       }
@@ -204,8 +211,8 @@ struct Sweeps {
       // column c: over a's rows transposed (at), contiguous in j.
       TZU t;
       for (int c = 0; c < NU; ++c) {
+        combine<12, NZ>(at, b.col(c).data(), 0, NZ, t.col(c).data());  // all rows: a fixed-length loop
         for (int j = 0; j < q.unit; ++j) t(j, c) = b(j, c);
-        combine<12, NZ>(at, b.col(c).data(), q.unit, NZ, t.col(c).data());
         if (lagged(q)) {
           for (int j = 12; j < NZ; ++j) t(j, c) += q.beta * b(j, c);
         }
@@ -231,13 +238,21 @@ struct Sweeps {
     const double v = a.col(i).template head<12>().dot(m.col(j).template head<12>());
     return i >= 12 ? v + q.beta * m(i, j) : v;
   }
-  // Column j of a^T m from row j down: aTm(q, a, m, i, j) into col[i] for
-  // i >= j, as a loop over i (fixed sizes; at: stageAT).
+  // Column j of a^T m: aTm(q, a, m, i, j) into col[i] for every i, as one
+  // loop over i (fixed sizes; at: stageAT). The whole column, though the
+  // callers keep only i >= j: a loop of fixed length, with no start to
+  // test, took less time than the triangle's.
   static void aTmColumn(const Mpc::Riccati& q, const double* at, const TZ& m, int j, double* col) {
-    for (int i = j; i < q.unit; ++i) col[i] = m(i, j);
-    combine<12, NZ>(at, m.col(j).data(), std::max(j, q.unit), NZ, col);
+    combine<12, NZ>(at, m.col(j).data(), 0, NZ, col);
+    for (int i = 0; i < q.unit; ++i) col[i] = m(i, j);
     if (lagged(q)) {
-      for (int i = std::max(j, 12); i < NZ; ++i) col[i] += q.beta * m(i, j);
+      for (int i = 12; i < NZ; ++i) col[i] += q.beta * m(i, j);
+    }
+  }
+  // *out = full's lower triangle and its mirror image (full's upper ignored).
+  static void lowerMirrored(const TZ& full, TZ* out) {
+    for (int j = 0; j < NZ; ++j) {
+      for (int i = j; i < NZ; ++i) (*out)(i, j) = (*out)(j, i) = full(i, j);
     }
   }
   // a^T v.
@@ -316,18 +331,18 @@ struct Sweeps {
     // W is symmetric (f^T gain = -f^T H^-1 f): its lower triangle, mirrored.
     if constexpr (kFixed) {
       const TZU ft = f.transpose();  // f.col(i).dot(gain.col(j)) as a loop over i
+      TZ full;
       for (int j = 0; j < NZ; ++j) {
-        double* col = p->col(j).data();
         if (last) {
-          for (int i = j; i < NZ; ++i) col[i] = q.ata_last(i, j);
+          full.col(j) = q.ata_last.col(j);
         } else {
-          aTmColumn(q, at, pa, j, col);
+          aTmColumn(q, at, pa, j, full.col(j).data());
         }
         VZ fg;
-        combine<NU, NZ>(ft.data(), gain.col(j).data(), j, NZ, fg.data());
-        for (int i = j; i < NZ; ++i) col[i] += fg(i);
-        for (int i = j + 1; i < NZ; ++i) (*p)(j, i) = col[i];
+        combine<NU, NZ>(ft.data(), gain.col(j).data(), 0, NZ, fg.data());
+        full.col(j) += fg;
       }
+      lowerMirrored(full, p);
       addStage(s, k, q.r, p, pv);
       return;
     }
@@ -411,7 +426,15 @@ struct Sweeps {
                                  TU* h, TUZ* f, VU* g, bool lower) {
     const size_t sk = static_cast<size_t>(k);
     *h = q.r0[sk];
-    if (lower) {
+    if constexpr (kFixed) {  // b^T pb column by column over b's rows transposed (bt), as bTm gives it
+      const double* bt = q.bt[sk].data();
+      for (int j = 0; j < NU; ++j) {
+        VU v;
+        combine<12, NU>(bt, pb.col(j).data(), 0, NU, v.data());
+        if (lagged(q)) v += (1.0 - q.beta) * pb.col(j).template tail<NU>();
+        for (int i = lower ? j : 0; i < NU; ++i) (*h)(i, j) += v(i);
+      }
+    } else if (lower) {
       for (int j = 0; j < us(q); ++j) {
         for (int i = j; i < us(q); ++i) (*h)(i, j) += bTm(q, b, pb, i, j);
       }
@@ -629,6 +652,7 @@ void Mpc::makeRiccati() {
   const size_t nh = static_cast<size_t>(q.nh);
   q.a.assign(nh, MatZ::Zero(q.nz, q.nz));
   q.at.assign(nh, MatZ::Zero(q.nz, 12));
+  q.bt.assign(nh, MatNZ::Zero(n_, 12));
   q.b.assign(nh, MatZN::Zero(q.nz, n_));
   if (s.lag) {
     // The lag's rows, the same at every stage and linearisation: set once;
@@ -738,10 +762,12 @@ HOLDFAST_VECTOR_CLONES MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abo
       MatZ& a = q.a[static_cast<size_t>(k)];
       MatZN& b = q.b[static_cast<size_t>(k)];
       MatZ& at = q.at[static_cast<size_t>(k)];
+      MatNZ& bt = q.bt[static_cast<size_t>(k)];
       if (!s.lag) {
         a = phi;
         b = gamma;
         at = phi.transpose();
+        bt = gamma.transpose();
         continue;
       }
       // The lag's rows ([0, beta I] and (1 - beta) I) are makeRiccati's.
@@ -749,6 +775,7 @@ HOLDFAST_VECTOR_CLONES MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abo
       a.topRightCorner(12, n) = q.alpha * gamma;
       b.topRows<12>() = (1.0 - q.alpha) * gamma;
       at = a.topRows<12>().transpose();
+      bt = b.topRows<12>().transpose();
     }
     // The position's columns of every a: unit vectors (exactly, as the
     // model's Jacobian makes them), else the sweeps use none.
