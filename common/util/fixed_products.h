@@ -4,11 +4,12 @@
 //
 // Eigen's vectorisation is off (vector_clones.h), so a fixed-size lazy
 // product computes one coefficient after another, each a chain of scalar
-// operations, and perf put most of a replay's samples in them (the Riccati
-// sweeps, the RK4 Jacobians). combine() does the same operations for every
-// coefficient of a column in one loop over the rows, which the compiler
-// vectorises, one lane per row: each lane computes what Eigen's scalar code
-// computes, summed in Eigen's grouping (eigenSum). The check:
+// operations. The Riccati sweeps and the RK4 Jacobians, where perf put
+// about 60 % of a replay's samples, are mostly such products. combine()
+// does the same operations for every coefficient of a column in one loop
+// over the rows, which the compiler vectorises, one lane per row: each lane
+// computes what Eigen's scalar code computes, summed in Eigen's grouping
+// (eigenSum). The check:
 // FixedProducts.CombineGivesEigensFixedSizeProductsBits.
 //
 // No state, no allocation: header only, for common/model and common/control.
