@@ -26,6 +26,10 @@ if(NOT HOLDFAST_EIGEN_VECTORIZE)
 endif()
 # Debian's hardening: full RELRO with immediate binding (lintian hardening-no-bindnow).
 add_link_options(LINKER:-z,relro LINKER:-z,now)
+# Record only the shared libraries a binary calls: the ones that call no
+# ceres::Solve load none of Ceres's sparse solvers' 15 libraries (issue #14,
+# common/control/problem_backend.h), holdfast-cli no Fast DDS (cli/dds_cli.h).
+add_link_options(LINKER:--as-needed)
 # ccache, where installed (tools/holdfast setup installs it): a clean clone
 # rebuilds from the cache outside the checkout (~/.cache/ccache). The paths
 # it hashes are relative to the checkout (base_dir) and the build directory

@@ -35,6 +35,7 @@ add_library(holdfast_control STATIC
   control/controller.cpp
   control/mpc.cpp
   control/mpc_riccati.cpp
+  control/problem_module.cpp
   control/small_qp.cpp
   control/observer.cpp
   control/secondary_law.cpp
@@ -45,8 +46,23 @@ add_library(holdfast_control STATIC
   ops/vehicle_ops.cpp)
 target_include_directories(holdfast_control PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(holdfast_control
-  PUBLIC holdfast_model Threads::Threads
-  PRIVATE Ceres::ceres holdfast_warnings)
+  PUBLIC holdfast_model Threads::Threads ${CMAKE_DL_LIBS}
+  PRIVATE Ceres::ceres holdfast_util holdfast_warnings)
+
+# The ceres::Problem back end (control/problem_backend.h), the only caller of
+# ceres::Solve and so of Ceres's sparse linear solvers' 15 shared libraries:
+# a module beside the executables, loaded by the Mpcs that use it. Only its
+# entry point is exported (Ceres's archive stays inside it). Whatever links
+# holdfast_control builds it first.
+add_library(holdfast_ceres_problem MODULE control/mpc_problem.cpp)
+set_target_properties(holdfast_ceres_problem PROPERTIES
+  PREFIX "" OUTPUT_NAME holdfast-ceres-problem
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_include_directories(holdfast_ceres_problem PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(holdfast_ceres_problem PRIVATE Ceres::ceres holdfast_model holdfast_warnings)
+target_link_options(holdfast_ceres_problem PRIVATE LINKER:--exclude-libs,ALL)
+add_dependencies(holdfast_control holdfast_ceres_problem)
 
 add_library(holdfast_config STATIC
   config/check.cpp

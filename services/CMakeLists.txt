@@ -25,13 +25,13 @@ target_link_libraries(holdfast_cli_lib
 # Two executables (cli/dds_cli.h): holdfast-cli runs the subcommands that
 # need no DDS participant and hands the rest to holdfast-cli-dds. From the
 # same archives it pulls in only what those subcommands use, and with
-# --as-needed records no library they do not call: no Fast DDS, no OpenSSL
+# --as-needed (top CMakeLists.txt) records no library they do not call: no
+# Fast DDS, no OpenSSL
 # (Cli.TheOfflineCommandsLoadNoFastDdsAndTheRestRunInHoldfastCliDds in
 # tests/sim/sim_cli_test.cpp checks its NEEDED entries).
 add_executable(holdfast_cli cli/main.cpp)
 set_target_properties(holdfast_cli PROPERTIES OUTPUT_NAME holdfast-cli)
 target_link_libraries(holdfast_cli PRIVATE holdfast_cli_lib holdfast_warnings)
-target_link_options(holdfast_cli PRIVATE -Wl,--as-needed)
 add_executable(holdfast_cli_dds cli/dds_main.cpp)
 set_target_properties(holdfast_cli_dds PROPERTIES OUTPUT_NAME holdfast-cli-dds)
 target_link_libraries(holdfast_cli_dds PRIVATE holdfast_cli_lib holdfast_warnings)

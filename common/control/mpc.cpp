@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "common/control/mpc_shared.h"
+#include "common/control/problem_backend.h"
 #include "common/model/jacobian.h"
 #include "common/util/vector_clones.h"
 
@@ -322,18 +323,6 @@ class ContractionCost final : public ceres::CostFunction {
   const Mpc::Shared* sh_;
 };
 
-class AbortCallback final : public ceres::IterationCallback {
- public:
-  explicit AbortCallback(const std::atomic<bool>** flag) : flag_(flag) {}
-  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
-    return (*flag_ != nullptr && (*flag_)->load(std::memory_order_relaxed)) ? ceres::SOLVER_ABORT
-                                                                             : ceres::SOLVER_CONTINUE;
-  }
-
- private:
-  const std::atomic<bool>** flag_;
-};
-
 }  // namespace
 
 // TinySolver needs one function with every residual and a column-major
@@ -497,13 +486,11 @@ Mpc::Mpc(model::VehicleParams model, int thrusters, MpcOptions options)
   }
 
   if (options_.backend == SolverBackend::kProblem) {
-    ceres::Problem::Options po;
-    po.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    problem_ = std::make_unique<ceres::Problem>(po);
+    problem_ = makeProblemBackend();  // the module (problem_backend.h)
     for (size_t c = 0; c < costs_.size(); ++c) {
       std::vector<double*> blocks;
       for (int k : cost_blocks_[c]) blocks.push_back(plan_.data() + k * n_);
-      problem_->AddResidualBlock(costs_[c].get(), nullptr, blocks);
+      problem_->addResidualBlock(costs_[c].get(), blocks);
     }
   } else {
     tiny_ = std::make_unique<Tiny>();
@@ -758,45 +745,18 @@ MpcSummary Mpc::solveProblem(const std::atomic<bool>* abort) {
       double* block = plan_.data() + k * n_;
       for (int i = 0; i < n_; ++i) {
         block[i] = std::clamp(block[i], input.lower(i), input.upper(i));  // Ceres needs a feasible start
-        problem_->SetParameterLowerBound(block, i, input.lower(i));
-        problem_->SetParameterUpperBound(block, i, input.upper(i));
+        problem_->setBounds(block, i, input.lower(i), input.upper(i));
       }
     }
   }
-  ceres::Solver::Options so;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-  so.linear_solver_type = options_.normal_cholesky ? ceres::DENSE_NORMAL_CHOLESKY : ceres::DENSE_QR;
+  ProblemSolveOptions so;
+  so.normal_cholesky = options_.normal_cholesky;
   so.initial_trust_region_radius = options_.initial_trust_region_radius;
-  so.max_num_iterations = options_.max_iterations;
-  so.max_solver_time_in_seconds = options_.max_solver_time_s > 0.0 ? options_.max_solver_time_s : 1e6;
+  so.max_iterations = options_.max_iterations;
+  so.max_solver_time_s = options_.max_solver_time_s;
   so.function_tolerance = options_.function_tolerance;
-  so.gradient_tolerance = 1e-12;
-  so.parameter_tolerance = 1e-10;
-  so.num_threads = 1;
-  so.logging_type = ceres::SILENT;
-  so.minimizer_progress_to_stdout = false;
-  const std::atomic<bool>* flag = abort;
-  AbortCallback cb(&flag);
-  so.callbacks.push_back(&cb);
-
-  ceres::Solver::Summary sum;
-  if (std::getenv("HOLDFAST_MPC_DEBUG")) {
-    so.minimizer_progress_to_stdout = true;
-    so.logging_type = ceres::PER_MINIMIZER_ITERATION;
-  }
-  ceres::Solve(so, problem_.get(), &sum);
-
-  MpcSummary out;
-  out.iterations = sum.num_successful_steps + sum.num_unsuccessful_steps;
-  out.accepted_steps = sum.num_successful_steps;
-  out.initial_cost = sum.initial_cost;
-  out.cost = sum.final_cost;
-  out.termination = ceres::TerminationTypeToString(sum.termination_type);
-  out.solve_time_s = sum.total_time_in_seconds;
-  out.usable = sum.IsSolutionUsable();
-  out.time_limit_hit = sum.message.find("Maximum solver time") != std::string::npos;
-  out.aborted = sum.termination_type == ceres::USER_FAILURE;
-  return out;
+  so.progress_to_stdout = std::getenv("HOLDFAST_MPC_DEBUG") != nullptr;
+  return problem_->solve(so, abort);
 }
 
 }  // namespace holdfast::control

@@ -23,7 +23,6 @@
 
 namespace ceres {
 class CostFunction;
-class Problem;
 }
 
 namespace holdfast::control {
@@ -151,6 +150,8 @@ struct MpcSummary {
 Eigen::Matrix<double, 12, 12> terminalCostToGo(const Vec6& inertia, const Vec6& linear_drag, const Vec6& kp,
                                                const Vec6& kd, const Vec12& state_weight);
 
+class ProblemBackend;  // problem_backend.h
+
 class Mpc {
  public:
   Mpc(model::VehicleParams model, int thrusters, MpcOptions options);
@@ -208,7 +209,7 @@ class Mpc {
   std::unique_ptr<Shared> shared_;
   std::vector<std::unique_ptr<ceres::CostFunction>> costs_;
   std::vector<std::vector<int>> cost_blocks_;  // stage indices each cost reads
-  std::unique_ptr<ceres::Problem> problem_;
+  std::unique_ptr<ProblemBackend> problem_;  // kProblem: from the module (problem_backend.h)
   struct Tiny;
   std::unique_ptr<Tiny> tiny_;
   std::unique_ptr<Riccati> riccati_;

@@ -4,7 +4,8 @@
 #
 #   /usr/bin/holdfast                 the entry point (tools/holdfast; installed mode)
 #   /usr/bin/holdfast-make-pki        deploy/security/make-pki
-#   /usr/lib/holdfast/holdfast-*      the service binaries, holdfast-cli and holdfast-cli-dds
+#   /usr/lib/holdfast/holdfast-*      the service binaries, holdfast-cli and holdfast-cli-dds,
+#                                     holdfast-ceres-problem.so (solver "problem", loaded on demand)
 #   /usr/share/holdfast/{config,dds,web,tools}
 #                                     profiles, DDS XML, the console, the plot scripts
 #   /etc/holdfast/{vehicle,topside}.env, config.pbtxt   conffiles
@@ -34,9 +35,13 @@ endif()
 set(HOLDFAST_INSTALLED_BINARIES holdfast_cli holdfast_cli_dds holdfast_plant holdfast_disturbance holdfast_controller
     holdfast_allocator holdfast_logger holdfast_navigator holdfast_station holdfast_link)
 install(TARGETS ${HOLDFAST_INSTALLED_BINARIES} RUNTIME DESTINATION lib/holdfast)
+# The ceres::Problem back end, beside the binaries that load it
+# (common/control/problem_backend.h); a shared object, so not executable.
+install(TARGETS holdfast_ceres_problem LIBRARY DESTINATION lib/holdfast
+        PERMISSIONS OWNER_READ OWNER_WRITE GROUP_READ WORLD_READ)
 # The compilers' .comment section, which dh_strip would remove (CPack's strip
 # keeps it; lintian binary-has-unneeded-section).
-foreach(t ${HOLDFAST_INSTALLED_BINARIES})
+foreach(t ${HOLDFAST_INSTALLED_BINARIES} holdfast_ceres_problem)
   install(CODE "execute_process(COMMAND ${CMAKE_OBJCOPY} --remove-section=.comment
                 \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/lib/holdfast/$<TARGET_FILE_NAME:${t}>\"
                 COMMAND_ERROR_IS_FATAL ANY)")

@@ -171,6 +171,54 @@ TEST(Cli, TheOfflineCommandsLoadNoFastDdsAndTheRestRunInHoldfastCliDds) {
       << missing.output;
 }
 
+// Only solver "problem" calls ceres::Solve, so only its module
+// (holdfast-ceres-problem.so, common/control/problem_backend.h) loads Ceres's
+// sparse solvers' libraries; every executable starts without them (issue #14).
+TEST(Cli, OnlyTheCeresProblemModuleLoadsCeresSparseSolversLibraries) {
+  const auto needed = [](const std::string& file) {
+    return runCommand("readelf -d " + file + " | grep NEEDED").output;
+  };
+  const char* sparse[] = {"libcholmod", "libcxsparse", "liblapack", "libblas", "libf77blas", "libatlas",
+                          "libgfortran", "libmetis", "libgomp"};
+  for (const char* exe : {"holdfast-cli", "holdfast-cli-dds", "holdfast-controller", "holdfast-plant"}) {
+    const std::string n = needed(binary(exe));
+    ASSERT_NE(n.find("libstdc++"), std::string::npos) << exe << ": " << n;  // readelf ran
+    for (const char* lib : sparse) EXPECT_EQ(n.find(lib), std::string::npos) << exe << " needs " << lib << ":\n" << n;
+  }
+  EXPECT_NE(needed(binary("holdfast-ceres-problem.so")).find("libcholmod"), std::string::npos);
+
+  // A configuration with solver "problem" (the profile with that one line).
+  testing::TempDir dir;
+  std::ifstream in(testing::sourcePath("deploy/config/sasuv6.pbtxt"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const std::string key : {"    solver: \"riccati\"", "    realistic_solver: \"riccati_qp\""}) {
+    const auto at = text.find(key + "\n");
+    ASSERT_NE(at, std::string::npos) << key;
+    text.replace(at, key.size(), key.substr(0, key.find('"')) + "\"problem\"");
+  }
+  const std::string config = (dir.path() / "problem.pbtxt").string();
+  std::ofstream(config) << text;
+
+  // With the module beside it, the sim solves with a ceres::Problem.
+  const auto r = runCommand(sim(dir, "--config " + config + " --duration 2 --json"), /*merge_stderr=*/false);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("\"solver\":\"problem\""), std::string::npos) << r.output;
+
+  // Without it: the default solver still runs; "problem" names the file it
+  // needs and exits 2.
+  const std::string alone = (dir.path() / "holdfast-cli").string();
+  std::filesystem::copy_file(binary("holdfast-cli"), alone);
+  std::filesystem::permissions(alone, std::filesystem::perms::owner_all);
+  const std::string runs = "HOLDFAST_RUNS_DIR=" + dir.path().string() + " " + alone + " sim --no-plot --duration 1 ";
+  EXPECT_EQ(runCommand(runs).exit_code, 0);
+  const auto missing = runCommand(runs + "--config " + config);
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("solver \"problem\""), std::string::npos) << missing.output;
+  EXPECT_NE(missing.output.find("needs " + (dir.path() / "holdfast-ceres-problem.so").string() + ", which did not load"),
+            std::string::npos)
+      << missing.output;
+}
+
 TEST(Cli, SilRefusesAStallTimeoutThatIsNotPositive) {
   for (const char* v : {"0", "-1", "nan"}) {
     const auto r = runCommand(binary("holdfast-cli") + " sil --no-plot --duration 1 --stall-timeout " + v);
