@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <future>
 #include <system_error>
 #include <unordered_map>
 
@@ -159,23 +160,40 @@ Kind kindOf(const std::string& c, const ReadOptions& options) {
   return Kind::kUnknown;
 }
 
+// The run's configuration as loadConfigText reads it, with its thruster
+// count; null (and 16) when it does not load.
+struct RecordedConfig {
+  std::shared_ptr<config::LoadedConfig> config;
+  int thrusters = 16;
+};
+
+RecordedConfig loadRecordedConfig(const std::string& text, const std::string& name) {
+  RecordedConfig r;
+  try {
+    r.config = std::make_shared<config::LoadedConfig>(config::loadConfigText(text, name));
+    r.thrusters = config::actuators(r.config->merged).count();
+  } catch (const std::exception&) {
+    r.config.reset();
+    r.thrusters = 16;
+  }
+  return r;
+}
+
 // The steps' maps, sized by the thruster count of the run's configuration
-// when the log has one so far, else 16.
+// when the log has one so far (`r`), else 16.
+void makeSteps(LogData* d, RecordedConfig r) {
+  if (r.config) {
+    d->thrusters_from = "the run's configuration";
+    d->run_config = std::move(r.config);
+  }
+  d->thrusters = r.thrusters;
+  d->steps = std::make_unique<service::StepAssembler>(r.thrusters);
+}
+
 void ensureSteps(LogData* d) {
   if (d->steps) return;
-  int n = 16;
-  if (d->have_run) {
-    try {
-      auto lc = std::make_shared<config::LoadedConfig>(
-          config::loadConfigText(d->run.config_text(), d->files.front() + " (recorded configuration)"));
-      n = config::actuators(lc->merged).count();
-      d->thrusters_from = "the run's configuration";
-      d->run_config = std::move(lc);
-    } catch (const std::exception&) {
-    }
-  }
-  d->thrusters = n;
-  d->steps = std::make_unique<service::StepAssembler>(n);
+  makeSteps(d, d->have_run ? loadRecordedConfig(d->run.config_text(), d->files.front() + " (recorded configuration)")
+                           : RecordedConfig{});
 }
 
 // Decodes events, in the order read, into one LogData.
@@ -183,6 +201,9 @@ class EventDecoder {
  public:
   EventDecoder(LogData* d, const ReadOptions& options) : d_(d), options_(options), ps_(std::make_unique<Parsers>()) {}
   void add(const telemetry::LogEvent& ev);
+  // After the last event: the steps' maps (ensureSteps's, for
+  // controller_only from the configuration parsed meanwhile).
+  void finish();
   int thrustersSeen() const { return thrusters_seen_; }
 
  private:
@@ -216,7 +237,20 @@ class EventDecoder {
   std::unique_ptr<Parsers> ps_;
   std::unordered_map<std::string, Slot> slots_;
   int thrusters_seen_ = 0;  // for a log without its run metadata
+  // controller_only, where nothing read needs the thruster count: the run's
+  // configuration parsed on another thread while the events are read (about
+  // 3 ms of reading the default job's log on one core while the other
+  // waited; issue #14). Started at the run event when no step's message
+  // came before it, as ensureSteps would have parsed it at the first one.
+  std::future<RecordedConfig> config_;
+  bool stepped_ = false;  // a step's message came (controller_only)
 };
+
+void EventDecoder::finish() {
+  if (!options_.controller_only) return;
+  RecordedConfig r = config_.valid() ? config_.get() : RecordedConfig{};
+  if (stepped_) makeSteps(d_, std::move(r));
+}
 
 void EventDecoder::add(const telemetry::LogEvent& ev) {
   LogData& d = *d_;
@@ -252,6 +286,10 @@ bool EventDecoder::decode(Kind kind, const telemetry::LogEvent& ev) {
       if (ok && !d.have_run) {
         d.run = r;
         d.have_run = true;
+        if (options_.controller_only && !stepped_) {
+          config_ = std::async(std::launch::async, loadRecordedConfig, d.run.config_text(),
+                               d.files.front() + " (recorded configuration)");
+        }
       }
       return ok;
     }
@@ -267,7 +305,11 @@ bool EventDecoder::decode(Kind kind, const telemetry::LogEvent& ev) {
     default:
       break;
   }
-  ensureSteps(&d);  // the thruster count comes from the run's configuration when there is one
+  if (options_.controller_only) {
+    stepped_ = true;  // finish() makes the steps' maps
+  } else {
+    ensureSteps(&d);  // the thruster count comes from the run's configuration when there is one
+  }
   const std::string& b = ev.data;
   switch (kind) {
     case Kind::kVehicleState: return step(b, &ps.vehicle_state, &ps.vehicle_state_msg);
@@ -324,6 +366,7 @@ LogData readLog(const std::string& path, const ReadOptions& options) {
     while (reader.next(&ev)) decoder.add(ev);
     d.reports.push_back(reader.report());
   }
+  decoder.finish();
   const int thrusters_seen = decoder.thrustersSeen();
   if (!d.steps) d.steps = std::make_unique<service::StepAssembler>(d.thrusters > 0 ? d.thrusters : 16);
   if (d.thrusters_from.empty() && thrusters_seen > 0) {

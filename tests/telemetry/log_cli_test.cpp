@@ -160,7 +160,13 @@ TEST_F(LogCli, TheControllersReadKeepsWhatTheWholeMessagesHoldForTheController) 
   EXPECT_EQ(slim.events, whole.events);
   EXPECT_EQ(slim.undecodable, 0);
   EXPECT_EQ(slim.thrusters, whole.thrusters);
+  EXPECT_EQ(slim.thrusters_from, "the run's configuration");
+  EXPECT_EQ(slim.thrusters_from, whole.thrusters_from);
+  // The slim read parses the recorded configuration on another thread: the
+  // same configuration as the whole read's.
   ASSERT_TRUE(slim.run_config != nullptr);
+  ASSERT_TRUE(whole.run_config != nullptr);
+  EXPECT_EQ(slim.run_config->merged.SerializeAsString(), whole.run_config->merged.SerializeAsString());
   EXPECT_EQ(got.commands.size(), 501u);
   EXPECT_EQ(got.navigation.size(), 501u);
   const auto samePoses = [](const auto& a, const auto& b) {
