@@ -6,7 +6,7 @@
     DDS domain; drops = published - events in the log, per channel (counted
     from the log itself, not from the logger's own counters);
   * replay: `holdfast sil` (60 s, LBMPC, lockstep) writes a log, then
-    `holdfast-cli replay LOG --into-controller` three times: the replay loop's
+    `holdfast-cli replay LOG --into-controller` five times: the replay loop's
     real-time factor and the whole command's wall time (process start, reading
     the log, replay, report);
 and writes the `telemetry` section of bench/results.md.
@@ -16,6 +16,7 @@ usage: bench_telemetry.py ROOT BIN_DIR [RATE SECONDS]
 import json
 import os
 import signal
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -116,7 +117,10 @@ def replay_bench(bin_dir, tmp):
         raise SystemExit("bench_telemetry.py: holdfast sil exited %d" % out.returncode)
     log = json.loads(out.stdout)["log"]
     figures = {}
-    for i in range(3):
+    # Five runs, each shown; the target is read on their median (a VM's
+    # neighbours can slow any one run by a quarter).
+    wholes = []
+    for i in range(5):
         t0 = time.monotonic()
         r = subprocess.run([os.path.join(bin_dir, "holdfast-cli"), "replay", log, "--into-controller", "--json"],
                            capture_output=True, text=True)
@@ -130,6 +134,9 @@ def replay_bench(bin_dir, tmp):
         figures["replay run %d: reading the log, replay loop, whole command [s]" % (i + 1)] = "%.3f, %.3f, %.3f" % (
             d["read_s"], d["wall_s"], wall)
         figures["replay run %d: max |du| [N]" % (i + 1)] = d["max_abs_du"]
+        wholes.append(d["sim_s"] / wall)
+    figures["replay: whole command, median of the %d runs, times real time" % len(wholes)] = statistics.median(wholes)
+    figures["replay: whole command, slowest run, times real time"] = min(wholes)
     figures["replay: chunks (threads)"] = d["chunks"]
     figures["replay: steps"] = d["steps_compared"]
     figures["replay: target, times real time"] = 500
@@ -165,7 +172,9 @@ def main():
             "logger change. Losses are "
             "counted from the log (published minus logged) and, separately, by the logger itself. Replay: a 60 s "
             "lockstep LBMPC SIL log (nominal scenario) replayed with the recorded configuration; the loop figure is "
-            "the controller's work only, the whole-command figure includes process start and reading the log.")
+            "the controller's work only, the whole-command figure includes process start and reading the log (the wall "
+            "time from spawning holdfast-cli to its exit). Five runs, each shown; the 500x target is read on their "
+            "median, the slowest shown beside it.")
     subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"), os.path.join(root, "bench", "results.md"),
                     "telemetry", "Telemetry: logger throughput and replay speed (tools/holdfast bench telemetry)", out,
                     note], check=True)
