@@ -619,6 +619,9 @@ struct Sweeps {
   }
 };
 
+// The sizes dispatch runs as fixed-size sweeps (the rest: dynamic sizes).
+bool fixedSizes(const Mpc::Riccati& q) { return q.n == 6 && (q.nz == 12 || q.nz == 18); }
+
 template <typename F>
 auto dispatch(const Mpc::Riccati& q, F&& f) {
   if (q.n == 6 && q.nz == 12) return f(Sweeps<12, 6>{});
@@ -755,27 +758,27 @@ HOLDFAST_VECTOR_CLONES MpcSummary Mpc::solveRiccati(const std::atomic<bool>* abo
     if (!s.rollout(q.ptrs.data(), res->data(), lin, pass)) return false;
     if (!res->allFinite()) return false;
     if (!lin) return true;
-    // The stage dynamics of dz.
+    // The stage dynamics of dz; a's and b's first 12 rows transposed (at,
+    // bt) for the fixed-size sweeps only, which read them.
+    const bool transposed = fixedSizes(q);
     for (int k = 0; k < nh; ++k) {
       const model::Mat12& phi = s.phi[static_cast<size_t>(k)];
       const model::Mat12xN& gamma = s.gamma[static_cast<size_t>(k)];
       MatZ& a = q.a[static_cast<size_t>(k)];
       MatZN& b = q.b[static_cast<size_t>(k)];
-      MatZ& at = q.at[static_cast<size_t>(k)];
-      MatNZ& bt = q.bt[static_cast<size_t>(k)];
       if (!s.lag) {
         a = phi;
         b = gamma;
-        at = phi.transpose();
-        bt = gamma.transpose();
-        continue;
+      } else {
+        // The lag's rows ([0, beta I] and (1 - beta) I) are makeRiccati's.
+        a.topLeftCorner<12, 12>() = phi;
+        a.topRightCorner(12, n) = q.alpha * gamma;
+        b.topRows<12>() = (1.0 - q.alpha) * gamma;
       }
-      // The lag's rows ([0, beta I] and (1 - beta) I) are makeRiccati's.
-      a.topLeftCorner<12, 12>() = phi;
-      a.topRightCorner(12, n) = q.alpha * gamma;
-      b.topRows<12>() = (1.0 - q.alpha) * gamma;
-      at = a.topRows<12>().transpose();
-      bt = b.topRows<12>().transpose();
+      if (transposed) {
+        q.at[static_cast<size_t>(k)] = a.topRows<12>().transpose();
+        q.bt[static_cast<size_t>(k)] = b.topRows<12>().transpose();
+      }
     }
     // The position's columns of every a: unit vectors (exactly, as the
     // model's Jacobian makes them), else the sweeps use none.

@@ -121,7 +121,7 @@ struct Mpc::Riccati {
   std::vector<double> jac_scratch;
   // Linearisation at the current plan.
   std::vector<MatZ> a;
-  std::vector<MatZ> at;  // a's first 12 rows transposed (nz x 12): the sweeps' products over a's rows vectorise
+  std::vector<MatZ> at;  // a's first 12 rows transposed (nz x 12), filled for the fixed-size sweeps only: their products over a's rows vectorise
   std::vector<MatZN> b;
   std::vector<MatNZ> bt;  // b's first 12 rows transposed (n x 12), for the same reason
   std::vector<MatN> r0;  // J_k^s^T J_k^s
