@@ -624,8 +624,7 @@ bool fixedSizes(const Mpc::Riccati& q) { return q.n == 6 && (q.nz == 12 || q.nz 
 
 template <typename F>
 auto dispatch(const Mpc::Riccati& q, F&& f) {
-  if (q.n == 6 && q.nz == 12) return f(Sweeps<12, 6>{});
-  if (q.n == 6 && q.nz == 18) return f(Sweeps<18, 6>{});
+  if (fixedSizes(q)) return q.nz == 12 ? f(Sweeps<12, 6>{}) : f(Sweeps<18, 6>{});
   return f(Sweeps<Eigen::Dynamic, Eigen::Dynamic>{});
 }
 
