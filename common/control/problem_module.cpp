@@ -19,9 +19,9 @@ std::unique_ptr<ProblemBackend> makeProblemBackend() {
   static std::mutex m;
   static MakeProblemBackend make = nullptr;
   static std::string error;
+  static const std::string path = problemModulePath(util::executableDirectory());
   const std::lock_guard<std::mutex> lock(m);
   if (make == nullptr && error.empty()) {
-    const std::string path = problemModulePath(util::executableDirectory());
     const std::string what = "solver \"problem\" (a ceres::Problem, also used by bound_handling \"ceres_bounds\") needs " + path;
     if (void* h = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL); h == nullptr) {
       const char* e = dlerror();
@@ -35,8 +35,7 @@ std::unique_ptr<ProblemBackend> makeProblemBackend() {
   if (make == nullptr) throw std::runtime_error(error);
   std::unique_ptr<ProblemBackend> b(make(kProblemModuleAbi));
   if (b == nullptr) {
-    throw std::runtime_error(problemModulePath(util::executableDirectory()) +
-                             " is from a build with another interface (kProblemModuleAbi " +
+    throw std::runtime_error(path + " is from a build with another interface (kProblemModuleAbi " +
                              std::to_string(kProblemModuleAbi) + "): rebuild or reinstall Holdfast");
   }
   return b;

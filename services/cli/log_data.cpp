@@ -190,10 +190,12 @@ void makeSteps(LogData* d, RecordedConfig r) {
   d->steps = std::make_unique<service::StepAssembler>(r.thrusters);
 }
 
+// The name errors give the configuration that a log's run event holds.
+std::string recordedConfigName(const LogData& d) { return d.files.front() + " (recorded configuration)"; }
+
 void ensureSteps(LogData* d) {
   if (d->steps) return;
-  makeSteps(d, d->have_run ? loadRecordedConfig(d->run.config_text(), d->files.front() + " (recorded configuration)")
-                           : RecordedConfig{});
+  makeSteps(d, d->have_run ? loadRecordedConfig(d->run.config_text(), recordedConfigName(*d)) : RecordedConfig{});
 }
 
 // Decodes events, in the order read, into one LogData.
@@ -287,8 +289,7 @@ bool EventDecoder::decode(Kind kind, const telemetry::LogEvent& ev) {
         d.run = r;
         d.have_run = true;
         if (options_.controller_only && !stepped_) {
-          config_ = std::async(std::launch::async, loadRecordedConfig, d.run.config_text(),
-                               d.files.front() + " (recorded configuration)");
+          config_ = std::async(std::launch::async, loadRecordedConfig, d.run.config_text(), recordedConfigName(d));
         }
       }
       return ok;

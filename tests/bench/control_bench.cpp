@@ -194,6 +194,101 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
 }
 
 #ifdef HOLDFAST_HAVE_IPOPT
+void applyQpTrial(const std::string& trial, control::MpcOptions* o) {
+  size_t at = 0;
+  while (at < trial.size()) {
+    size_t end = trial.find(';', at);
+    if (end == std::string::npos) end = trial.size();
+    const std::string item = trial.substr(at, end - at);
+    at = end + 1;
+    if (item.empty()) continue;
+    const size_t eq = item.find('=');
+    const std::string key = item.substr(0, eq);
+    char* stop = nullptr;
+    const double value = eq == std::string::npos ? std::nan("") : std::strtod(item.c_str() + eq + 1, &stop);
+    if (!std::isfinite(value) || stop == nullptr || *stop != '\0') {
+      std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_QP: \"%s\" is not key=number\n", item.c_str());
+      std::exit(2);
+    }
+    if (key == "qp_passes") {
+      o->qp_passes = static_cast<int>(value);
+    } else if (key == "max_iterations") {
+      o->max_iterations = static_cast<int>(value);
+    } else if (key == "initial_trust_region_radius") {
+      o->initial_trust_region_radius = value;
+    } else {
+      std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_QP: unknown key \"%s\"\n", key.c_str());
+      std::exit(2);
+    }
+  }
+}
+
+// HOLDFAST_BENCH_IPOPT_CACHE (below): one line of IPOPT's result a solve.
+class IpoptCache {
+ public:
+  IpoptCache(const char* path, int horizon, const std::string& variant) {
+    if (path == nullptr) return;
+    path_ = path;
+    key_ = "holdfast-ipopt-cache horizon=" + std::to_string(horizon) + " variant=" + (variant.empty() ? "-" : variant);
+    in_ = std::fopen(path, "r");
+    if (in_ != nullptr) {
+      char line[256] = {};
+      const bool read = std::fgets(line, sizeof line, in_) != nullptr;
+      const bool same = read && key_ + "\n" == line;
+      line[std::strcspn(line, "\n")] = '\0';
+      if (!same) {
+        std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_IPOPT_CACHE=%s holds another run (first line: %s), want \"%s\"\n", path,
+                     line, key_.c_str());
+        std::exit(2);
+      }
+      return;
+    }
+    out_ = std::fopen(path, "w");
+    if (out_ == nullptr) {
+      std::fprintf(stderr, "holdfast_bench: cannot write HOLDFAST_BENCH_IPOPT_CACHE=%s: %s\n", path, std::strerror(errno));
+      std::exit(2);
+    }
+    std::fprintf(out_, "%s\n", key_.c_str());
+  }
+  ~IpoptCache() {
+    if (in_ != nullptr) std::fclose(in_);
+    if (out_ != nullptr) std::fclose(out_);
+  }
+  IpoptCache(const IpoptCache&) = delete;
+  IpoptCache& operator=(const IpoptCache&) = delete;
+  bool reading() const { return in_ != nullptr; }
+  bench::IpoptPeer::Result next(double* ms) {
+    bench::IpoptPeer::Result r;
+    char status[128] = {};
+    int ok = 0, size = 0;
+    if (std::fscanf(in_, "%d %127s %d %lf %lf %d", &ok, status, &r.iterations, &r.cost, ms, &size) != 6 || size < 0) truncated();
+    r.ok = ok != 0;
+    r.status = status;
+    r.plan.resize(static_cast<size_t>(size));
+    for (double& x : r.plan) {
+      if (std::fscanf(in_, "%lf", &x) != 1) truncated();
+    }
+    return r;
+  }
+  void write(const bench::IpoptPeer::Result& r, double ms) {
+    if (out_ == nullptr) return;
+    std::fprintf(out_, "%d %s %d %.17g %.6f %zu", r.ok ? 1 : 0, r.status.empty() ? "-" : r.status.c_str(), r.iterations, r.cost, ms,
+                 r.plan.size());
+    for (double x : r.plan) std::fprintf(out_, " %.17g", x);
+    std::fprintf(out_, "\n");
+  }
+
+ private:
+  [[noreturn]] void truncated() const {
+    std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_IPOPT_CACHE=%s ends before this run's solves (%s): delete it\n",
+                 path_.c_str(), key_.c_str());
+    std::exit(2);
+  }
+  std::string path_, key_;
+  std::FILE* in_ = nullptr;
+  std::FILE* out_ = nullptr;
+};
+
 // Issue #14's peer: IPOPT on the same NLP with the box and (18) as hard
 // constraints, from the same states and the same warm start (Holdfast's
 // shifted previous plan), in the same run. Holdfast is the shipped LBMPC;
@@ -211,6 +306,10 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
   // the same states, against the same IPOPT solution.
   control::MpcOptions qp_options = o.mpc;
   qp_options.backend = control::SolverBackend::kRiccatiQp;
+  // HOLDFAST_BENCH_QP="key=value;...": the constrained step's options
+  // changed for a trial (qp_passes, max_iterations,
+  // initial_trust_region_radius); the states and IPOPT's runs are the same.
+  if (const char* trial = std::getenv("HOLDFAST_BENCH_QP")) applyQpTrial(trial, &qp_options);
   std::vector<double> qp_ms, qp_cost_ratio, qp_shift;
   bench::IpoptPeer::Violation qp_worst;
   // HOLDFAST_BENCH_IPOPT_CSV=FILE: one row a solve (both solvers' common
@@ -228,6 +327,13 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
   }
   int solve_index = 0;
   const bool probe_misses = std::getenv("HOLDFAST_BENCH_IPOPT_PROBE") != nullptr;
+  // HOLDFAST_BENCH_IPOPT_CACHE=FILE, for trying a change to Holdfast's
+  // solvers: IPOPT's results (status, iterations, cost, time, plan) are
+  // written there on the first run and read back on the next instead of
+  // solving again. IPOPT's start is the shipped solver's shifted plan, so a
+  // cache holds only while that solver is unchanged; its first line names
+  // the horizon and variant, and a cache of another is refused.
+  IpoptCache cache(std::getenv("HOLDFAST_BENCH_IPOPT_CACHE"), horizon, variant);
   for (auto _ : state) {
     control::Mpc mpc(o.model, replay.thrusters(), o.mpc);
     control::Mpc qp(o.model, replay.thrusters(), qp_options);
@@ -260,8 +366,10 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
       const control::MpcSummary sum = mpc.solve(in, nullptr);
       ours_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       t0 = Clock::now();
-      const bench::IpoptPeer::Result r = peer.solve(in, start);
-      ipopt_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      double cached_ms = 0.0;
+      const bench::IpoptPeer::Result r = cache.reading() ? cache.next(&cached_ms) : peer.solve(in, start);
+      ipopt_ms.push_back(cache.reading() ? cached_ms : std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      cache.write(r, ipopt_ms.back());
       benchmark::DoNotOptimize(sum.cost);
       ++statuses[r.status];
       if (csv != nullptr) {
