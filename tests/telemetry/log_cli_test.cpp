@@ -378,10 +378,26 @@ TEST(LogReplay, RecordedDeadlineMissesAreReplayedAsTheFallbackTheyWere) {
   ASSERT_NE(cfg.find(key), std::string::npos);
   cfg.replace(cfg.find(key), key.size(), "lockstep_deadline: \"wall\"");
   const std::string config = runs.write("wall.pbtxt", cfg);
-  const testing::SilRun r = testing::sil(runs, "--config " + config + " --duration 6 --deadline-ms 0.3");
-  ASSERT_EQ(r.exit_code, 0) << r.report();
-  const double misses = number(r.json, "deadline_misses");
-  ASSERT_GT(misses, 0) << r.json;
+  // The log must miss the deadline at some steps and not at others. Which
+  // do depends on the machine: on a quiet one every solve of this job beat
+  // 0.3 ms (2026-12-24: 0 of 300 misses; 105 at 0.1 ms, 200 at 0.05 ms),
+  // on a loaded one many do not. So the deadline is shortened until the
+  // run has both; the replay's checks below are the same whichever it is.
+  testing::SilRun r;
+  double misses = 0.0, steps = 0.0;
+  std::string tried;
+  for (const char* deadline_ms : {"0.3", "0.15", "0.1", "0.07", "0.05", "0.03", "0.02"}) {
+    r = testing::sil(runs, "--config " + config + " --duration 6 --deadline-ms " + deadline_ms);
+    ASSERT_EQ(r.exit_code, 0) << r.report();
+    misses = number(r.json, "deadline_misses");
+    steps = number(r.json, "steps");
+    tried += std::string(tried.empty() ? "" : ", ") + deadline_ms + " ms: " + std::to_string(static_cast<int>(misses)) + " of " +
+             std::to_string(static_cast<int>(steps));
+    if (misses > 0 && misses < steps) break;
+  }
+  ASSERT_GT(misses, 0) << "no deadline gave both misses and solves in time (" << tried << ")\n" << r.json;
+  ASSERT_LT(misses, steps) << "no deadline gave both misses and solves in time (" << tried << ")\n" << r.json;
+  std::printf("wall-clock deadline misses: %s\n", tried.c_str());
   const auto rep = runCommand(cli() + " replay " + logOf(r) + " --into-controller --json", false);
   ASSERT_EQ(rep.exit_code, 0) << rep.output;
   // The summary counts steps 0..T-1; the log also holds the command for the
