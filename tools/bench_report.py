@@ -191,8 +191,9 @@ def constrained_step(data):
     head = ("\nThe constrained step (`solver: \"riccati_qp\"`: the box and (18) as linear constraints in every step; "
             "the default job's solver, `realistic_solver`; with ideal sensors, at the printed Y, the default is "
             "`riccati`: docs/controllers.md, paper E18) beside the penalty step (`riccati`), same run. The replays "
-            "use the same states; in the IPOPT peer each solver has its own warm start and both are compared with "
-            "the same IPOPT solutions; the 60 s sim is the default job (realistic sensors, T200 thrusters, their lag "
+            "use the same states; in the IPOPT peer each solver has its own warm start and is compared with IPOPT "
+            "started from that same plan (the NLP is not convex: from the two starts IPOPT can end in different "
+            "local minima); the 60 s sim is the default job (realistic sensors, T200 thrusters, their lag "
             "in the plan). The last column is for the constrained step.\n\n"
             "| figure | riccati (default) | riccati_qp | target | met |\n"
             "|---|---|---|---|---|")

@@ -229,7 +229,7 @@ class IpoptCache {
   IpoptCache(const char* path, int horizon, const std::string& variant) {
     if (path == nullptr) return;
     path_ = path;
-    key_ = "holdfast-ipopt-cache horizon=" + std::to_string(horizon) + " variant=" + (variant.empty() ? "-" : variant);
+    key_ = "holdfast-ipopt-cache-2 horizon=" + std::to_string(horizon) + " variant=" + (variant.empty() ? "-" : variant);
     in_ = std::fopen(path, "r");
     if (in_ != nullptr) {
       char line[256] = {};
@@ -297,13 +297,13 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
   const int horizon = static_cast<int>(state.range(0));
   const Replay replay("lbmpc", horizon, variant);
   const control::ControllerOptions& o = replay.o;
-  std::vector<double> ours_ms, ipopt_ms, cost_ratio, ipopt_iterations, shift;
+  std::vector<double> ours_ms, ipopt_ms, ipopt_qp_ms, cost_ratio, ipopt_iterations, shift;
   bench::IpoptPeer::Violation worst;
   double ipopt_worst_violation = 0.0;
   std::map<std::string, int> statuses;
-  long long failed = 0, first_move_violations = 0;
+  long long failed = 0, qp_ipopt_failed = 0, first_move_violations = 0;
   // The constrained step (solver "riccati_qp") on its own warm start, from
-  // the same states, against the same IPOPT solution.
+  // the same states, against IPOPT from that same start.
   control::MpcOptions qp_options = o.mpc;
   qp_options.backend = control::SolverBackend::kRiccatiQp;
   // HOLDFAST_BENCH_QP="key=value;...": the constrained step's options
@@ -323,16 +323,19 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
       std::exit(2);
     }
     std::fprintf(csv, "solve,ours_cost,qp_cost,ipopt_cost,ours_iterations,ours_shift_n,ours_termination,ipopt_status,"
-                      "qp_iterations,qp_termination,ours_ms,qp_ms,ours_accepted\n");
+                      "qp_iterations,qp_termination,ours_ms,qp_ms,ours_accepted,ipopt_qp_cost,ipopt_qp_status\n");
   }
   int solve_index = 0;
   const bool probe_misses = std::getenv("HOLDFAST_BENCH_IPOPT_PROBE") != nullptr;
   // HOLDFAST_BENCH_IPOPT_CACHE=FILE, for trying a change to Holdfast's
   // solvers: IPOPT's results (status, iterations, cost, time, plan) are
   // written there on the first run and read back on the next instead of
-  // solving again. IPOPT's start is the shipped solver's shifted plan, so a
-  // cache holds only while that solver is unchanged; its first line names
-  // the horizon and variant, and a cache of another is refused.
+  // solving again (two a solve: from the shipped solver's start, then from
+  // the constrained step's). IPOPT's starts are the solvers' shifted plans,
+  // so a cache holds only while both solvers are unchanged (HOLDFAST_BENCH_QP
+  // changes the constrained step's: its cost ratios are then against the
+  // old starts); its first line names the horizon and variant, and a cache
+  // of another is refused.
   IpoptCache cache(std::getenv("HOLDFAST_BENCH_IPOPT_CACHE"), horizon, variant);
   for (auto _ : state) {
     control::Mpc mpc(o.model, replay.thrusters(), o.mpc);
@@ -349,6 +352,7 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
       }
       first = false;
       control::MpcSummary qp_sum;
+      const std::vector<double> qp_start = qp.plan();
       {
         const auto t0 = Clock::now();
         qp_sum = qp.solve(in, nullptr);
@@ -365,17 +369,27 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
       auto t0 = Clock::now();
       const control::MpcSummary sum = mpc.solve(in, nullptr);
       ours_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      t0 = Clock::now();
-      double cached_ms = 0.0;
-      const bench::IpoptPeer::Result r = cache.reading() ? cache.next(&cached_ms) : peer.solve(in, start);
-      ipopt_ms.push_back(cache.reading() ? cached_ms : std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      cache.write(r, ipopt_ms.back());
+      // IPOPT from each solver's own start: the shipped solver's shifted
+      // plan, and the constrained step's (the same rule, its own plans).
+      // The NLP is not convex: in the transient the two starts lead IPOPT to
+      // local minima up to 14 % apart (docs/controllers.md).
+      const auto ipopt = [&](const std::vector<double>& from, std::vector<double>* ms) {
+        const auto i0 = Clock::now();
+        double cached_ms = 0.0;
+        const bench::IpoptPeer::Result res = cache.reading() ? cache.next(&cached_ms) : peer.solve(in, from);
+        ms->push_back(cache.reading() ? cached_ms : std::chrono::duration<double, std::milli>(Clock::now() - i0).count());
+        cache.write(res, ms->back());
+        return res;
+      };
+      const bench::IpoptPeer::Result r = ipopt(start, &ipopt_ms);
+      const bench::IpoptPeer::Result rq = ipopt(qp_start, &ipopt_qp_ms);
       benchmark::DoNotOptimize(sum.cost);
       ++statuses[r.status];
       if (csv != nullptr) {
-        std::fprintf(csv, "%d,%.17g,%.17g,%.17g,%d,%.6g,%s,%s,%d,%s,%.6f,%.6f,%d\n", solve_index, peer.cost(in, mpc.plan()),
+        std::fprintf(csv, "%d,%.17g,%.17g,%.17g,%d,%.6g,%s,%s,%d,%s,%.6f,%.6f,%d,%.17g,%s\n", solve_index, peer.cost(in, mpc.plan()),
                      peer.cost(in, qp.plan()), r.ok ? r.cost : std::nan(""), sum.iterations, sum.feasibility_shift_n, sum.termination,
-                     r.status.c_str(), qp_sum.iterations, qp_sum.termination, ours_ms.back(), qp_ms.back(), sum.accepted_steps);
+                     r.status.c_str(), qp_sum.iterations, qp_sum.termination, ours_ms.back(), qp_ms.back(), sum.accepted_steps,
+                     rq.ok ? rq.cost : std::nan(""), rq.status.c_str());
       }
       ++solve_index;
       // Holdfast's plan whatever IPOPT did; the penalties' price is how far
@@ -386,33 +400,41 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
       worst.box_later = std::max(worst.box_later, v.box_later);
       worst.contraction = std::max(worst.contraction, v.contraction);
       if (v.box_first > 1e-9 || v.contraction > 1e-9) ++first_move_violations;
+      if (rq.ok) {
+        qp_cost_ratio.push_back(peer.cost(in, qp.plan()) / rq.cost);
+        ipopt_worst_violation = std::max(ipopt_worst_violation, peer.violation(in, rq.plan).worst());
+        // HOLDFAST_BENCH_IPOPT_PROBE=1: each constrained-step solve beyond 1 %
+        // of IPOPT's cost is solved twice more, from IPOPT's solution and
+        // from their common start with 500 iterations, to tell a solve
+        // stopped by the iteration cap from another local minimum; and
+        // IPOPT from the constrained step's solution, the other way round
+        // (docs/controllers.md).
+        if (probe_misses && qp_cost_ratio.back() > 1.01) {
+          control::Mpc from_ipopt(o.model, replay.thrusters(), qp_options);
+          from_ipopt.setPlan(rq.plan);
+          const control::MpcSummary fs = from_ipopt.solve(in, nullptr);
+          control::MpcOptions long_options = qp_options;
+          long_options.max_iterations = 500;
+          control::Mpc longer(o.model, replay.thrusters(), long_options);
+          longer.setPlan(qp_start);
+          const control::MpcSummary ls = longer.solve(in, nullptr);
+          const bench::IpoptPeer::Result back = peer.solve(in, qp.plan());
+          std::fprintf(stderr, "holdfast_bench: probe, solve %d: cost / IPOPT's %.5f (%d iterations, %s); from IPOPT's solution "
+                       "%.5f (%d, %s); 500 iterations from the same start %.5f (%d, %s); IPOPT from this solution %.5f (%s)\n",
+                       solve_index - 1, qp_cost_ratio.back(), qp_sum.iterations, qp_sum.termination,
+                       peer.cost(in, from_ipopt.plan()) / rq.cost, fs.iterations, fs.termination,
+                       peer.cost(in, longer.plan()) / rq.cost, ls.iterations, ls.termination,
+                       back.ok ? back.cost / rq.cost : std::nan(""), back.status.c_str());
+        }
+      } else {
+        ++qp_ipopt_failed;
+      }
       if (!r.ok) {
         ++failed;
         return;
       }
       ipopt_iterations.push_back(r.iterations);
       cost_ratio.push_back(peer.cost(in, mpc.plan()) / r.cost);
-      qp_cost_ratio.push_back(peer.cost(in, qp.plan()) / r.cost);
-      // HOLDFAST_BENCH_IPOPT_PROBE=1: each constrained-step solve beyond 1 %
-      // of IPOPT's cost is solved twice more, from IPOPT's solution and from
-      // IPOPT's start (the shifted plan of the solver above) with 500
-      // iterations, to tell a solve stopped by the iteration cap from another
-      // local minimum (docs/controllers.md).
-      if (probe_misses && qp_cost_ratio.back() > 1.01) {
-        control::Mpc from_ipopt(o.model, replay.thrusters(), qp_options);
-        from_ipopt.setPlan(r.plan);
-        const control::MpcSummary fs = from_ipopt.solve(in, nullptr);
-        control::MpcOptions long_options = qp_options;
-        long_options.max_iterations = 500;
-        control::Mpc longer(o.model, replay.thrusters(), long_options);
-        longer.setPlan(start);
-        const control::MpcSummary ls = longer.solve(in, nullptr);
-        std::fprintf(stderr, "holdfast_bench: probe, solve %d: cost / IPOPT's %.5f (%d iterations, %s); from IPOPT's solution "
-                     "%.5f (%d, %s); 500 iterations from IPOPT's start %.5f (%d, %s)\n",
-                     solve_index - 1, qp_cost_ratio.back(), qp_sum.iterations, qp_sum.termination,
-                     peer.cost(in, from_ipopt.plan()) / r.cost, fs.iterations, fs.termination,
-                     peer.cost(in, longer.plan()) / r.cost, ls.iterations, ls.termination);
-      }
       ipopt_worst_violation = std::max(ipopt_worst_violation, peer.violation(in, r.plan).worst());
     });
   }
@@ -446,8 +468,11 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
   state.SetLabel(label);
   state.counters["qp_p50_ms"] = sim::percentile(qp_ms, 50);
   state.counters["qp_p99_ms"] = sim::percentile(qp_ms, 99);
-  state.counters["qp_over_ipopt_p50"] = sim::percentile(qp_ms, 50) / i50;
-  state.counters["qp_over_ipopt_p99"] = sim::percentile(qp_ms, 99) / i99;
+  state.counters["ipopt_qp_p50_ms"] = sim::percentile(ipopt_qp_ms, 50);
+  state.counters["ipopt_qp_p99_ms"] = sim::percentile(ipopt_qp_ms, 99);
+  state.counters["ipopt_qp_failed"] = static_cast<double>(qp_ipopt_failed);
+  state.counters["qp_over_ipopt_p50"] = sim::percentile(qp_ms, 50) / sim::percentile(ipopt_qp_ms, 50);
+  state.counters["qp_over_ipopt_p99"] = sim::percentile(qp_ms, 99) / sim::percentile(ipopt_qp_ms, 99);
   state.counters["qp_cost_ratio_p50"] = sim::percentile(qp_cost_ratio, 50);
   state.counters["qp_cost_ratio_p99"] = sim::percentile(qp_cost_ratio, 99);
   state.counters["qp_cost_ratio_max"] = maxOf(qp_cost_ratio);
