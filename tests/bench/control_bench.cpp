@@ -194,6 +194,9 @@ void solverBench(benchmark::State& state, const std::string& controller, bool wa
 }
 
 #ifdef HOLDFAST_HAVE_IPOPT
+// HOLDFAST_BENCH_QP's "second_start=1": each solve is also made from the
+// secondary law's thrust held over the horizon, and the lower cost kept.
+bool qp_trial_second_start = false;
 void applyQpTrial(const std::string& trial, control::MpcOptions* o) {
   size_t at = 0;
   while (at < trial.size()) {
@@ -216,6 +219,8 @@ void applyQpTrial(const std::string& trial, control::MpcOptions* o) {
       o->max_iterations = static_cast<int>(value);
     } else if (key == "initial_trust_region_radius") {
       o->initial_trust_region_radius = value;
+    } else if (key == "second_start") {
+      qp_trial_second_start = value != 0.0;
     } else {
       std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_QP: unknown key \"%s\"\n", key.c_str());
       std::exit(2);
@@ -223,70 +228,131 @@ void applyQpTrial(const std::string& trial, control::MpcOptions* o) {
   }
 }
 
-// HOLDFAST_BENCH_IPOPT_CACHE (below): one line of IPOPT's result a solve.
+// HOLDFAST_BENCH_IPOPT_CACHE (below): IPOPT's results, one line each,
+// keyed by the solve's index and the start's exact bits, so a trial's
+// solves that start where the cached ones did are read back and the rest
+// (a changed solver's own starts) are solved and added.
 class IpoptCache {
  public:
   IpoptCache(const char* path, int horizon, const std::string& variant) {
     if (path == nullptr) return;
     path_ = path;
-    key_ = "holdfast-ipopt-cache-2 horizon=" + std::to_string(horizon) + " variant=" + (variant.empty() ? "-" : variant);
-    in_ = std::fopen(path, "r");
-    if (in_ != nullptr) {
-      char line[256] = {};
-      const bool read = std::fgets(line, sizeof line, in_) != nullptr;
-      const bool same = read && key_ + "\n" == line;
-      line[std::strcspn(line, "\n")] = '\0';
-      if (!same) {
-        std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_IPOPT_CACHE=%s holds another run (first line: %s), want \"%s\"\n", path,
-                     line, key_.c_str());
-        std::exit(2);
-      }
-      return;
+    key_ = "holdfast-ipopt-cache-3 horizon=" + std::to_string(horizon) + " variant=" + (variant.empty() ? "-" : variant);
+    if (std::FILE* in = std::fopen(path, "r")) {
+      load(in);
+      std::fclose(in);
     }
-    out_ = std::fopen(path, "w");
+    out_ = std::fopen(path, "a");
     if (out_ == nullptr) {
       std::fprintf(stderr, "holdfast_bench: cannot write HOLDFAST_BENCH_IPOPT_CACHE=%s: %s\n", path, std::strerror(errno));
       std::exit(2);
     }
-    std::fprintf(out_, "%s\n", key_.c_str());
+    if (entries_.empty() && !keyed_) std::fprintf(out_, "%s\n", key_.c_str());
   }
   ~IpoptCache() {
-    if (in_ != nullptr) std::fclose(in_);
     if (out_ != nullptr) std::fclose(out_);
   }
   IpoptCache(const IpoptCache&) = delete;
   IpoptCache& operator=(const IpoptCache&) = delete;
-  bool reading() const { return in_ != nullptr; }
-  bench::IpoptPeer::Result next(double* ms) {
-    bench::IpoptPeer::Result r;
-    char status[128] = {};
-    int ok = 0, size = 0;
-    if (std::fscanf(in_, "%d %127s %d %lf %lf %d", &ok, status, &r.iterations, &r.cost, ms, &size) != 6 || size < 0) truncated();
-    r.ok = ok != 0;
-    r.status = status;
-    r.plan.resize(static_cast<size_t>(size));
-    for (double& x : r.plan) {
-      if (std::fscanf(in_, "%lf", &x) != 1) truncated();
+  // IPOPT's result for solve `index` from `start`: the cache's, else solve().
+  template <class Solve>
+  bench::IpoptPeer::Result get(int index, const std::vector<double>& start, double* ms, Solve&& solve) {
+    const Key k{index, hashOf(start)};
+    if (const auto it = entries_.find(k); it != entries_.end()) {
+      ++hits_;
+      *ms = it->second.second;
+      return it->second.first;
+    }
+    const auto t0 = Clock::now();
+    const bench::IpoptPeer::Result r = solve();
+    *ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    if (out_ != nullptr) {
+      ++solved_;
+      std::fprintf(out_, "%d %016llx %d %s %d %.17g %.6f %zu", index, static_cast<unsigned long long>(k.second), r.ok ? 1 : 0,
+                   r.status.empty() ? "-" : r.status.c_str(), r.iterations, r.cost, *ms, r.plan.size());
+      for (double x : r.plan) std::fprintf(out_, " %.17g", x);
+      std::fprintf(out_, "\n");
+      std::fflush(out_);
+      entries_[k] = {r, *ms};
     }
     return r;
   }
-  void write(const bench::IpoptPeer::Result& r, double ms) {
-    if (out_ == nullptr) return;
-    std::fprintf(out_, "%d %s %d %.17g %.6f %zu", r.ok ? 1 : 0, r.status.empty() ? "-" : r.status.c_str(), r.iterations, r.cost, ms,
-                 r.plan.size());
-    for (double x : r.plan) std::fprintf(out_, " %.17g", x);
-    std::fprintf(out_, "\n");
+  // What the run took from the cache and what it added (stderr, by ipoptPeer).
+  void report() const {
+    if (out_ != nullptr) std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_IPOPT_CACHE=%s: %lld read back, %lld solved and added\n",
+                                      path_.c_str(), hits_, solved_);
   }
 
  private:
-  [[noreturn]] void truncated() const {
-    std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_IPOPT_CACHE=%s ends before this run's solves (%s): delete it\n",
-                 path_.c_str(), key_.c_str());
+  using Key = std::pair<int, unsigned long long>;
+  // FNV-1a over the start's bytes: equal starts, bit for bit, share a line.
+  static unsigned long long hashOf(const std::vector<double>& x) {
+    unsigned long long h = 1469598103934665603ull;
+    for (double v : x) {
+      unsigned char b[sizeof v];
+      std::memcpy(b, &v, sizeof v);
+      for (unsigned char c : b) h = (h ^ c) * 1099511628211ull;
+    }
+    return h;
+  }
+  void load(std::FILE* in) {
+    char line[256] = {};
+    if (std::fgets(line, sizeof line, in) == nullptr) return;  // empty: written afresh
+    keyed_ = true;
+    if (key_ + "\n" != line) {
+      line[std::strcspn(line, "\n")] = '\0';
+      std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_IPOPT_CACHE=%s holds another run (first line: %s), want \"%s\"\n",
+                   path_.c_str(), line, key_.c_str());
+      std::exit(2);
+    }
+    // Line by line: a line cut short (a run stopped while writing) is
+    // refused, never read into the next one.
+    char* text = nullptr;
+    size_t capacity = 0;
+    while (getline(&text, &capacity, in) != -1) {
+      bench::IpoptPeer::Result r;
+      char status[128] = {};
+      int index = 0, ok = 0, size = 0, used = 0;
+      unsigned long long hash = 0;
+      double ms = 0.0;
+      const size_t length = std::strlen(text);
+      if (length == 0 || text[length - 1] != '\n' ||
+          std::sscanf(text, "%d %llx %d %127s %d %lf %lf %d%n", &index, &hash, &ok, status, &r.iterations, &r.cost, &ms, &size, &used) != 8 ||
+          size < 0) {
+        std::free(text);
+        torn(entries_.size());
+      }
+      r.ok = ok != 0;
+      r.status = status;
+      r.plan.resize(static_cast<size_t>(size));
+      const char* at = text + used;
+      for (double& x : r.plan) {
+        char* stop = nullptr;
+        x = std::strtod(at, &stop);
+        if (stop == at) {
+          std::free(text);
+          torn(entries_.size());
+        }
+        at = stop;
+      }
+      if (std::strspn(at, " \n") != std::strlen(at)) {
+        std::free(text);
+        torn(entries_.size());
+      }
+      entries_[{index, hash}] = {r, ms};
+    }
+    std::free(text);
+  }
+  [[noreturn]] void torn(size_t good) const {
+    std::fprintf(stderr, "holdfast_bench: HOLDFAST_BENCH_IPOPT_CACHE=%s is damaged after %zu good results (%s): delete it\n",
+                 path_.c_str(), good, key_.c_str());
     std::exit(2);
   }
   std::string path_, key_;
-  std::FILE* in_ = nullptr;
   std::FILE* out_ = nullptr;
+  bool keyed_ = false;
+  std::map<Key, std::pair<bench::IpoptPeer::Result, double>> entries_;
+  long long hits_ = 0, solved_ = 0;
 };
 
 // Issue #14's peer: IPOPT on the same NLP with the box and (18) as hard
@@ -308,7 +374,7 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
   qp_options.backend = control::SolverBackend::kRiccatiQp;
   // HOLDFAST_BENCH_QP="key=value;...": the constrained step's options
   // changed for a trial (qp_passes, max_iterations,
-  // initial_trust_region_radius); the states and IPOPT's runs are the same.
+  // initial_trust_region_radius, second_start); the states are the same.
   if (const char* trial = std::getenv("HOLDFAST_BENCH_QP")) applyQpTrial(trial, &qp_options);
   std::vector<double> qp_ms, qp_cost_ratio, qp_shift;
   bench::IpoptPeer::Violation qp_worst;
@@ -328,14 +394,14 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
   int solve_index = 0;
   const bool probe_misses = std::getenv("HOLDFAST_BENCH_IPOPT_PROBE") != nullptr;
   // HOLDFAST_BENCH_IPOPT_CACHE=FILE, for trying a change to Holdfast's
-  // solvers: IPOPT's results (status, iterations, cost, time, plan) are
-  // written there on the first run and read back on the next instead of
-  // solving again (two a solve: from the shipped solver's start, then from
-  // the constrained step's). IPOPT's starts are the solvers' shifted plans,
-  // so a cache holds only while both solvers are unchanged (HOLDFAST_BENCH_QP
-  // changes the constrained step's: its cost ratios are then against the
-  // old starts); its first line names the horizon and variant, and a cache
-  // of another is refused.
+  // solvers: IPOPT's results (status, iterations, cost, time, plan), two a
+  // solve (from the shipped solver's start, then from the constrained
+  // step's), are kept there by solve and start. A run reads back those whose
+  // start is bit for bit a cached one and solves and adds the rest, so a
+  // trial (HOLDFAST_BENCH_QP) is scored against IPOPT from its own starts
+  // and pays only for the solves where they differ. The cache is of one
+  // NLP and one IPOPT: delete it when either changes. Its first line names
+  // the horizon and variant; a cache of another, or a damaged one, is refused.
   IpoptCache cache(std::getenv("HOLDFAST_BENCH_IPOPT_CACHE"), horizon, variant);
   for (auto _ : state) {
     control::Mpc mpc(o.model, replay.thrusters(), o.mpc);
@@ -356,6 +422,15 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
       {
         const auto t0 = Clock::now();
         qp_sum = qp.solve(in, nullptr);
+        if (qp_trial_second_start) {
+          control::Mpc other(o.model, replay.thrusters(), qp_options);
+          other.setWarmStart(in.u_omega);
+          const control::MpcSummary os = other.solve(in, nullptr);
+          if (os.usable && os.cost < qp_sum.cost) {
+            qp.setPlan(other.plan());
+            qp_sum = os;
+          }
+        }
         const control::MpcSummary& sum = qp_sum;
         qp_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
         benchmark::DoNotOptimize(sum.cost);
@@ -374,11 +449,9 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
       // The NLP is not convex: in the transient the two starts lead IPOPT to
       // local minima up to 14 % apart (docs/controllers.md).
       const auto ipopt = [&](const std::vector<double>& from, std::vector<double>* ms) {
-        const auto i0 = Clock::now();
-        double cached_ms = 0.0;
-        const bench::IpoptPeer::Result res = cache.reading() ? cache.next(&cached_ms) : peer.solve(in, from);
-        ms->push_back(cache.reading() ? cached_ms : std::chrono::duration<double, std::milli>(Clock::now() - i0).count());
-        cache.write(res, ms->back());
+        double took = 0.0;
+        bench::IpoptPeer::Result res = cache.get(solve_index, from, &took, [&] { return peer.solve(in, from); });
+        ms->push_back(took);
         return res;
       };
       const bench::IpoptPeer::Result r = ipopt(start, &ipopt_ms);
@@ -439,6 +512,7 @@ void ipoptPeer(benchmark::State& state, const std::string& variant) {
     });
   }
   if (csv != nullptr) std::fclose(csv);
+  cache.report();
   const double p50 = sim::percentile(ours_ms, 50), p99 = sim::percentile(ours_ms, 99);
   const double i50 = sim::percentile(ipopt_ms, 50), i99 = sim::percentile(ipopt_ms, 99);
   state.counters["p50_ms"] = p50;
