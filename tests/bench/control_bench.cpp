@@ -247,7 +247,7 @@ class IpoptCache {
       std::fprintf(stderr, "holdfast_bench: cannot write HOLDFAST_BENCH_IPOPT_CACHE=%s: %s\n", path, std::strerror(errno));
       std::exit(2);
     }
-    if (entries_.empty() && !keyed_) std::fprintf(out_, "%s\n", key_.c_str());
+    if (!keyed_) std::fprintf(out_, "%s\n", key_.c_str());
   }
   ~IpoptCache() {
     if (out_ != nullptr) std::fclose(out_);
@@ -309,6 +309,10 @@ class IpoptCache {
     // refused, never read into the next one.
     char* text = nullptr;
     size_t capacity = 0;
+    const auto damaged = [&] {
+      std::free(text);
+      torn(entries_.size());
+    };
     while (getline(&text, &capacity, in) != -1) {
       bench::IpoptPeer::Result r;
       char status[128] = {};
@@ -319,8 +323,7 @@ class IpoptCache {
       if (length == 0 || text[length - 1] != '\n' ||
           std::sscanf(text, "%d %llx %d %127s %d %lf %lf %d%n", &index, &hash, &ok, status, &r.iterations, &r.cost, &ms, &size, &used) != 8 ||
           size < 0) {
-        std::free(text);
-        torn(entries_.size());
+        damaged();
       }
       r.ok = ok != 0;
       r.status = status;
@@ -329,16 +332,10 @@ class IpoptCache {
       for (double& x : r.plan) {
         char* stop = nullptr;
         x = std::strtod(at, &stop);
-        if (stop == at) {
-          std::free(text);
-          torn(entries_.size());
-        }
+        if (stop == at) damaged();
         at = stop;
       }
-      if (std::strspn(at, " \n") != std::strlen(at)) {
-        std::free(text);
-        torn(entries_.size());
-      }
+      if (std::strspn(at, " \n") != std::strlen(at)) damaged();
       entries_[{index, hash}] = {r, ms};
     }
     std::free(text);
