@@ -383,6 +383,9 @@ int runSil(const SilFlags& f) {
         std::fprintf(stderr, "\nholdfast sil: %s died (%s %d); restarting it\n", ch.name.c_str(),
                      ch.signal ? "signal" : "exit", ch.signal ? ch.signal : ch.exit_code);
         restarted.push_back(ch.name);
+        // A restarted controller resumes the allocator's mode (an E-stop
+        // stays latched): told so, it waits for the allocator's status.
+        if (ch.name == "holdfast-controller" && ch.restarts == 0) ch.argv.push_back("--restarted");
         ++ch.restarts;
         ch.exit_code = -1;
         ch.signal = 0;

@@ -239,9 +239,12 @@ int runController(const ControllerNodeOptions& o) {
       // allocator publishes at least once a command timeout, so it is waited
       // for even before it matched (discovery under load takes seconds, and
       // a restart that missed an E-stop would auto-arm: seen under CPU hogs).
+      // In lockstep the allocator publishes only in answer to a command, so
+      // at a first start there is nothing to wait for: only a restart waits.
       const bool realtime = o.common.realtime;
       const auto until = Clock::now() + std::chrono::milliseconds(realtime ? 3000 : 500);
-      while (heard_mode.latest() == nullptr && (realtime || health_in->matchedWriters() > 0) && Clock::now() < until &&
+      while (heard_mode.latest() == nullptr && (realtime || (o.restarted && health_in->matchedWriters() > 0)) &&
+             Clock::now() < until &&
              !stopRequested()) {
         notifier.waitUntil(std::min(until, Clock::now() + std::chrono::milliseconds(20)));
         drainInputs();

@@ -13,6 +13,9 @@ int main(int argc, char** argv) {
   app.add_option("--inject", o.injections,
                  "Faults KIND@T[+D]; this service applies link and estop in lockstep and publishes every one's event "
                  "(repeatable)");
+  app.add_flag("--restarted", o.restarted,
+               "Started again after it died: in lockstep, first wait (500 ms at most) for the allocator's last status, "
+               "to resume its mode (holdfast sil --restart adds it)");
   holdfast::service::parseOrExit(app, argc, argv);
   return holdfast::service::guarded("holdfast-controller", [&] { return holdfast::service::runController(o); });
 }

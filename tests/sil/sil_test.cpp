@@ -194,6 +194,26 @@ TEST(Faults, RestartedControllerResynchronisesAndTheVehicleSettles) {
   EXPECT_EQ(text.find("Zombie"), std::string::npos) << text.substr(0, 2000);
 }
 
+// Lockstep: only a restarted controller waits for the allocator's last
+// status (sil --restart tells it so with --restarted); at a first start the
+// allocator has answered no command and has none, and waiting for it was
+// half a second of every lockstep run (issue #14).
+TEST(Faults, ARestartedLockstepControllerResumesTheAllocatorsMode) {
+  testing::TempDir runs;
+  const SilRun r = sil(runs, "--duration 40 --restart" + kIdeal, [](const std::string& dir) {
+    testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
+  });
+  EXPECT_EQ(r.exit_code, 1) << "a process died, even if it came back";
+  EXPECT_NE(processJson(r.json, "holdfast-controller").find("\"restarts\":1"), std::string::npos) << r.json;
+  std::ifstream log(r.dir + "/holdfast-controller.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  const size_t first = text.find("resuming vehicle mode");
+  EXPECT_NE(first, std::string::npos) << text.substr(0, 3000);
+  EXPECT_NE(text.find("resuming vehicle mode ARMED from the allocator's status"), std::string::npos) << text.substr(0, 3000);
+}
+
 TEST(Faults, NaNAndOutOfOrderSamplesAreDroppedAndCounted) {
   testing::TempDir runs;
   std::string injected;
