@@ -45,6 +45,7 @@ add_library(holdfast_service STATIC
   common/vehicle_view.cpp
   common/nav_messages.cpp
   common/service.cpp
+  common/stage_times.cpp
   common/step_assembler.cpp
   common/strict_numbers.cpp)
 target_link_libraries(holdfast_service

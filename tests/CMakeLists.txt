@@ -78,7 +78,7 @@ add_dependencies(holdfast_sim_cli_test holdfast_cli)
 
 # The log format and reader; the fuzzer (HOLDFAST_FUZZ_CASES=... for more).
 holdfast_test(holdfast_telemetry_test LABEL unit
-  SOURCES telemetry/telemetry_test.cpp
+  SOURCES telemetry/telemetry_test.cpp telemetry/stage_times_test.cpp
   LIBS holdfast_logdata ${LCM_LIBRARY})
 target_include_directories(holdfast_telemetry_test SYSTEM PRIVATE ${LCM_INCLUDE_DIR})
 holdfast_test(holdfast_fuzz_test LABEL fuzz

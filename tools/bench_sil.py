@@ -83,6 +83,57 @@ def hops(figures, prefix, d):
             figures["%s: hop %s p50 / p99 [us]" % (prefix, k)] = "%.0f / %.0f" % (v["p50_us"], v["p99_us"])
 
 
+# Holdfast's lockstep step, stage by stage (services/common/stage_times.h):
+# each service marks its stages as microseconds since the plant stamped the
+# step's state; a segment is the difference of two stages' means (means add
+# up, medians do not), and the segments add up to the plant's step period.
+SEGMENTS = [
+    ("plant: its samples written (health before the stamp not included)", None, ("holdfast-plant", "samples_written")),
+    ("hop plant -> navigator (the sync marker, written last)", ("holdfast-plant", "samples_written"), ("holdfast-navigator", "sync_in")),
+    ("navigator: its loop woken", ("holdfast-navigator", "sync_in"), ("holdfast-navigator", "woken")),
+    ("navigator: filter step and write", ("holdfast-navigator", "woken"), ("holdfast-navigator", "written")),
+    ("hop navigator -> controller", ("holdfast-navigator", "written"), ("holdfast-controller", "nav_in")),
+    ("controller: its loop woken", ("holdfast-controller", "nav_in"), ("holdfast-controller", "woken")),
+    ("controller: inputs and vehicle supervisor", ("holdfast-controller", "woken"), ("holdfast-controller", "solve_start")),
+    ("controller: solve", ("holdfast-controller", "solve_start"), ("holdfast-controller", "solved")),
+    ("controller: command built and written", ("holdfast-controller", "solved"), ("holdfast-controller", "written")),
+    ("hop controller -> allocator", ("holdfast-controller", "written"), ("holdfast-allocator", "command_in")),
+    ("allocator: its loop woken", ("holdfast-allocator", "command_in"), ("holdfast-allocator", "woken")),
+    ("allocator: allocation and write", ("holdfast-allocator", "woken"), ("holdfast-allocator", "written")),
+    ("hop allocator -> plant", ("holdfast-allocator", "written"), ("holdfast-plant", "actuator_in")),
+    ("plant: its loop woken", ("holdfast-plant", "actuator_in"), ("holdfast-plant", "woken")),
+    ("plant: integrates the step", ("holdfast-plant", "woken"), ("holdfast-plant", "stepped")),
+    ("plant: to the next step's stamp (health written)", ("holdfast-plant", "stepped"), ("holdfast-plant", "step_period")),
+]
+
+
+def stage_segments(d):
+    """[(segment, mean us)] of one sil run's summary, and the step period's
+    mean; None when a service did not report its stages."""
+    st = {p["name"]: p.get("stats", {}).get("stages") for p in d.get("processes", [])}
+    mean = lambda key: st[key[0]][key[1]]["mean_us"]
+    try:
+        out = [(name, mean(b) - (mean(a) if a else 0.0)) for name, a, b in SEGMENTS]
+        return out, mean(("holdfast-plant", "step_period"))
+    except (KeyError, TypeError):
+        return None
+
+
+def stages(figures, prefix, d):
+    seg = stage_segments(d)
+    if seg is None:
+        figures["%s: stages" % prefix] = "not reported"
+        return
+    out, period = seg
+    for name, v in out:
+        figures["%s: %s, mean [us]" % (prefix, name)] = v
+    kind = lambda name: "hop" if name.startswith("hop") else "wake" if name.endswith("woken") else "work"
+    for k, label in (("hop", "the four hops"), ("wake", "the four loop wake-ups (listener to service loop)"),
+                     ("work", "the services' own work, DDS writes included")):
+        figures["%s: %s, sum of means [us]" % (prefix, label)] = sum(v for n, v in out if kind(n) == k)
+    figures["%s: step period (state stamp to state stamp), mean [us]" % prefix] = period
+
+
 def main():
     root, bin_dir = sys.argv[1], sys.argv[2]
     rt_rounds = rounds_from_environment()  # before any run: a bad value costs nothing
@@ -97,7 +148,7 @@ def main():
         # runs minutes apart on this VM) falls on both sides alike.
         pins = bench_bus.pinned_like_sil(sorted(os.sched_getaffinity(0)))
         compute_us = min(sim(bin_dir, runs)["wall_s"] for _ in range(3)) / STEPS * 1e6
-        bare, pinned, rtf, rounds = [], [], [], []
+        bare, pinned, rtf, rounds, lockstep_runs = [], [], [], [], []
         for i in range(3):
             round_bare = [bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS)]
             bare.append(round_bare[-1])
@@ -105,6 +156,7 @@ def main():
                 round_bare.append(bench_bus.bare_bus(bin_dir, profiles, "lockstep", STEPS, cpus=pins))
                 pinned.append(round_bare[-1])
             d, wall = sil(bin_dir, runs, [])
+            lockstep_runs.append(d)
             sim_s = d["sim_s"]
             rtf.append(d["realtime_factor"])
             figures["lockstep run %d: realtime_factor (stepping)" % (i + 1)] = d["realtime_factor"]
@@ -134,6 +186,9 @@ def main():
         for i, v in enumerate(off):
             figures["lockstep, --pin off (before), run %d: realtime_factor" % (i + 1)] = v
         figures["lockstep: mean realtime_factor, --pin auto / --pin off"] = sum(rtf) / sum(off)
+        # Where Holdfast's step goes: the run with the median realtime factor.
+        mid = sorted(range(len(rtf)), key=lambda i: rtf[i])[len(rtf) // 2]
+        stages(figures, "lockstep run %d (the median), Holdfast" % (mid + 1), lockstep_runs[mid])
 
         # Real time: the bare bus and Holdfast, normal scheduling and SCHED_FIFO,
         # in `rt_rounds` rounds of (bare bus, LBMPC, PID): a p99 of 3000 samples
@@ -212,7 +267,11 @@ def main():
             "lockstep floor is 0.02 s over the bare bus's best step plus the in-process compute per step. The lockstep runs "
             "alternate with the bare bus's: three rounds of a bare bus run, a pinned one and a Holdfast run. The real-time "
             "cases run in rounds too, each a bare bus run (the better p99 of unpinned and pinned as sil pins), LBMPC and "
-            "PID; each round's LBMPC p99 is taken against its own bare bus, and the verdict is the median round's.")
+            "PID; each round's LBMPC p99 is taken against its own bare bus, and the verdict is the median round's. Rows "
+            "'lockstep run N (the median), Holdfast: ...': that run's step segment by segment, from the stages each "
+            "service marks in microseconds since the plant stamped the step's state (services/common/stage_times.h): "
+            "differences of means, so they add up to the step period; a hop ends when the sample reaches the receiving "
+            "participant's listener.")
     subprocess.run(["/usr/bin/python3", os.path.join(root, "tools", "bench_report.py"), os.path.join(root, "bench", "results.md"),
                     "sil", "Distributed SIL: speed and latency against the bare bus (tools/holdfast bench sil)", out, note],
                    check=True)

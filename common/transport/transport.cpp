@@ -205,12 +205,46 @@ void Notifier::notify() {
 }
 
 void Notifier::notifyData() {
+  if (inline_.load()) {
+    runInline();
+    return;
+  }
   if (data_wakeups_.load(std::memory_order_relaxed)) {
     notify();
     return;
   }
   std::lock_guard<std::mutex> lock(m_);
   pending_ = true;  // for the loop's next look; no wake
+}
+
+void Notifier::setInline(std::function<void()> body) {
+  std::lock_guard<std::mutex> lock(body_m_);  // waits for a running body
+  body_ = std::move(body);
+  inline_ = static_cast<bool>(body_);
+}
+
+void Notifier::runInline() {
+  // A caller that finds the body running leaves `again_` for the thread
+  // running it, which looks at it after its run and goes once more.
+  again_ = true;
+  while (again_.load()) {
+    std::unique_lock<std::mutex> lock(body_m_, std::try_to_lock);
+    if (!lock.owns_lock()) return;
+    again_ = false;
+    if (!body_ || failed_) return;
+    try {
+      body_();
+    } catch (...) {
+      failed_ = std::current_exception();  // for the loop, not a DDS thread
+      return;
+    }
+  }
+}
+
+void Notifier::runInlineFromLoop() {
+  runInline();
+  std::lock_guard<std::mutex> lock(body_m_);
+  if (failed_) std::rethrow_exception(failed_);
 }
 
 bool Notifier::waitUntil(std::chrono::steady_clock::time_point deadline) {

@@ -13,6 +13,8 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <exception>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -66,11 +68,30 @@ class Notifier {
   // Returns true if notified (or already pending) before the deadline.
   bool waitUntil(std::chrono::steady_clock::time_point deadline);
 
+  // Inline: a sample runs `body` on the thread that delivered it (Fast DDS's
+  // receive thread, in the reader's listener) instead of waking the loop, as
+  // the bare bus answers: one thread hand-off less per step (issue #14). The
+  // body runs under one lock, whichever thread calls it, never two at once;
+  // a sample that arrives while it runs makes it run once more. It must not
+  // wait for a sample (it may be on the only thread that delivers it).
+  // An empty body turns it off, after a body that is running has finished:
+  // call that before the body's state goes out of scope.
+  void setInline(std::function<void()> body);
+  // The loop's own turn (after a timeout or a match): runs the body now, and
+  // rethrows here what a body threw on a receive thread.
+  void runInlineFromLoop();
+
  private:
+  void runInline();
   std::mutex m_;
   std::condition_variable cv_;
   bool pending_ = false;
   std::atomic<bool> data_wakeups_{true};
+  std::mutex body_m_;
+  std::function<void()> body_;
+  std::atomic<bool> inline_{false};
+  std::atomic<bool> again_{false};
+  std::exception_ptr failed_;  // under body_m_
 };
 
 struct ReaderCounters {

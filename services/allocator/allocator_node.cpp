@@ -1,3 +1,4 @@
+#include "services/common/stage_times.h"
 #include "services/allocator/allocator_node.h"
 
 #include <spdlog/spdlog.h>
@@ -73,6 +74,9 @@ int runAllocator(const AllocatorNodeOptions& o) {
   bool have_setpoint = false;
   std::array<double, 6> active_setpoint{};
   long long neutral = 0;
+  // Issue #14: the step's stages, from its state's stamp (stage_times.h).
+  enum { kCommandIn, kWoken, kWritten };
+  StageTimes stages({"command_in", "woken", "written"});
   const auto publish = [&](long long step, const control::ActuatorOutput& out, long long stamp) {
     // Failures scheduled up to this step take effect now; the controller hears
     // of them in this step's status and drops the column from its model.
@@ -88,6 +92,7 @@ int runAllocator(const AllocatorNodeOptions& o) {
     for (int i = 0; i < n && i < 16 && i < out.esc_us.size(); ++i) a.esc_us()[static_cast<size_t>(i)] = out.esc_us(i);
     a.state_stamp_ns(stamp);
     actuator_out->write(a);
+    stages.mark(kWritten, stamp);
     msg::AllocatorStatus st;
     st.step(step);
     st.sim_time_s(static_cast<double>(step) * dt);
@@ -128,8 +133,11 @@ int runAllocator(const AllocatorNodeOptions& o) {
     }
   };
 
-  while (!stopRequested()) {
-    notifier.waitUntil(Clock::now() + std::chrono::milliseconds(5));
+  // Run where a sample is delivered (Notifier::setInline): a command is
+  // allocated and written on the receive thread that brought it, without
+  // waking this loop (issue #14); the loop still looks every 5 ms, for the
+  // watchdog. Nothing in it waits.
+  const auto body = [&] {
     msg::NavigationState s;
     Clock::time_point arrived;
     while (state_in->take(&s, &arrived)) watchdog.onState(s.step(), arrived);
@@ -146,7 +154,10 @@ int runAllocator(const AllocatorNodeOptions& o) {
       }
     }
     msg::ThrustCommand cmd;
-    while (command_in->take(&cmd)) {
+    Clock::time_point cmd_arrived;
+    while (command_in->take(&cmd, &cmd_arrived)) {
+      stages.markAt(kCommandIn, std::chrono::duration_cast<std::chrono::nanoseconds>(cmd_arrived.time_since_epoch()).count(), cmd.state_stamp_ns());
+      stages.mark(kWoken, cmd.state_stamp_ns());
       if (cmd.step() <= watchdog.lastAnswered()) {
         // That step was already answered by a timeout, but the controller is
         // back: the next step waits for its command again.
@@ -210,13 +221,20 @@ int runAllocator(const AllocatorNodeOptions& o) {
         }
         break;
     }
+  };
+  notifier.setInline(body);
+  while (!stopRequested()) {
+    notifier.waitUntil(Clock::now() + std::chrono::milliseconds(5));
+    notifier.runInlineFromLoop();
   }
+  notifier.setInline({});  // before the body's state goes
   JsonWriter j;
   j.beginObject();
   j.field("commands", commands).field("neutral", neutral).field("estop_latched", estop_latched);
   j.field("timeouts", timeouts).field("holds", holds).field("rank", rank).field("lost_dof", lost);
   j.key("command_in").raw(countersJson(command_in->counters()));
   j.key("state_in").raw(countersJson(state_in->counters()));
+  j.key("stages").raw(stages.json());
   j.endObject();
   announceStats(name, j.str());
   return 0;

@@ -1,3 +1,4 @@
+#include "services/common/stage_times.h"
 #include "services/controller/controller_node.h"
 
 #include <spdlog/spdlog.h>
@@ -182,6 +183,9 @@ int runController(const ControllerNodeOptions& o) {
     }
   };
 
+  // Issue #14: the step's stages, from its state's stamp (stage_times.h).
+  enum { kNavIn, kWoken, kSolveStart, kSolved, kWritten };
+  StageTimes stages({"nav_in", "woken", "solve_start", "solved", "written"});
   while (!stopRequested()) {
     notifier.waitUntil(Clock::now() + std::chrono::milliseconds(100));
     drainInputs();
@@ -198,6 +202,8 @@ int runController(const ControllerNodeOptions& o) {
     }
     if (!have) continue;
     const long long k = newest.step();
+    stages.markAt(kNavIn, std::chrono::duration_cast<std::chrono::nanoseconds>(newest_arrived.time_since_epoch()).count(), newest.state_stamp_ns());
+    stages.mark(kWoken, newest.state_stamp_ns());
     const bool continuing = last_commanded == k - 1;
     if (!o.common.realtime) {
       // Lockstep: the previous sample's applied thrust and health, and this
@@ -324,7 +330,9 @@ int runController(const ControllerNodeOptions& o) {
       in.has_applied = true;
       in.u_applied = *u;
     }
+    stages.mark(kSolveStart, newest.state_stamp_ns());
     const control::ControlOutput out = controller.step(in, newest_arrived);
+    stages.mark(kSolved, newest.state_stamp_ns());
     if (out.status == control::StepStatus::kDeadlineMissed) ++deadline_misses;
     if (out.status != control::StepStatus::kOk && out.status != control::StepStatus::kNeutral &&
         out.status != control::StepStatus::kNoNavigation) {
@@ -347,6 +355,7 @@ int runController(const ControllerNodeOptions& o) {
     cmd.thrust_allowed(oo.thrust_allowed);
     put(cmd.active_setpoint(), vops.activeSetpoint());
     command_out->write(cmd);
+    stages.mark(kWritten, newest.state_stamp_ns());
     last_commanded = k;
     ++processed;
 
@@ -442,6 +451,7 @@ int runController(const ControllerNodeOptions& o) {
   j.key("health_in").raw(countersJson(health_in->counters()));
   if (disturbance_in) j.key("disturbance_in").raw(countersJson(disturbance_in->counters()));
   j.key("setpoint_in").raw(countersJson(setpoint_in->counters()));
+  j.key("stages").raw(stages.json());
   j.endObject();
   announceStats(name, j.str());
   return 0;

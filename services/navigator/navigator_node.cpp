@@ -1,3 +1,4 @@
+#include "services/common/stage_times.h"
 #include "services/navigator/navigator_node.h"
 
 #include <spdlog/spdlog.h>
@@ -68,6 +69,9 @@ int runNavigator(const NavigatorNodeOptions& o) {
   announceReady(name);
 
   // Samples by the step they were delivered in, until their step is processed.
+  // Issue #14: the step's stages, from its state's stamp (stage_times.h).
+  enum { kIn, kWoken, kWritten };
+  StageTimes stages({realistic ? "sync_in" : "state_in", "woken", "written"});
   std::map<long long, SensorMessages> pending;
   std::deque<msg::SensorSync> syncs;
   long long published = 0, incomplete = 0, late_samples = 0, last_step = -1;
@@ -83,7 +87,11 @@ int runNavigator(const NavigatorNodeOptions& o) {
     msg::PositionFix f;
     while (fix_in->take(&f)) pending[f.step()].fix.push_back(f);
     msg::SensorSync s;
-    while (sync_in->take(&s)) syncs.push_back(s);
+    Clock::time_point arrived;
+    while (sync_in->take(&s, &arrived)) {
+      stages.markAt(kIn, std::chrono::duration_cast<std::chrono::nanoseconds>(arrived.time_since_epoch()).count(), s.state_stamp_ns());
+      syncs.push_back(s);
+    }
   };
   const auto complete = [&](const msg::SensorSync& s) {
     const auto it = pending.find(s.step());
@@ -106,24 +114,32 @@ int runNavigator(const NavigatorNodeOptions& o) {
       for (const auto& m : it->second.fix) addToFrame(m, &frame);
       it = pending.erase(it);
     }
+    stages.mark(kWoken, s.state_stamp_ns());
     const nav::NavEstimate est = navigator.step(static_cast<double>(s.step()) * dt, frame);
     msg::NavigationState m = toMessage(est, s.step());
     m.state_stamp_ns(s.state_stamp_ns());
     nav_out->write(m);
+    stages.mark(kWritten, s.state_stamp_ns());
     ++published;
     last_step = s.step();
   };
 
-  while (!stopRequested()) {
-    notifier.waitUntil(Clock::now() + std::chrono::milliseconds(20));
+  // Run where a sample is delivered (Notifier::setInline): the step is
+  // filtered and published on the receive thread that brought its sync
+  // marker, without waking this loop (issue #14). Nothing in it waits.
+  const auto body = [&] {
     if (!realistic) {
       msg::VehicleState s;
-      while (state_in->take(&s)) {
+      Clock::time_point arrived;
+      while (state_in->take(&s, &arrived)) {
+        stages.markAt(kIn, std::chrono::duration_cast<std::chrono::nanoseconds>(arrived.time_since_epoch()).count(), s.stamp_ns());
+        stages.mark(kWoken, s.stamp_ns());
         nav_out->write(truthMessage(s));
+        stages.mark(kWritten, s.stamp_ns());
         ++published;
         last_step = s.step();
       }
-      continue;
+      return;
     }
     drain();
     while (!syncs.empty()) {
@@ -136,7 +152,13 @@ int runNavigator(const NavigatorNodeOptions& o) {
       process(s);
       syncs.pop_front();
     }
+  };
+  notifier.setInline(body);
+  while (!stopRequested()) {
+    notifier.waitUntil(Clock::now() + std::chrono::milliseconds(20));
+    notifier.runInlineFromLoop();
   }
+  notifier.setInline({});  // before the body's state goes
   JsonWriter j;
   j.beginObject();
   j.field("sensors", std::string(realistic ? "realistic" : "ideal")).field("published", published);
@@ -151,6 +173,7 @@ int runNavigator(const NavigatorNodeOptions& o) {
   } else {
     j.key("state_in").raw(countersJson(state_in->counters()));
   }
+  j.key("stages").raw(stages.json());
   j.endObject();
   announceStats(name, j.str());
   return 0;

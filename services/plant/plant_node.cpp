@@ -10,6 +10,7 @@
 #include "services/common/nav_messages.h"
 #include "common/sim/metrics.h"
 #include "common/util/json.h"
+#include "services/common/stage_times.h"
 
 namespace holdfast::service {
 
@@ -36,6 +37,10 @@ int PlantNode::run() {
     return 2;
   }
   model::ThrusterBank bank(act.esc);
+  // Issue #14: the step's stages, from its state's stamp (stage_times.h).
+  enum { kWritten, kDisturbanceIn, kActuatorIn, kWoken, kStepped, kPeriod };
+  StageTimes stages({"samples_written", "disturbance_in", "actuator_in", "woken", "stepped", "step_period"});
+  long long previous_stamp = 0;
 
   auto participant = makeParticipant(name, o_.common);
   transport::Notifier notifier;
@@ -119,6 +124,9 @@ int PlantNode::run() {
       sm.sync.state_stamp_ns(m.stamp_ns());
       sync_out->write(sm.sync);
     }
+    stages.mark(kWritten, m.stamp_ns());
+    stages.markAt(kPeriod, m.stamp_ns(), previous_stamp);
+    previous_stamp = m.stamp_ns();
     return m.stamp_ns();
   };
 
@@ -137,6 +145,7 @@ int PlantNode::run() {
         if (a.step() == k) {
           have_u = true;
           if (a.state_stamp_ns() == stamp) {
+            stages.markAt(kActuatorIn, std::chrono::duration_cast<std::chrono::nanoseconds>(arrived.time_since_epoch()).count(), stamp);
             latency_ms.push_back(
                 std::chrono::duration<double, std::milli>(arrived.time_since_epoch() - std::chrono::nanoseconds(stamp)).count());
           }
@@ -145,9 +154,13 @@ int PlantNode::run() {
         esc = thrustOf(a.esc_us(), act.count());
       }
       msg::Disturbance d;
-      while (disturbance_in->take(&d)) {
+      Clock::time_point d_arrived;
+      while (disturbance_in->take(&d, &d_arrived)) {
         if (d.step() > k) continue;
-        if (d.step() == k) have_d = true;
+        if (d.step() == k) {
+          have_d = true;
+          stages.markAt(kDisturbanceIn, std::chrono::duration_cast<std::chrono::nanoseconds>(d_arrived.time_since_epoch()).count(), stamp);
+        }
         tau_e = vec6(d.tau_e());
       }
     };
@@ -169,6 +182,7 @@ int PlantNode::run() {
       if (!have_d) ++held_disturbance;
     }
     if (stopRequested()) break;
+    stages.mark(kWoken, stamp);
     State next;
     if (sensors) sim::applySensorInjections(injections, static_cast<double>(k) * dt, sensors.get());
     const long long n0 = k * plant.substeps();
@@ -182,6 +196,7 @@ int PlantNode::run() {
       break;
     }
     x = next;
+    stages.mark(kStepped, stamp);
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   if (rc == 0 && k == total) publish(total);  // the final state
@@ -200,6 +215,7 @@ int PlantNode::run() {
   j.field("latency_samples", static_cast<long long>(latency_ms.size()));
   j.key("actuator_in").raw(countersJson(actuator_in->counters()));
   j.key("disturbance_in").raw(countersJson(disturbance_in->counters()));
+  j.key("stages").raw(stages.json());
   j.endObject();
   announceStats(name, j.str());
   return rc;

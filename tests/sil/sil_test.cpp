@@ -282,6 +282,30 @@ TEST(Sil, TwoRunsAtOnceEachFinishWithTheirOwnResults) {
   EXPECT_FALSE(std::isnan(number(b.json, "settle_time_s")));
 }
 
+// Issue #14: every service on the chain reports its stages of every step
+// (services/common/stage_times.h), in order along the chain, for bench sil.
+TEST(Sil, EveryServiceOnTheChainReportsItsStagesOfEveryStep) {
+  testing::TempDir runs;
+  const SilRun r = sil(runs, "--duration 4");
+  ASSERT_EQ(r.exit_code, 0) << r.report();
+  const auto p50 = [&](const std::string& service, const std::string& stage) {
+    const std::string p = processJson(r.json, service);
+    const size_t at = p.find("\"" + stage + "\":{", p.find("\"stages\":"));  // not a reader's counters of that name
+    EXPECT_NE(at, std::string::npos) << service << " has no stage " << stage << ": " << p;
+    EXPECT_NEAR(number(p, "n", at), 200, 1) << service << " " << stage;  // 4 s at 50 Hz, and the final state
+    return number(p, "p50_us", at);  // one outlier (the final state's, say) moves a mean of 200
+  };
+  const double chain[] = {p50("holdfast-plant", "samples_written"), p50("holdfast-navigator", "sync_in"),
+                          p50("holdfast-navigator", "written"), p50("holdfast-controller", "nav_in"),
+                          p50("holdfast-controller", "solved"), p50("holdfast-allocator", "command_in"),
+                          p50("holdfast-allocator", "written"), p50("holdfast-plant", "actuator_in"),
+                          p50("holdfast-plant", "stepped")};
+  for (size_t i = 1; i < sizeof(chain) / sizeof(chain[0]); ++i) {
+    EXPECT_GE(chain[i], chain[i - 1]) << "stage " << i << " of the chain before the one ahead of it";
+  }
+  EXPECT_GT(chain[0], 0.0);
+}
+
 // The fallback for a supervisor that fell behind on a loaded machine (CI saw
 // 1066 of 3000 steps): the records from the logger's log are the
 // supervisor's own, value for value.
