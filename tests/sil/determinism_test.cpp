@@ -44,8 +44,8 @@ class CpuHog {
 };
 
 // Summary fields that are allowed to differ: wall-clock figures, timing
-// percentiles, run ids and paths (and the process ids and CPU times of the
-// per-process records). Everything else must be identical.
+// percentiles, run ids and paths (and the process ids, CPU times and stage
+// times of the per-process records). Everything else must be identical.
 bool mayDiffer(const std::string& path) {
   const std::string leaf = path.substr(path.find_last_of('.') + 1);
   static const std::set<std::string> kLeaves = {"wall_s", "realtime_factor", "run_id", "output_dir", "log",
@@ -54,7 +54,9 @@ bool mayDiffer(const std::string& path) {
   const auto ends = [&](const std::string& suffix) {
     return leaf.size() >= suffix.size() && leaf.compare(leaf.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
-  return ends("_p50") || ends("_p99") || ends("_ms");
+  // The services' stage times (issue #14: microseconds from the state's
+  // stamp) are wall-clock figures too; their sample counts are not.
+  return ends("_p50") || ends("_p99") || ends("_ms") || ends("_us") || leaf == "over_100ms";
 }
 
 TEST(Determinism, ADefaultRunUnderACpuHogOnEveryCoreEqualsOneOnAQuietMachine) {
