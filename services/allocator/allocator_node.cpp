@@ -1,4 +1,3 @@
-#include "services/common/stage_times.h"
 #include "services/allocator/allocator_node.h"
 
 #include <spdlog/spdlog.h>
@@ -16,6 +15,7 @@
 #include "services/common/link_messages.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
+#include "services/common/stage_times.h"
 
 namespace holdfast::service {
 
@@ -156,7 +156,7 @@ int runAllocator(const AllocatorNodeOptions& o) {
     msg::ThrustCommand cmd;
     Clock::time_point cmd_arrived;
     while (command_in->take(&cmd, &cmd_arrived)) {
-      stages.markAt(kCommandIn, std::chrono::duration_cast<std::chrono::nanoseconds>(cmd_arrived.time_since_epoch()).count(), cmd.state_stamp_ns());
+      stages.markAt(kCommandIn, cmd_arrived, cmd.state_stamp_ns());
       stages.mark(kWoken, cmd.state_stamp_ns());
       if (cmd.step() <= watchdog.lastAnswered()) {
         // That step was already answered by a timeout, but the controller is

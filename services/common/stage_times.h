@@ -11,7 +11,7 @@
 // vehicle running for days does not grow it.
 #pragma once
 
-#include <array>
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -29,6 +29,10 @@ class StageTimes {
   // none) or a time before it is not counted.
   void mark(int stage, long long state_stamp_ns);
   void markAt(int stage, long long at_ns, long long state_stamp_ns);
+  // At a time the transport gave (Reader::take's arrival).
+  void markAt(int stage, std::chrono::steady_clock::time_point at, long long state_stamp_ns) {
+    markAt(stage, std::chrono::duration_cast<std::chrono::nanoseconds>(at.time_since_epoch()).count(), state_stamp_ns);
+  }
   // {"<stage>": {"n": .., "mean_us": .., "p50_us": .., "p99_us": .., "over_100ms": ..}, ...}
   // The mean is over the samples under 100 ms (a first step's discovery
   // would otherwise dominate it); "over_100ms" counts the rest.

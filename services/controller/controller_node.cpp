@@ -1,4 +1,3 @@
-#include "services/common/stage_times.h"
 #include "services/controller/controller_node.h"
 
 #include <spdlog/spdlog.h>
@@ -12,6 +11,7 @@
 #include "services/common/link_messages.h"
 #include "services/common/messages.h"
 #include "services/common/nav_messages.h"
+#include "services/common/stage_times.h"
 
 namespace holdfast::service {
 
@@ -202,7 +202,7 @@ int runController(const ControllerNodeOptions& o) {
     }
     if (!have) continue;
     const long long k = newest.step();
-    stages.markAt(kNavIn, std::chrono::duration_cast<std::chrono::nanoseconds>(newest_arrived.time_since_epoch()).count(), newest.state_stamp_ns());
+    stages.markAt(kNavIn, newest_arrived, newest.state_stamp_ns());
     stages.mark(kWoken, newest.state_stamp_ns());
     const bool continuing = last_commanded == k - 1;
     if (!o.common.realtime) {

@@ -1,4 +1,3 @@
-#include "services/common/stage_times.h"
 #include "services/navigator/navigator_node.h"
 
 #include <spdlog/spdlog.h>
@@ -9,6 +8,7 @@
 #include "common/config/setup.h"
 #include "common/util/json.h"
 #include "services/common/nav_messages.h"
+#include "services/common/stage_times.h"
 
 namespace holdfast::service {
 
@@ -89,7 +89,7 @@ int runNavigator(const NavigatorNodeOptions& o) {
     msg::SensorSync s;
     Clock::time_point arrived;
     while (sync_in->take(&s, &arrived)) {
-      stages.markAt(kIn, std::chrono::duration_cast<std::chrono::nanoseconds>(arrived.time_since_epoch()).count(), s.state_stamp_ns());
+      stages.markAt(kIn, arrived, s.state_stamp_ns());
       syncs.push_back(s);
     }
   };
@@ -132,7 +132,7 @@ int runNavigator(const NavigatorNodeOptions& o) {
       msg::VehicleState s;
       Clock::time_point arrived;
       while (state_in->take(&s, &arrived)) {
-        stages.markAt(kIn, std::chrono::duration_cast<std::chrono::nanoseconds>(arrived.time_since_epoch()).count(), s.stamp_ns());
+        stages.markAt(kIn, arrived, s.stamp_ns());
         stages.mark(kWoken, s.stamp_ns());
         nav_out->write(truthMessage(s));
         stages.mark(kWritten, s.stamp_ns());

@@ -145,7 +145,7 @@ int PlantNode::run() {
         if (a.step() == k) {
           have_u = true;
           if (a.state_stamp_ns() == stamp) {
-            stages.markAt(kActuatorIn, std::chrono::duration_cast<std::chrono::nanoseconds>(arrived.time_since_epoch()).count(), stamp);
+            stages.markAt(kActuatorIn, arrived, stamp);
             latency_ms.push_back(
                 std::chrono::duration<double, std::milli>(arrived.time_since_epoch() - std::chrono::nanoseconds(stamp)).count());
           }
@@ -159,7 +159,7 @@ int PlantNode::run() {
         if (d.step() > k) continue;
         if (d.step() == k) {
           have_d = true;
-          stages.markAt(kDisturbanceIn, std::chrono::duration_cast<std::chrono::nanoseconds>(d_arrived.time_since_epoch()).count(), stamp);
+          stages.markAt(kDisturbanceIn, d_arrived, stamp);
         }
         tau_e = vec6(d.tau_e());
       }
