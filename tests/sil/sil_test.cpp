@@ -10,12 +10,14 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
 #include <thread>
 
+#include "tests/support/files.h"
 #include "tests/support/process.h"
 #include "tests/support/sil_run.h"
 #include "tests/support/skip.h"
@@ -173,13 +175,18 @@ TEST(Faults, FrozenControllerGivesZeroThrustAndResumesWithinTheSlewLimit) {
   }
 }
 
+// A hook for sil(): SIGKILL the controller `after` it armed.
+std::function<void(const std::string&)> killControllerAfterArming(std::chrono::milliseconds after) {
+  return [after](const std::string& dir) {
+    testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
+    std::this_thread::sleep_for(after);
+    ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
+  };
+}
+
 TEST(Faults, RestartedControllerResynchronisesAndTheVehicleSettles) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--realtime --duration 9 --restart" + kIdeal, [](const std::string& dir) {
-    testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
-    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
-    ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
-  });
+  const SilRun r = sil(runs, "--realtime --duration 9 --restart" + kIdeal, killControllerAfterArming(std::chrono::milliseconds(1000)));
   EXPECT_EQ(r.exit_code, 1) << "a process died, even if it came back";
   EXPECT_NE(processJson(r.json, "holdfast-controller").find("\"restarts\":1"), std::string::npos) << r.json;
   EXPECT_LT(number(r.json, "final_pos_err_m"), 0.05) << r.json;
@@ -200,17 +207,10 @@ TEST(Faults, RestartedControllerResynchronisesAndTheVehicleSettles) {
 // half a second of every lockstep run (issue #14).
 TEST(Faults, ARestartedLockstepControllerResumesTheAllocatorsMode) {
   testing::TempDir runs;
-  const SilRun r = sil(runs, "--duration 40 --restart" + kIdeal, [](const std::string& dir) {
-    testing::waitForLog(dir, "holdfast-controller", "mode: ARMED");
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    ::kill(static_cast<pid_t>(pidOf(dir, "holdfast-controller")), SIGKILL);
-  });
+  const SilRun r = sil(runs, "--duration 40 --restart" + kIdeal, killControllerAfterArming(std::chrono::milliseconds(300)));
   EXPECT_EQ(r.exit_code, 1) << "a process died, even if it came back";
   EXPECT_NE(processJson(r.json, "holdfast-controller").find("\"restarts\":1"), std::string::npos) << r.json;
-  std::ifstream log(r.dir + "/holdfast-controller.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  const size_t first = text.find("resuming vehicle mode");
-  EXPECT_NE(first, std::string::npos) << text.substr(0, 3000);
+  const std::string text = testing::slurp(r.dir + "/holdfast-controller.log");
   EXPECT_NE(text.find("resuming vehicle mode ARMED from the allocator's status"), std::string::npos) << text.substr(0, 3000);
 }
 
