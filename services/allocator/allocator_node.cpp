@@ -59,11 +59,7 @@ int runAllocator(const AllocatorNodeOptions& o) {
     spdlog::error("{}: peers not matched within {} s", name, o.common.ready_timeout_s);
     return stopRequested() ? 0 : 1;
   }
-  // Lockstep: the topside copy (best effort, volatile) is written from the
-  // first step on; give its reader (the logger, in sil) up to 0.5 s to match
-  // first, or the log's count of it depends on discovery (seen in the
-  // determinism test once the first step no longer waited half a second).
-  if (!o.common.realtime) waitFor(notifier, 0.5, [&] { return link_out->matchedReaders() >= 1; });
+  awaitTopsideReaders(notifier, o.common, *link_out);
   announceReady(name);
 
   const bool lockstep = !o.common.realtime;

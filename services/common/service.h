@@ -102,6 +102,18 @@ bool waitFor(transport::Notifier& n, double timeout_s, F ready) {
   return true;
 }
 
+// Lockstep: a topside copy (the "link" and "telemetry" writer profiles, best
+// effort and volatile) is written from the first step on, so a reader that
+// matches late misses its first samples, and the log's count of them would
+// depend on discovery. Gives each writer's reader (the logger, in sil; at sea
+// holdfast-link, or nobody) up to 0.5 s to match before the service announces
+// ready. Real time: no wait (samples come and go there).
+template <typename... W>
+void awaitTopsideReaders(transport::Notifier& n, const CommonOptions& o, const W&... writers) {
+  if (o.realtime) return;
+  waitFor(n, 0.5, [&] { return ((writers.matchedReaders() >= 1) && ...); });
+}
+
 std::string sourcePath(const std::string& rel);
 
 // Runs a service body; a transport or config error ends it with a message
