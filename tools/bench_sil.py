@@ -88,8 +88,8 @@ def hops(figures, prefix, d):
 # step's state; a segment is the difference of two stages' means (means add
 # up, medians do not), and the segments add up to the plant's step period.
 SEGMENTS = [
-    ("plant: its samples written (health before the stamp not included)", None, ("holdfast-plant", "samples_written")),
-    ("hop plant -> navigator (the sync marker, written last)", ("holdfast-plant", "samples_written"), ("holdfast-navigator", "sync_in")),
+    ("plant: its sensor samples and their sync marker written", None, ("holdfast-plant", "trigger_written")),
+    ("hop plant -> navigator (the sync marker)", ("holdfast-plant", "trigger_written"), ("holdfast-navigator", "sync_in")),
     ("navigator: its loop woken", ("holdfast-navigator", "sync_in"), ("holdfast-navigator", "woken")),
     ("navigator: filter step and write", ("holdfast-navigator", "woken"), ("holdfast-navigator", "written")),
     ("hop navigator -> controller", ("holdfast-navigator", "written"), ("holdfast-controller", "nav_in")),
@@ -103,7 +103,7 @@ SEGMENTS = [
     ("hop allocator -> plant", ("holdfast-allocator", "written"), ("holdfast-plant", "actuator_in")),
     ("plant: its loop woken", ("holdfast-plant", "actuator_in"), ("holdfast-plant", "woken")),
     ("plant: integrates the step", ("holdfast-plant", "woken"), ("holdfast-plant", "stepped")),
-    ("plant: to the next step's stamp (health written)", ("holdfast-plant", "stepped"), ("holdfast-plant", "step_period")),
+    ("plant: to the next step's stamp", ("holdfast-plant", "stepped"), ("holdfast-plant", "step_period")),
 ]
 
 

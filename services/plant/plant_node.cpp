@@ -2,6 +2,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include <atomic>
 #include <map>
 #include <thread>
 
@@ -38,8 +39,11 @@ int PlantNode::run() {
   }
   model::ThrusterBank bank(act.esc);
   // Issue #14: the step's stages, from its state's stamp (stage_times.h).
-  enum { kWritten, kDisturbanceIn, kActuatorIn, kWoken, kStepped, kPeriod };
-  StageTimes stages({"samples_written", "disturbance_in", "actuator_in", "woken", "stepped", "step_period"});
+  // trigger_written: the sample that starts the control chain is out (the
+  // sync marker; under sensors "ideal" the state); samples_written: all of
+  // the step's samples.
+  enum { kTrigger, kWritten, kDisturbanceIn, kActuatorIn, kWoken, kStepped, kPeriod };
+  StageTimes stages({"trigger_written", "samples_written", "disturbance_in", "actuator_in", "woken", "stepped", "step_period"});
   long long previous_stamp = 0;
 
   auto participant = makeParticipant(name, o_.common);
@@ -79,6 +83,7 @@ int PlantNode::run() {
                   actuator_in->matchedWriters(), disturbance_in->matchedWriters());
     return stopRequested() ? 0 : 1;
   }
+  awaitTopsideReaders(notifier, o_.common, *telemetry_out);
   announceReady(name);
   while (o_.start_signal && !startRequested() && !stopRequested()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
@@ -93,14 +98,35 @@ int PlantNode::run() {
   std::vector<double> latency_ms;
   latency_ms.reserve(static_cast<size_t>(total));
   const auto publish = [&](long long k) {
-    // The health first: the controller reads it with the state's step.
+    // The step's stamp: when its first sample goes out (the latency and the
+    // stages of every service count from it).
+    const long long stamp = steadyNanos();
+    // The sensors and their sync marker first: they start the control chain
+    // (navigator, controller, allocator, back here). The health and the state
+    // go after them, so that their readers (disturbance, logger, recorder)
+    // no longer take the cores while the chain's trigger is still being
+    // written (issue #14).
+    if (sensors) {
+      // What reached the vehicle computer by this sample, then the count.
+      SensorMessages sm = toMessages(sensors->deliver(static_cast<double>(k) * dt), k, static_cast<double>(k) * dt);
+      for (const auto& x : sm.imu) imu_out->write(x);
+      for (const auto& x : sm.attitude) attitude_out->write(x);
+      for (const auto& x : sm.depth) depth_out->write(x);
+      for (const auto& x : sm.dvl) dvl_out->write(x);
+      for (const auto& x : sm.fix) fix_out->write(x);
+      sm.sync.state_stamp_ns(stamp);
+      sync_out->write(sm.sync);
+      stages.mark(kTrigger, stamp);
+    }
+    // The health before the state: the controller reads it with the estimate
+    // of the same step, which under sensors "ideal" is the state passed through.
     const sim::HealthSample hs = sim::simulatedHealth(injections, static_cast<double>(k) * dt);
     msg::VehicleHealth h;
     h.step(k);
     h.sim_time_s(static_cast<double>(k) * dt);
     h.leak(hs.leak);
     h.battery_v(hs.battery_v);
-    h.stamp_ns(steadyNanos());
+    h.stamp_ns(stamp);
     health_out->write(h);
     msg::VehicleState m;
     m.step(k);
@@ -110,78 +136,51 @@ int PlantNode::run() {
       m.nu()[static_cast<size_t>(i)] = x(6 + i);
     }
     m.measured(false);
-    m.stamp_ns(steadyNanos());
+    m.stamp_ns(stamp);
     state_out->write(m);
+    if (!sensors) stages.mark(kTrigger, stamp);
     if (ops::isTelemetryStep(k, dt, telemetry_hz)) telemetry_out->write(m);
-    if (sensors) {
-      // What reached the vehicle computer by this sample, then the count.
-      SensorMessages sm = toMessages(sensors->deliver(static_cast<double>(k) * dt), k, static_cast<double>(k) * dt);
-      for (const auto& x : sm.imu) imu_out->write(x);
-      for (const auto& x : sm.attitude) attitude_out->write(x);
-      for (const auto& x : sm.depth) depth_out->write(x);
-      for (const auto& x : sm.dvl) dvl_out->write(x);
-      for (const auto& x : sm.fix) fix_out->write(x);
-      sm.sync.state_stamp_ns(m.stamp_ns());
-      sync_out->write(sm.sync);
-    }
-    stages.mark(kWritten, m.stamp_ns());
-    stages.markAt(kPeriod, m.stamp_ns(), previous_stamp);
-    previous_stamp = m.stamp_ns();
-    return m.stamp_ns();
+    stages.mark(kWritten, stamp);
+    stages.markAt(kPeriod, stamp, previous_stamp);
+    previous_stamp = stamp;
+    return stamp;
   };
 
   const auto t0 = Clock::now();
   auto tick = t0;
   int rc = 0;
-  long long k = 0;
-  for (; k < total && !stopRequested(); ++k) {
-    const long long stamp = publish(k);
-    bool have_u = false, have_d = false;
-    const auto drain = [&] {
-      msg::ActuatorCommand a;
-      Clock::time_point arrived;
-      while (actuator_in->take(&a, &arrived)) {
-        if (a.step() > k) continue;  // cannot be for a state not yet published
-        if (a.step() == k) {
-          have_u = true;
-          if (a.state_stamp_ns() == stamp) {
-            stages.markAt(kActuatorIn, arrived, stamp);
-            latency_ms.push_back(
-                std::chrono::duration<double, std::milli>(arrived.time_since_epoch() - std::chrono::nanoseconds(stamp)).count());
-          }
+  long long k = 0, stamp = 0;
+  bool have_u = false, have_d = false;
+  // This step's command and disturbance, from what has arrived.
+  const auto drain = [&] {
+    msg::ActuatorCommand a;
+    Clock::time_point arrived;
+    while (actuator_in->take(&a, &arrived)) {
+      if (a.step() > k) continue;  // cannot be for a state not yet published
+      if (a.step() == k) {
+        have_u = true;
+        if (a.state_stamp_ns() == stamp) {
+          stages.markAt(kActuatorIn, arrived, stamp);
+          latency_ms.push_back(
+              std::chrono::duration<double, std::milli>(arrived.time_since_epoch() - std::chrono::nanoseconds(stamp)).count());
         }
-        u = thrustOf(a.thrust(), act.count());  // the newest command is held
-        esc = thrustOf(a.esc_us(), act.count());
       }
-      msg::Disturbance d;
-      Clock::time_point d_arrived;
-      while (disturbance_in->take(&d, &d_arrived)) {
-        if (d.step() > k) continue;
-        if (d.step() == k) {
-          have_d = true;
-          stages.markAt(kDisturbanceIn, d_arrived, stamp);
-        }
-        tau_e = vec6(d.tau_e());
-      }
-    };
-    if (!o_.common.realtime) {
-      // Lockstep: this sample's command and disturbance, however long they take.
-      while (!(have_u && have_d) && !stopRequested()) {
-        drain();
-        if (!(have_u && have_d)) notifier.waitUntil(Clock::now() + std::chrono::milliseconds(100));
-      }
-    } else {
-      // Real time: until the next tick; a missing command is held and counted.
-      tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
-      while (Clock::now() < tick && !stopRequested()) {
-        drain();
-        notifier.waitUntil(tick);
-      }
-      drain();
-      if (!have_u) ++late;
-      if (!have_d) ++held_disturbance;
+      u = thrustOf(a.thrust(), act.count());  // the newest command is held
+      esc = thrustOf(a.esc_us(), act.count());
     }
-    if (stopRequested()) break;
+    msg::Disturbance d;
+    Clock::time_point d_arrived;
+    while (disturbance_in->take(&d, &d_arrived)) {
+      if (d.step() > k) continue;
+      if (d.step() == k) {
+        have_d = true;
+        stages.markAt(kDisturbanceIn, d_arrived, stamp);
+      }
+      tau_e = vec6(d.tau_e());
+    }
+  };
+  // Step k: the plant from x under u and tau_e; false if it failed (rc 1).
+  const auto integrate = [&] {
     stages.mark(kWoken, stamp);
     State next;
     if (sensors) sim::applySensorInjections(injections, static_cast<double>(k) * dt, sensors.get());
@@ -193,10 +192,54 @@ int PlantNode::run() {
     if (ps != model::PlantStatus::kOk) {
       spdlog::error("{}: step {}: {}", name, k, model::toString(ps));
       rc = 1;
-      break;
+      return false;
     }
     x = next;
     stages.mark(kStepped, stamp);
+    return true;
+  };
+  if (!o_.common.realtime) {
+    // Lockstep: each step is integrated, and the next one published, on the
+    // receive thread that brought the last of its command and disturbance
+    // (Notifier::setInline), as the bare bus does: no wake of this loop per
+    // step (issue #14). However long they take; never on a clock.
+    std::atomic<bool> done{false};
+    const auto body = [&] {
+      if (done) return;
+      drain();
+      while (have_u && have_d) {
+        if (!integrate() || ++k == total) {
+          done = true;
+          notifier.notify();
+          return;
+        }
+        have_u = have_d = false;
+        stamp = publish(k);
+        drain();
+      }
+    };
+    if (total > 0) stamp = publish(0);
+    notifier.setInline(body);
+    while (total > 0 && !done && !stopRequested()) {
+      notifier.waitUntil(Clock::now() + std::chrono::milliseconds(100));
+      notifier.runInlineFromLoop();
+    }
+    notifier.setInline({});  // before the body's state goes
+  } else {
+    for (; k < total && !stopRequested(); ++k) {
+      stamp = publish(k);
+      have_u = have_d = false;
+      // Real time: until the next tick; a missing command is held and counted.
+      tick += std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(dt));
+      while (Clock::now() < tick && !stopRequested()) {
+        drain();
+        notifier.waitUntil(tick);
+      }
+      drain();
+      if (!have_u) ++late;
+      if (!have_d) ++held_disturbance;
+      if (stopRequested() || !integrate()) break;
+    }
   }
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
   if (rc == 0 && k == total) publish(total);  // the final state

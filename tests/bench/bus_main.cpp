@@ -226,19 +226,20 @@ int runPlant(Bus& bus, const Profiles& q, bool realtime, long long steps) {
   PositionFix fix;
   SensorSync sync;
   // One step's samples in holdfast-plant's order (services/plant/
-  // plant_node.cpp): health, the state (whose stamp starts the latency),
-  // telemetry at 10 Hz, the sensors, the sync marker last. Called with m held.
+  // plant_node.cpp): the step's stamp (the latency starts there), the
+  // sensors, the sync marker, then the health, the state and telemetry at
+  // 10 Hz. Called with m held.
   const auto publish = [&](long long k) {
-    send(health_w, &vh, k);
     sent[static_cast<size_t>(k)] = now();
-    send(state_w, &vs, k);
-    if (k % 5 == 0) send(tele_w, &vs, k);
     for (int i = 0; i < SensorPlan::imu(k); ++i) send(imu_w, &imu, k);
     send(att_w, &att, k);
     if (SensorPlan::depth(k)) send(depth_w, &depth, k);
     if (SensorPlan::dvl(k)) send(dvl_w, &dvl, k);
     if (SensorPlan::fix(k)) send(fix_w, &fix, k);
     send(sync_w, &sync, k);
+    send(health_w, &vh, k);
+    send(state_w, &vs, k);
+    if (k % 5 == 0) send(tele_w, &vs, k);
   };
   // Lockstep: the next step goes out from the callback that completes this
   // one, on the thread that received it (no wake of the main thread).

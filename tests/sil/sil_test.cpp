@@ -295,7 +295,7 @@ TEST(Sil, EveryServiceOnTheChainReportsItsStagesOfEveryStep) {
     EXPECT_NEAR(number(p, "n", at), 200, 1) << service << " " << stage;  // 4 s at 50 Hz, and the final state
     return number(p, "p50_us", at);  // one outlier (the final state's, say) moves a mean of 200
   };
-  const double chain[] = {p50("holdfast-plant", "samples_written"), p50("holdfast-navigator", "sync_in"),
+  const double chain[] = {p50("holdfast-plant", "trigger_written"), p50("holdfast-navigator", "sync_in"),
                           p50("holdfast-navigator", "written"), p50("holdfast-controller", "nav_in"),
                           p50("holdfast-controller", "solved"), p50("holdfast-allocator", "command_in"),
                           p50("holdfast-allocator", "written"), p50("holdfast-plant", "actuator_in"),
