@@ -205,7 +205,7 @@ int PlantNode::run() {
     // step (issue #14). However long they take; never on a clock.
     std::atomic<bool> done{false};
     const auto body = [&] {
-      if (done) return;
+      if (done || stopRequested()) return;
       drain();
       while (have_u && have_d) {
         if (!integrate() || ++k == total) {
