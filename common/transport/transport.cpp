@@ -284,8 +284,21 @@ class DiscoveryListener : public dds::DomainParticipantListener {
   std::map<std::string, std::string> seen_;
 };
 
+// What is left of a participant's exit_flush_s: its writers' destructors take
+// their waits from it (one budget, however many writers a dead reader holds).
+struct FlushBudget {
+  std::mutex mutex;
+  std::chrono::steady_clock::duration left{};
+  std::string participant;
+  double waited_s = 0.0;
+  std::vector<std::string> abandoned;  // the topics of the writers left undeleted
+};
+
+std::atomic<bool> g_writers_abandoned{false};
+
 struct Participant::Impl {
   DiscoveryListener discovery;
+  std::shared_ptr<FlushBudget> flush = std::make_shared<FlushBudget>();
   dds::DomainParticipant* participant = nullptr;
   dds::Publisher* publisher = nullptr;
   dds::Subscriber* subscriber = nullptr;
@@ -522,6 +535,9 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
     throw TransportError("cannot create a DDS participant on domain " + std::to_string(options_.domain) +
                          (options_.security_dir.empty() ? "" : " (check the security files in " + options_.security_dir + ")"));
   }
+  impl_->flush->participant = options_.name;
+  impl_->flush->left = std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+      std::chrono::duration<double>(std::max(0.0, options_.exit_flush_s)));
   impl_->publisher = impl_->participant->create_publisher(dds::PUBLISHER_QOS_DEFAULT);
   impl_->subscriber = impl_->participant->create_subscriber(dds::SUBSCRIBER_QOS_DEFAULT);
   if (impl_->publisher == nullptr || impl_->subscriber == nullptr) {
@@ -529,9 +545,22 @@ Participant::Participant(const ParticipantOptions& options) : options_(options),
   }
 }
 
+bool writersAbandoned() { return g_writers_abandoned; }
+
 std::vector<std::string> Participant::discoveredParticipants() const { return impl_->discovery.names(); }
 
 Participant::~Participant() {
+  {
+    std::lock_guard<std::mutex> lock(impl_->flush->mutex);
+    if (!impl_->flush->abandoned.empty()) {
+      std::string topics;
+      for (const auto& t : impl_->flush->abandoned) topics += (topics.empty() ? "" : ", ") + t;
+      std::fprintf(stderr, "%s: a reader did not acknowledge the last samples of %s in %.1f s (a frozen or dead "
+                   "reader): they may be missing from it\n", impl_->flush->participant.c_str(), topics.c_str(),
+                   impl_->flush->waited_s);
+      return;  // see Writer's destructor; the process ends without it (writersAbandoned)
+    }
+  }
   if (impl_->participant != nullptr) {
     impl_->participant->delete_contained_entities();
     dds::DomainParticipantFactory::get_instance()->delete_participant(impl_->participant);
@@ -544,6 +573,7 @@ template <typename T>
 struct Writer<T>::Impl {
   dds::Publisher* publisher = nullptr;
   dds::DataWriter* writer = nullptr;
+  std::shared_ptr<FlushBudget> flush;
 };
 
 template <typename T>
@@ -551,7 +581,26 @@ Writer<T>::Writer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
 template <typename T>
 Writer<T>::~Writer() {
-  if (impl_ && impl_->writer != nullptr) impl_->publisher->delete_datawriter(impl_->writer);
+  if (!impl_ || impl_->writer == nullptr) return;
+  if (impl_->flush && written_ > 0 && matchedReaders() > 0) {
+    // Serialised: the budget is what all the participant's writers wait.
+    std::lock_guard<std::mutex> lock(impl_->flush->mutex);
+    const auto start = std::chrono::steady_clock::now();
+    const double left = std::max(0.0, std::chrono::duration<double>(impl_->flush->left).count());
+    const bool acked = waitForAcknowledgments(left);  // 0: only whether they have
+    impl_->flush->left -= std::chrono::steady_clock::now() - start;
+    impl_->flush->waited_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!acked) {
+      // Fast DDS 2.9 spins for ever deleting a reliable writer that a reader
+      // has not acknowledged (its periodic heartbeat runs over the history
+      // the deletion is releasing: seen with the logger frozen at the end of
+      // a lockstep run). Leave it, and its participant, to the process's end.
+      impl_->flush->abandoned.push_back(impl_->writer->get_topic()->get_name());
+      g_writers_abandoned = true;
+      return;
+    }
+  }
+  impl_->publisher->delete_datawriter(impl_->writer);
 }
 
 template <typename T>
@@ -579,6 +628,7 @@ template <typename T>
 std::unique_ptr<Writer<T>> Participant::writer(const std::string& topic_name, const std::string& qos_profile) {
   auto impl = std::make_unique<typename Writer<T>::Impl>();
   impl->publisher = impl_->publisher;
+  impl->flush = impl_->flush;
   dds::Topic* t = impl_->topicFor<T>(topic_name);
   impl->writer = impl_->publisher->create_datawriter_with_profile(t, qos_profile);
   if (impl->writer == nullptr) {

@@ -128,11 +128,18 @@ struct ParticipantOptions {
   std::vector<std::string> peers;
   std::vector<std::string> interfaces;
   bool log_warnings = true;                   // Fast DDS warnings on stderr (errors always)
+  // A writer that goes (its service exits) first waits for its reliable
+  // readers to acknowledge what it wrote, so that a logger a little behind
+  // still gets the last samples; all the writers of a participant share
+  // this much waiting in all (a reader that died is only waited for once).
+  double exit_flush_s = 2.0;
 };
 
 template <typename T>
 class Writer {
  public:
+  // Waits for acknowledgments first (ParticipantOptions::exit_flush_s); a
+  // writer still not acknowledged then is left undeleted (writersAbandoned).
   ~Writer();
   bool write(const T& sample);
   int matchedReaders() const;
@@ -198,6 +205,11 @@ class Participant {
   ParticipantOptions options_;
   std::unique_ptr<Impl> impl_;
 };
+
+// True once a writer was left undeleted because a reader never acknowledged
+// its last samples (Writer's destructor): deleting the DDS entities would
+// hang, so the process must end with std::_Exit (service::guarded does).
+bool writersAbandoned();
 
 // A comma- or space-separated list from the environment variable `name`
 // (HOLDFAST_DDS_PEERS, HOLDFAST_LINK_PEERS, ...); empty when unset.

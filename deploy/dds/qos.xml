@@ -11,7 +11,7 @@
     <!-- Lockstep control topics: reliable, fast repair, never blocking. -->
     <data_writer profile_name="lockstep">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>1024</depth></historyQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>
@@ -52,7 +52,7 @@
          deeper history (up to six samples a step, more after a stall). -->
     <data_writer profile_name="sensors">
       <topic>
-        <historyQos><kind>KEEP_LAST</kind><depth>256</depth></historyQos>
+        <historyQos><kind>KEEP_LAST</kind><depth>4096</depth></historyQos>
       </topic>
       <qos>
         <reliability><kind>RELIABLE</kind></reliability>

@@ -10,16 +10,19 @@
     writer's default heartbeat period [3 s] would stall a lockstep step for
     seconds after one lost sample; 10 ms repairs it within a sample, and the
     reader answers heartbeats at once [5 ms delay].
-  * Writers keep the last 64 samples [1] and never block: with KEEP_LAST a
-    reliable writer overwrites its oldest sample instead of waiting for a
-    slow reader, so the logger can never hold the control loop back. They
+  * Writers keep the last 1024 samples [1] (the sensors' 4096: four IMU
+    samples a step) and never block: with KEEP_LAST a reliable writer
+    overwrites its oldest sample instead of waiting for a slow reader, so
+    the logger can never hold the control loop back. 1024 steps, not 64:
+    a logger stalled for half a second mid-run then still repairs what it
+    missed from the writers' history (docs/sil.md, safety behaviour). They
     are transient-local, so a logger or monitor that matches a little late
     still gets the first samples, and so are the lockstep control readers:
     each side of a match completes on its own, and a writer may publish step
     0 to the readers it has matched before the plant's or the allocator's
     reader is among them; a volatile reader would never get that sample and
     the run stalled at step 0 (issue #10). A restarted controller therefore
-    sees up to 64 old states and answers the newest; the allocator ignores
+    sees old states (up to the writer's 1024) and answers the newest; the allocator ignores
     history older than the state the plant waits for.
   * Real-time control topics are best effort, KEEP_LAST 1: a late state or
     command is worthless; the newest one is what counts.

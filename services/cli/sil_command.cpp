@@ -270,6 +270,7 @@ int runSil(const SilFlags& f) {
       for (const auto& in : f.run.injections) ch.argv.insert(ch.argv.end(), {"--inject", in});
     }
     if (ch.name == "holdfast-logger") {
+      ch.stop_last = true;  // it takes the others' last samples as they exit
       ch.argv.insert(ch.argv.end(), {"--out", dir + "/holdfast.lcm", "--profile-name", info.profile, "--mode", info.mode});
       // Part of the start gate: the first step of every topic is in the log.
       namespace t = transport::topic;
@@ -467,6 +468,24 @@ int runSil(const SilFlags& f) {
     if (std::isfinite(d)) dropped += static_cast<long long>(d);
     const double l = statNumber(ch.stats, "lost");
     if (std::isfinite(l)) lost += static_cast<long long>(l);
+  }
+  // What the logger's readers cannot count as lost: samples that never
+  // reached them because their writer went first (a logger frozen past
+  // the writers' wait for it as they exit: common/transport, Writer's
+  // destructor). In lockstep the plant writes each of these once a step,
+  // and the final state: a whole log has total + 1 of each.
+  if (!f.realtime && logger != nullptr && logger->exit_code == 0 && statNumber(plant->stats, "steps") == total) {
+    for (const char* topic : {transport::topic::kVehicleState, transport::topic::kVehicleHealth, transport::topic::kSensorSync}) {
+      if (topic == std::string(transport::topic::kSensorSync) && !setup.realistic_sensors) continue;
+      const size_t at = logger->stats.find("\"" + std::string(topic) + "\":{");
+      if (at == std::string::npos) continue;
+      const double got = statNumber(logger->stats.substr(at, logger->stats.find('}', at) - at), "accepted");
+      if (std::isfinite(got) && static_cast<long long>(got) < total + 1) {
+        std::fprintf(stderr, "holdfast sil: the log has %lld of the plant's %lld samples of %s: the rest never reached the "
+                     "logger (counted as lost)\n", static_cast<long long>(got), total + 1, topic);
+        lost += total + 1 - static_cast<long long>(got);
+      }
+    }
   }
   m.dropped_messages = dropped;
   const double late = statNumber(plant->stats, "late_commands");

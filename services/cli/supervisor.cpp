@@ -9,6 +9,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -124,28 +125,22 @@ void Supervisor::signal(const std::string& name, int sig) {
 }
 
 void Supervisor::stopAll(std::chrono::milliseconds grace) {
-  for (auto& c : children_) {
-    if (c.running) {
-      c.expected_exit = true;
-      ::kill(c.pid, SIGTERM);
-      ::kill(c.pid, SIGCONT);  // a stopped child cannot act on SIGTERM
+  for (const bool last : {false, true}) {
+    const auto stopping = [&](const Child& c) { return c.running && c.stop_last == last; };
+    for (auto& c : children_) {
+      if (stopping(c)) {
+        c.expected_exit = true;
+        ::kill(c.pid, SIGTERM);
+        ::kill(c.pid, SIGCONT);  // a stopped child cannot act on SIGTERM
+      }
     }
-  }
-  const auto end = std::chrono::steady_clock::now() + grace;
-  while (std::chrono::steady_clock::now() < end) {
-    bool any = false;
-    for (auto& c : children_) any = any || c.running;
-    if (!any) return;
-    poll(std::chrono::milliseconds(20));
-  }
-  for (auto& c : children_) {
-    if (c.running) ::kill(c.pid, SIGKILL);
-  }
-  while (true) {
-    bool any = false;
-    for (auto& c : children_) any = any || c.running;
-    if (!any) return;
-    poll(std::chrono::milliseconds(20));
+    const auto any = [&] { return std::any_of(children_.begin(), children_.end(), stopping); };
+    const auto end = std::chrono::steady_clock::now() + grace;
+    while (any() && std::chrono::steady_clock::now() < end) poll(std::chrono::milliseconds(20));
+    for (auto& c : children_) {
+      if (stopping(c)) ::kill(c.pid, SIGKILL);
+    }
+    while (any()) poll(std::chrono::milliseconds(20));
   }
 }
 

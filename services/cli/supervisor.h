@@ -31,6 +31,7 @@ struct Child {
   int restarts = 0;
   double cpu_s = 0.0;               // user + system CPU time of its runs (wait4)
   std::string stats;                // the JSON of its STATS line
+  bool stop_last = false;           // stopAll stops it after the others have exited (the logger)
 };
 
 class Supervisor {
@@ -44,7 +45,10 @@ class Supervisor {
   std::deque<Child>& children() { return children_; }
   Child* find(const std::string& name);
   Child& add(Child c);
-  // SIGTERM, then SIGKILL after `grace`; reaps.
+  // SIGTERM, then SIGKILL after `grace`; reaps. The children marked
+  // stop_last (the logger) only after every other one has exited: a writer
+  // flushes its last samples to its readers as it exits (common/transport,
+  // Writer's destructor), and the logger must still be there to take them.
   void stopAll(std::chrono::milliseconds grace);
   void signal(const std::string& name, int sig);
   bool allReady() const;

@@ -30,7 +30,17 @@ extern "C" void onStart(int) { g_start = true; }
 
 int guarded(const std::string& service, const std::function<int()>& body) {
   try {
-    return body();
+    const int rc = body();
+    if (transport::writersAbandoned()) {
+      // Fast DDS's own teardown at exit would hang on the writers left
+      // undeleted (common/transport, Writer's destructor): end here.
+      spdlog::default_logger()->flush();
+      std::cout.flush();
+      std::fflush(stdout);
+      std::fflush(stderr);
+      std::_Exit(rc);
+    }
+    return rc;
   } catch (const transport::TransportError& e) {
     std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
   } catch (const config::ConfigError& e) {

@@ -87,7 +87,7 @@ int runLogger(const LoggerNodeOptions& o) {
   // sil: READY only once every topic the run publishes has matched, so
   // that the plant's first step is in the log for every topic (the start
   // gate waits for READY; without this the logger sometimes matched the
-  // disturbance writer 0.8 s late, past its 64-sample history, and replay
+  // disturbance writer 0.8 s late, past its then 64-sample history, and replay
   // found a gap). At sea services come and go: no waiting.
   if (!o.wait_writers.empty()) {
     std::vector<const Channel*> wanted;

@@ -17,6 +17,7 @@
 #include <sstream>
 #include <thread>
 
+#include "common/transport/transport.h"
 #include "tests/support/files.h"
 #include "tests/support/process.h"
 #include "tests/support/sil_run.h"
@@ -321,6 +322,53 @@ TEST(Sil, RecordsFromTheLoggersLogAreTheSupervisorsOwn) {
   std::string why;
   EXPECT_GT(testing::compareCsvButTimings(a, b, &why), 500 * 40) << why;
   EXPECT_EQ(number(own.json, "iae"), number(log.json, "iae"));
+}
+
+// The logger frozen (SIGSTOP) from the start to past the run's last step:
+// the run ends while the logger has none of it. The services' writers wait
+// for their readers' acknowledgments as they exit, and the supervisor stops
+// the logger only after them, so the log still gets every step of every
+// topic of the chain (CI once lost the last 17 navigation states of a run
+// on a loaded machine; before the fix, a 2 s freeze like this one kept 538
+// of 1501 states, and the summary said 0 lost).
+TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
+  testing::TempDir runs;
+  bool froze = false, over_the_end = false;
+  const SilRun r = sil(runs, "--duration 10", [&](const std::string& dir) {
+    if (!testing::waitForLog(dir, "holdfast-plant", "ready")) return;
+    const auto logger = static_cast<pid_t>(pidOf(dir, "holdfast-logger"));
+    froze = ::kill(logger, SIGSTOP) == 0;
+    // The supervisor's last progress line: the plant has written step 500.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+    while (!over_the_end && std::chrono::steady_clock::now() < until) {
+      for (const auto& e : std::filesystem::directory_iterator(runs.path())) {
+        if (e.path().extension() == ".stderr" &&
+            testing::readText(e.path().string()).find("t =  10.00 / 10.0 s") != std::string::npos) {
+          over_the_end = true;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    ::kill(logger, SIGCONT);
+  });
+  ASSERT_TRUE(froze) << r.report();
+  ASSERT_TRUE(over_the_end) << "the run never reached its last step while the logger was frozen: " << r.report();
+  ASSERT_EQ(r.exit_code, 0) << r.report();
+  const auto info = runCommand(cli() + " log info --json " + r.dir + "/holdfast.lcm", false);
+  ASSERT_EQ(info.exit_code, 0) << info.output;
+  const std::string logger = processJson(r.json, "holdfast-logger");
+  namespace t = holdfast::transport::topic;
+  for (const char* topic : {t::kVehicleState, t::kVehicleHealth, t::kSensorSync, t::kNavigationState, t::kDisturbance,
+                            t::kThrustCommand, t::kControllerStatus, t::kActuatorCommand, t::kAllocatorStatus}) {
+    const size_t at = info.output.find(std::string("\"") + topic + "\":{");
+    ASSERT_NE(at, std::string::npos) << topic << " is not in the log: " << info.output;
+    EXPECT_EQ(number(info.output, "events", at), 501) << topic;
+    const size_t st = logger.find(std::string("\"") + topic + "\":{");
+    ASSERT_NE(st, std::string::npos) << topic << ": " << logger;
+    EXPECT_EQ(number(logger, "lost", st), 0) << topic;
+  }
+  EXPECT_EQ(number(r.json, "lost", r.json.find("\"dds\":{")), 0) << r.json;
 }
 
 bool alive(long long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) == 0; }
