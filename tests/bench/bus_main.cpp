@@ -121,7 +121,18 @@ class Bus {
     pub_ = p_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
     sub_ = p_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   }
+  // As Holdfast's writers do (common/transport, Writer's destructor): the
+  // readers acknowledge the last samples first, for Fast DDS 2.9.1 spins
+  // for ever deleting a reliable writer whose periodic heartbeat is still
+  // running (seen here: the plant at 100 % CPU after its last step, one
+  // bare-bus run in two, once the lockstep history was 1024 deep).
   ~Bus() {
+    if (pub_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(2.0)) != ReturnCode_t::RETCODE_OK) {
+      std::fprintf(stderr, "holdfast_bench_bus: the readers did not acknowledge the last samples within 2 s\n");
+      std::fflush(stdout);
+      std::fflush(stderr);
+      std::_Exit(1);
+    }
     p_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(p_);
   }
