@@ -588,8 +588,9 @@ Writer<T>::~Writer() {
     const auto start = std::chrono::steady_clock::now();
     const double left = std::max(0.0, std::chrono::duration<double>(impl_->flush->left).count());
     const bool acked = waitForAcknowledgments(left);  // 0: only whether they have
-    impl_->flush->left -= std::chrono::steady_clock::now() - start;
-    impl_->flush->waited_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const auto spent = std::chrono::steady_clock::now() - start;
+    impl_->flush->left -= spent;
+    impl_->flush->waited_s += std::chrono::duration<double>(spent).count();
     if (!acked) {
       // Fast DDS 2.9 spins for ever deleting a reliable writer that a reader
       // has not acknowledged (its periodic heartbeat runs over the history

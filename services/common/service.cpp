@@ -29,27 +29,28 @@ extern "C" void onStart(int) { g_start = true; }
 }  // namespace
 
 int guarded(const std::string& service, const std::function<int()>& body) {
+  int rc = 2;
   try {
-    const int rc = body();
-    if (transport::writersAbandoned()) {
-      // Fast DDS's own teardown at exit would hang on the writers left
-      // undeleted (common/transport, Writer's destructor): end here.
-      spdlog::default_logger()->flush();
-      std::cout.flush();
-      std::fflush(stdout);
-      std::fflush(stderr);
-      std::_Exit(rc);
-    }
-    return rc;
+    rc = body();
   } catch (const transport::TransportError& e) {
     std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
   } catch (const config::ConfigError& e) {
     std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "%s: %s\n", service.c_str(), e.what());
-    return 1;
+    rc = 1;
   }
-  return 2;
+  if (transport::writersAbandoned()) {
+    // Fast DDS's own teardown at exit would hang on the writers left
+    // undeleted (common/transport, Writer's destructor), on a return or
+    // after an exception alike: end here.
+    spdlog::default_logger()->flush();
+    std::cout.flush();
+    std::fflush(stdout);
+    std::fflush(stderr);
+    std::_Exit(rc);
+  }
+  return rc;
 }
 
 std::string sourcePath(const std::string& rel) { return util::dataPath(rel); }

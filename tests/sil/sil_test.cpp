@@ -334,21 +334,27 @@ TEST(Sil, RecordsFromTheLoggersLogAreTheSupervisorsOwn) {
 TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
   testing::TempDir runs;
   bool froze = false, over_the_end = false;
-  const SilRun r = sil(runs, "--duration 10", [&](const std::string& dir) {
-    if (!testing::waitForLog(dir, "holdfast-plant", "ready")) return;
-    const auto logger = static_cast<pid_t>(pidOf(dir, "holdfast-logger"));
-    froze = ::kill(logger, SIGSTOP) == 0;
-    // The supervisor's last progress line: the plant has written step 500.
+  // The supervisor's progress lines (its stderr, a file in `runs`).
+  const auto progress = [&](const std::string& needle) {
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (!over_the_end && std::chrono::steady_clock::now() < until) {
+    while (std::chrono::steady_clock::now() < until) {
       for (const auto& e : std::filesystem::directory_iterator(runs.path())) {
-        if (e.path().extension() == ".stderr" &&
-            testing::readText(e.path().string()).find("t =  10.00 / 10.0 s") != std::string::npos) {
-          over_the_end = true;
+        if (e.path().extension() == ".stderr" && testing::readText(e.path().string()).find(needle) != std::string::npos) {
+          return true;
         }
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    return false;
+  };
+  const SilRun r = sil(runs, "--duration 10", [&](const std::string& dir) {
+    // Its first line: every service ready and the plant stepping (frozen
+    // before its start gate, the logger would never be ready).
+    if (!progress("position error")) return;
+    const auto logger = static_cast<pid_t>(pidOf(dir, "holdfast-logger"));
+    froze = ::kill(logger, SIGSTOP) == 0;
+    // Its last line: the plant has written step 500.
+    over_the_end = progress("t =  10.00 / 10.0 s");
     std::this_thread::sleep_for(std::chrono::milliseconds(300));
     ::kill(logger, SIGCONT);
   });
