@@ -324,8 +324,8 @@ TEST(Sil, RecordsFromTheLoggersLogAreTheSupervisorsOwn) {
   EXPECT_EQ(number(own.json, "iae"), number(log.json, "iae"));
 }
 
-// The logger frozen (SIGSTOP) from the start to past the run's last step:
-// the run ends while the logger has none of it. The services' writers wait
+// The logger frozen (SIGSTOP) from the run's first step to past its last:
+// the run ends while the logger has almost none of it. The services' writers wait
 // for their readers' acknowledgments as they exit, and the supervisor stops
 // the logger only after them, so the log still gets every step of every
 // topic of the chain (CI once lost the last 17 navigation states of a run
@@ -336,16 +336,14 @@ TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
   bool froze = false, over_the_end = false;
   // The supervisor's progress lines (its stderr, a file in `runs`).
   const auto progress = [&](const std::string& needle) {
-    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (std::chrono::steady_clock::now() < until) {
+    return testing::waitUntil([&] {
       for (const auto& e : std::filesystem::directory_iterator(runs.path())) {
         if (e.path().extension() == ".stderr" && testing::readText(e.path().string()).find(needle) != std::string::npos) {
           return true;
         }
       }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    return false;
+      return false;
+    }, 60.0);
   };
   const SilRun r = sil(runs, "--duration 10", [&](const std::string& dir) {
     // Its first line: every service ready and the plant stepping (frozen

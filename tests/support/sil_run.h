@@ -155,18 +155,23 @@ inline SilRun sil(const TempDir& runs, const std::string& args,
 // released), for a test that passes --domain to sil, which then holds it.
 inline int freeDomain() { return transport::DomainLock::reserve(-1).domain(); }
 
-// Waits until DIR/SERVICE.log holds NEEDLE (services log to stderr, which
-// is unbuffered and redirected to that file), for a test that must act on
-// what the run has done rather than on how long it has been up: start-up on
-// a loaded machine can take seconds. False when TIMEOUT_S passed first.
-inline bool waitForLog(const std::string& dir, const std::string& service, const std::string& needle,
-                       double timeout_s = 30.0) {
+// Polls `done` every 25 ms until it is true (true) or TIMEOUT_S passed
+// (false), for a test that must act on what a run has done rather than on
+// how long it has been up: start-up on a loaded machine can take seconds.
+inline bool waitUntil(const std::function<bool()>& done, double timeout_s = 30.0) {
   const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (std::chrono::steady_clock::now() < until) {
-    if (readText(dir + "/" + service + ".log").find(needle) != std::string::npos) return true;
+    if (done()) return true;
     std::this_thread::sleep_for(std::chrono::milliseconds(25));
   }
   return false;
+}
+
+// Waits until DIR/SERVICE.log holds NEEDLE (services log to stderr, which
+// is unbuffered and redirected to that file).
+inline bool waitForLog(const std::string& dir, const std::string& service, const std::string& needle,
+                       double timeout_s = 30.0) {
+  return waitUntil([&] { return readText(dir + "/" + service + ".log").find(needle) != std::string::npos; }, timeout_s);
 }
 
 inline long long pidOf(const std::string& dir, const std::string& name) {
