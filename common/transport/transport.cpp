@@ -304,6 +304,9 @@ struct Participant::Impl {
   dds::Subscriber* subscriber = nullptr;
   std::map<std::string, dds::Topic*> topics;
   std::set<std::string> types;
+  // Per topic, what its writers wrote (shared by a topic's writers; kept
+  // after a writer goes: writtenByTopic).
+  std::map<std::string, std::shared_ptr<std::atomic<long long>>> written;
   std::mutex mutex;
 
   template <typename T>
@@ -549,6 +552,13 @@ bool writersAbandoned() { return g_writers_abandoned; }
 
 std::vector<std::string> Participant::discoveredParticipants() const { return impl_->discovery.names(); }
 
+std::map<std::string, long long> Participant::writtenByTopic() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  std::map<std::string, long long> out;
+  for (const auto& [topic, n] : impl_->written) out[topic] = n->load(std::memory_order_relaxed);
+  return out;
+}
+
 Participant::~Participant() {
   {
     std::lock_guard<std::mutex> lock(impl_->flush->mutex);
@@ -574,6 +584,7 @@ struct Writer<T>::Impl {
   dds::Publisher* publisher = nullptr;
   dds::DataWriter* writer = nullptr;
   std::shared_ptr<FlushBudget> flush;
+  std::shared_ptr<std::atomic<long long>> topic_written;  // Participant::writtenByTopic
 };
 
 template <typename T>
@@ -608,7 +619,10 @@ template <typename T>
 bool Writer<T>::write(const T& sample) {
   T copy = sample;  // DataWriter::write takes a non-const pointer
   const bool ok = impl_->writer->write(&copy);
-  if (ok) ++written_;
+  if (ok) {
+    ++written_;
+    impl_->topic_written->fetch_add(1, std::memory_order_relaxed);
+  }
   return ok;
 }
 
@@ -630,6 +644,12 @@ std::unique_ptr<Writer<T>> Participant::writer(const std::string& topic_name, co
   auto impl = std::make_unique<typename Writer<T>::Impl>();
   impl->publisher = impl_->publisher;
   impl->flush = impl_->flush;
+  {
+    std::lock_guard<std::mutex> lock(impl_->mutex);
+    auto& n = impl_->written[topic_name];
+    if (!n) n = std::make_shared<std::atomic<long long>>(0);
+    impl->topic_written = n;
+  }
   dds::Topic* t = impl_->topicFor<T>(topic_name);
   impl->writer = impl_->publisher->create_datawriter_with_profile(t, qos_profile);
   if (impl->writer == nullptr) {

@@ -15,6 +15,7 @@
 #include <condition_variable>
 #include <exception>
 #include <functional>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <stdexcept>
@@ -199,6 +200,11 @@ class Participant {
   // The names of the remote participants discovered and not yet lost
   // (sorted; a name repeats when several participants carry it).
   std::vector<std::string> discoveredParticipants() const;
+  // Samples written so far through this participant's writers, by topic
+  // (every writer it made, deleted ones too). The supervisor sets them
+  // against the logger's counts: a sample that never reached a reader is
+  // one the reader cannot count (issue #14).
+  std::map<std::string, long long> writtenByTopic() const;
   struct Impl;
 
  private:

@@ -237,7 +237,7 @@ int runAllocator(const AllocatorNodeOptions& o) {
   j.key("state_in").raw(countersJson(state_in->counters()));
   j.key("stages").raw(stages.json());
   j.endObject();
-  announceStats(name, j.str());
+  announceStats(name, j.str(), *participant);
   return 0;
 }
 

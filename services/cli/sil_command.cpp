@@ -150,6 +150,27 @@ double statNumber(const std::string& json, const std::string& key) {
   return found ? total : std::nan("");
 }
 
+// A child's STATS "written_by_topic" object (announceStats): samples written, by topic.
+std::map<std::string, long long> writtenCounts(const std::string& json) {
+  std::map<std::string, long long> out;
+  const std::string k = "\"written_by_topic\":{";
+  const size_t at = json.find(k);
+  if (at == std::string::npos) return out;
+  size_t pos = at + k.size();
+  while (pos < json.size() && json[pos] == '"') {
+    const size_t end = json.find('"', pos + 1);
+    if (end == std::string::npos || end + 1 >= json.size() || json[end + 1] != ':') break;
+    const char* p = json.c_str() + end + 2;
+    char* stop = nullptr;
+    const long long n = std::strtoll(p, &stop, 10);
+    if (stop == p) break;
+    out[json.substr(pos + 1, end - pos - 1)] = n;
+    pos = static_cast<size_t>(stop - json.c_str());
+    if (pos < json.size() && json[pos] == ',') ++pos;
+  }
+  return out;
+}
+
 int runSil(const SilFlags& f) {
   config::LoadedConfig lc;
   sim::RunSetup setup;
@@ -470,21 +491,35 @@ int runSil(const SilFlags& f) {
     if (std::isfinite(l)) lost += static_cast<long long>(l);
   }
   // What the logger's readers cannot count as lost: samples that never
-  // reached them because their writer went first (a logger frozen past
-  // the writers' wait for it as they exit: common/transport, Writer's
-  // destructor). In lockstep the plant writes each of these once a step,
-  // and the final state: a whole log has total + 1 of each.
-  if (!f.realtime && logger != nullptr && logger->exit_code == 0 && statNumber(plant->stats, "steps") == total) {
-    for (const char* topic : {transport::topic::kVehicleState, transport::topic::kVehicleHealth, transport::topic::kSensorSync}) {
-      if (topic == std::string(transport::topic::kSensorSync) && !setup.realistic_sensors) continue;
-      const size_t at = logger->stats.find("\"" + std::string(topic) + "\":{");
-      if (at == std::string::npos) continue;
-      const double got = statNumber(logger->stats.substr(at, logger->stats.find('}', at) - at), "accepted");
-      if (std::isfinite(got) && static_cast<long long>(got) < total + 1) {
-        std::fprintf(stderr, "holdfast sil: the log has %lld of the plant's %lld samples of %s: the rest never reached the "
-                     "logger (counted as lost)\n", static_cast<long long>(got), total + 1, topic);
-        lost += total + 1 - static_cast<long long>(got);
+  // reached them (a writer that went before a frozen logger read its last
+  // samples: common/transport, Writer's destructor; a best-effort sample
+  // dropped at the end, with no later one to show the gap). Every service
+  // says what it wrote, by topic (STATS "written_by_topic"); what the logger neither
+  // received nor counted as lost is counted here, topic by topic.
+  std::map<std::string, long long> missing;
+  if (logger != nullptr && logger->exit_code == 0 && logger->restarts == 0) {
+    std::map<std::string, long long> written;
+    std::map<std::string, std::string> writers;
+    for (const auto& ch : sup.children()) {
+      if (&ch == logger) continue;
+      for (const auto& [topic, n] : writtenCounts(ch.stats)) {
+        written[topic] += n;
+        writers[topic] += (writers[topic].empty() ? "" : ", ") + ch.name;
       }
+    }
+    for (const auto& [topic, n] : written) {
+      const size_t at = logger->stats.find("\"" + topic + "\":{");
+      if (at == std::string::npos) continue;  // a topic the logger does not record
+      const std::string counters = logger->stats.substr(at, logger->stats.find('}', at) - at);
+      const double received = statNumber(counters, "received"), counted = statNumber(counters, "lost");
+      if (!std::isfinite(received) || !std::isfinite(counted)) continue;
+      const long long short_by = n - static_cast<long long>(received) - static_cast<long long>(counted);
+      if (short_by <= 0) continue;
+      std::fprintf(stderr, "holdfast sil: the logger received %lld of the %lld samples of %s that %s wrote: the rest "
+                   "never reached it (counted as lost)\n", static_cast<long long>(received), n, topic.c_str(),
+                   writers[topic].c_str());
+      missing[topic] = short_by;
+      lost += short_by;
     }
   }
   m.dropped_messages = dropped;
@@ -514,6 +549,9 @@ int runSil(const SilFlags& f) {
   x.endArray();
   x.key("dds").beginObject();
   x.field("dropped", dropped).field("lost", lost);
+  x.key("never_reached_logger").beginObject();  // by topic; in `lost`
+  for (const auto& [topic, n] : missing) x.field(topic, n);
+  x.endObject();
   x.key("late_commands");
   std::isfinite(late) ? x.value(static_cast<long long>(late)) : x.null();
   x.endObject();

@@ -205,8 +205,17 @@ void announceReady(const std::string& service) {
   spdlog::info("{}: ready", service);
 }
 
-void announceStats(const std::string& service, const std::string& json) {
-  std::cout << "STATS " << service << " " << json << std::endl;
+void announceStats(const std::string& service, const std::string& json, const transport::Participant& participant) {
+  JsonWriter w;
+  w.beginObject();
+  for (const auto& [topic, n] : participant.writtenByTopic()) w.field(topic, n);
+  w.endObject();
+  std::string out = json;
+  const size_t close = out.find_last_of('}');
+  if (close == std::string::npos) throw std::logic_error("announceStats: not a JSON object: " + json);
+  const bool empty = out.find_last_not_of(" \n", close - 1) == out.find('{');
+  out.insert(close, std::string(empty ? "" : ",") + "\"written_by_topic\":" + w.str());
+  std::cout << "STATS " << service << " " << out << std::endl;
 }
 
 std::string countersJson(const transport::ReaderCounters& c) {

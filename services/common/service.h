@@ -88,7 +88,11 @@ std::string statusProfile(const CommonOptions& o);
 std::string loggerStatusProfile(const CommonOptions& o);
 
 void announceReady(const std::string& service);
-void announceStats(const std::string& service, const std::string& json);
+// `json`: the service's counters, an object; "written_by_topic" is added to it, the
+// samples `participant` wrote by topic (Participant::writtenByTopic), which
+// `holdfast sil` sets against the logger's counts (a sample that never
+// reached the logger is one its readers cannot count).
+void announceStats(const std::string& service, const std::string& json, const transport::Participant& participant);
 
 // Waits (notifier-driven, with a timeout) until `ready()` is true; false on
 // stop or timeout.

@@ -454,7 +454,7 @@ int runController(const ControllerNodeOptions& o) {
   j.key("setpoint_in").raw(countersJson(setpoint_in->counters()));
   j.key("stages").raw(stages.json());
   j.endObject();
-  announceStats(name, j.str());
+  announceStats(name, j.str(), *participant);
   return 0;
 }
 

@@ -46,7 +46,7 @@ int runDisturbance(const CommonOptions& o) {
   }
   JsonWriter j;
   j.beginObject().field("published", published).key("state_in").raw(countersJson(state_in->counters())).endObject();
-  announceStats(name, j.str());
+  announceStats(name, j.str(), *participant);
   return 0;
 }
 

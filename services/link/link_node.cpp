@@ -186,7 +186,7 @@ int runLink(const LinkOptions& o) {
   j.beginObject().key("relays").beginArray();
   for (const auto& r : relays) j.raw(r->json());
   j.endArray().endObject();
-  announceStats(name, j.str());
+  announceStats(name, j.str(), *inside);
   return 0;
 }
 

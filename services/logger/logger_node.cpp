@@ -157,7 +157,7 @@ int runLogger(const LoggerNodeOptions& o) {
   for (const auto& c : channels) j.key(c.topic).raw(countersJson(c.counters()));
   j.endObject();
   j.endObject();
-  announceStats(name, j.str());
+  announceStats(name, j.str(), *participant);
   return whole ? 0 : 1;
 }
 

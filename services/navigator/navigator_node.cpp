@@ -175,7 +175,7 @@ int runNavigator(const NavigatorNodeOptions& o) {
   }
   j.key("stages").raw(stages.json());
   j.endObject();
-  announceStats(name, j.str());
+  announceStats(name, j.str(), *participant);
   return 0;
 }
 

@@ -260,7 +260,7 @@ int PlantNode::run() {
   j.key("disturbance_in").raw(countersJson(disturbance_in->counters()));
   j.key("stages").raw(stages.json());
   j.endObject();
-  announceStats(name, j.str());
+  announceStats(name, j.str(), *participant);
   return rc;
 }
 

@@ -522,7 +522,7 @@ int runStation(const StationOptions& o) {
   j.field("console_clients", wc.console_clients).field("console_frames", wc.console_frames);
   j.field("foxglove_clients", wc.foxglove_clients).field("foxglove_frames", wc.foxglove_frames).field("foxglove_dropped", wc.foxglove_dropped);
   j.endObject();
-  service::announceStats(name, j.str());
+  service::announceStats(name, j.str(), *participant);
   return 0;
 }
 

@@ -324,16 +324,15 @@ TEST(Sil, RecordsFromTheLoggersLogAreTheSupervisorsOwn) {
   EXPECT_EQ(number(own.json, "iae"), number(log.json, "iae"));
 }
 
-// The logger frozen (SIGSTOP) from the run's first step to past its last:
-// the run ends while the logger has almost none of it. The services' writers wait
-// for their readers' acknowledgments as they exit, and the supervisor stops
-// the logger only after them, so the log still gets every step of every
-// topic of the chain (CI once lost the last 17 navigation states of a run
-// on a loaded machine; before the fix, a 2 s freeze like this one kept 538
-// of 1501 states, and the summary said 0 lost).
-TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
-  testing::TempDir runs;
+// A sil run of 10 s with the logger frozen (SIGSTOP) from the run's first
+// step until `resume_ms` after its last.
+struct FrozenLoggerRun {
+  SilRun run;
   bool froze = false, over_the_end = false;
+  std::string info;  // log info --json of its log
+};
+FrozenLoggerRun runWithTheLoggerFrozen(const testing::TempDir& runs, int resume_ms) {
+  FrozenLoggerRun out;
   // The supervisor's progress lines (its stderr, a file in `runs`).
   const auto progress = [&](const std::string& needle) {
     return testing::waitUntil([&] {
@@ -345,34 +344,122 @@ TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
       return false;
     }, 60.0);
   };
-  const SilRun r = sil(runs, "--duration 10", [&](const std::string& dir) {
+  out.run = sil(runs, "--duration 10", [&](const std::string& dir) {
     // Its first line: every service ready and the plant stepping (frozen
     // before its start gate, the logger would never be ready).
     if (!progress("position error")) return;
     const auto logger = static_cast<pid_t>(pidOf(dir, "holdfast-logger"));
-    froze = ::kill(logger, SIGSTOP) == 0;
+    out.froze = ::kill(logger, SIGSTOP) == 0;
     // Its last line: the plant has written step 500.
-    over_the_end = progress("t =  10.00 / 10.0 s");
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    out.over_the_end = progress("t =  10.00 / 10.0 s");
+    std::this_thread::sleep_for(std::chrono::milliseconds(resume_ms));
     ::kill(logger, SIGCONT);
   });
-  ASSERT_TRUE(froze) << r.report();
-  ASSERT_TRUE(over_the_end) << "the run never reached its last step while the logger was frozen: " << r.report();
-  ASSERT_EQ(r.exit_code, 0) << r.report();
-  const auto info = runCommand(cli() + " log info --json " + r.dir + "/holdfast.lcm", false);
-  ASSERT_EQ(info.exit_code, 0) << info.output;
+  out.info = runCommand(cli() + " log info --json " + out.run.dir + "/holdfast.lcm", false).output;
+  return out;
+}
+
+// The logger was frozen over the run's end, and the run still exited 0.
+::testing::AssertionResult frozeOverTheEnd(const FrozenLoggerRun& f) {
+  if (!f.froze) return ::testing::AssertionFailure() << "the logger was never frozen: " << f.run.report();
+  if (!f.over_the_end) {
+    return ::testing::AssertionFailure() << "the run never reached its last step while the logger was frozen: " << f.run.report();
+  }
+  if (f.run.exit_code != 0) return ::testing::AssertionFailure() << "sil exited " << f.run.exit_code << ": " << f.run.report();
+  return ::testing::AssertionSuccess();
+}
+
+// Samples written, by topic, from a process's STATS "written_by_topic" object.
+std::map<std::string, long long> writtenByTopic(const std::string& process) {
+  std::map<std::string, long long> out;
+  const std::string key = "\"written_by_topic\":{";
+  size_t at = process.find(key);
+  if (at == std::string::npos) return out;
+  at += key.size();
+  const size_t end = process.find('}', at);
+  while (at < end) {
+    const size_t q = process.find('"', at + 1);
+    out[process.substr(at + 1, q - at - 1)] = std::atoll(process.c_str() + q + 2);
+    at = process.find_first_of(",}", q);
+    if (process[at] == ',') ++at;
+  }
+  return out;
+}
+
+// Every sample a service wrote on a topic the log records is in the log or
+// counted in the summary as never having reached the logger: the log's
+// events plus that count are what the services wrote. Returns the count.
+long long expectEverySampleInTheLogOrCounted(const FrozenLoggerRun& f) {
+  std::map<std::string, long long> written;
+  for (const char* name : {"holdfast-plant", "holdfast-disturbance", "holdfast-navigator", "holdfast-controller",
+                           "holdfast-allocator"}) {
+    const auto w = writtenByTopic(processJson(f.run.json, name));
+    EXPECT_FALSE(w.empty()) << name << " says nothing of what it wrote: " << f.run.json;
+    for (const auto& [topic, n] : w) written[topic] += n;
+  }
+  const size_t summary = f.run.json.find("\"never_reached_logger\":{");
+  EXPECT_NE(summary, std::string::npos) << f.run.json;
+  long long missing_total = 0;
+  int in_log = 0;
+  const std::string logger = processJson(f.run.json, "holdfast-logger");
+  for (const auto& [topic, n] : written) {
+    if (logger.find("\"" + topic + "\":{") == std::string::npos) continue;  // not a topic it records
+    ++in_log;
+    const size_t at = f.info.find("\"" + topic + "\":{");  // absent: no event
+    const std::string k = "\"" + topic + "\":";
+    const size_t m = f.run.json.find(k, summary);
+    const long long missing = m != std::string::npos && m < f.run.json.find('}', summary)
+                                  ? std::atoll(f.run.json.c_str() + m + k.size()) : 0;
+    const long long events = at == std::string::npos ? 0 : static_cast<long long>(number(f.info, "events", at));
+    EXPECT_EQ(events + missing, n) << topic << ": " << f.run.report();
+    missing_total += missing;
+  }
+  EXPECT_GE(in_log, 15) << "topics written and recorded by the logger: " << logger;
+  EXPECT_EQ(number(f.run.json, "dropped", f.run.json.find("\"dds\":{")), 0) << f.run.json;
+  EXPECT_GE(number(f.run.json, "lost", f.run.json.find("\"dds\":{")), static_cast<double>(missing_total)) << f.run.json;
+  return missing_total;
+}
+
+// The logger frozen from the run's first step to past its last: the run
+// ends while the logger has almost none of it. The services' writers wait
+// for their readers' acknowledgments as they exit, and the supervisor stops
+// the logger only after them, so the log still gets every step of every
+// topic of the chain (CI once lost the last 17 navigation states of a run
+// on a loaded machine; before the fix, a 2 s freeze like this one kept 538
+// of 1501 states, and the summary said 0 lost).
+TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
+  testing::TempDir runs;
+  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 300);
+  const SilRun& r = f.run;
+  ASSERT_TRUE(frozeOverTheEnd(f));
   const std::string logger = processJson(r.json, "holdfast-logger");
   namespace t = holdfast::transport::topic;
   for (const char* topic : {t::kVehicleState, t::kVehicleHealth, t::kSensorSync, t::kNavigationState, t::kDisturbance,
                             t::kThrustCommand, t::kControllerStatus, t::kActuatorCommand, t::kAllocatorStatus}) {
-    const size_t at = info.output.find(std::string("\"") + topic + "\":{");
-    ASSERT_NE(at, std::string::npos) << topic << " is not in the log: " << info.output;
-    EXPECT_EQ(number(info.output, "events", at), 501) << topic;
+    const size_t at = f.info.find(std::string("\"") + topic + "\":{");
+    ASSERT_NE(at, std::string::npos) << topic << " is not in the log: " << f.info;
+    EXPECT_EQ(number(f.info, "events", at), 501) << topic;
     const size_t st = logger.find(std::string("\"") + topic + "\":{");
     ASSERT_NE(st, std::string::npos) << topic << ": " << logger;
     EXPECT_EQ(number(logger, "lost", st), 0) << topic;
   }
+  EXPECT_EQ(expectEverySampleInTheLogOrCounted(f), 0);
   EXPECT_EQ(number(r.json, "lost", r.json.find("\"dds\":{")), 0) << r.json;
+}
+
+// Frozen past the 2 s the writers wait for it (ParticipantOptions::exit_flush_s):
+// the plant's last samples never reach the logger, and no reader can count
+// what it never received. The summary counts them, topic by topic, from what
+// each service says it wrote: with the log, they add up to every sample
+// written (before, a best-effort topic's lost tail was counted nowhere).
+TEST(Sil, ALoggerFrozenPastTheWritersWaitHasWhatNeverReachedItCounted) {
+  testing::TempDir runs;
+  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 3000);
+  const SilRun& r = f.run;
+  ASSERT_TRUE(frozeOverTheEnd(f));
+  EXPECT_GT(expectEverySampleInTheLogOrCounted(f), 0) << "the plant's last samples reached a logger frozen past its wait: "
+                                                      << r.report();
+  EXPECT_NE(testing::readText(r.dir + "/holdfast-plant.log").find("did not acknowledge"), std::string::npos) << r.report();
 }
 
 bool alive(long long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) == 0; }
