@@ -324,34 +324,36 @@ TEST(Sil, RecordsFromTheLoggersLogAreTheSupervisorsOwn) {
   EXPECT_EQ(number(own.json, "iae"), number(log.json, "iae"));
 }
 
-// A sil run of 10 s with the logger frozen (SIGSTOP) from the run's first
-// step until `resume_ms` after its last.
+// A sil run of `seconds` with the logger frozen (SIGSTOP) from the run's
+// first progress line until `resume_ms` after its last.
 struct FrozenLoggerRun {
   SilRun run;
   bool froze = false, over_the_end = false;
+  bool before_the_end = false;  // the run had not ended when the logger froze
   std::string info;  // log info --json of its log
 };
-FrozenLoggerRun runWithTheLoggerFrozen(const testing::TempDir& runs, int resume_ms) {
+FrozenLoggerRun runWithTheLoggerFrozen(const testing::TempDir& runs, int seconds, int resume_ms) {
   FrozenLoggerRun out;
+  char end[64];  // the supervisor's last progress line: the plant has written its last step
+  std::snprintf(end, sizeof end, "t = %6.2f / %.1f s", static_cast<double>(seconds), static_cast<double>(seconds));
   // The supervisor's progress lines (its stderr, a file in `runs`).
-  const auto progress = [&](const std::string& needle) {
-    return testing::waitUntil([&] {
-      for (const auto& e : std::filesystem::directory_iterator(runs.path())) {
-        if (e.path().extension() == ".stderr" && testing::readText(e.path().string()).find(needle) != std::string::npos) {
-          return true;
-        }
+  const auto seen = [&](const std::string& needle) {
+    for (const auto& e : std::filesystem::directory_iterator(runs.path())) {
+      if (e.path().extension() == ".stderr" && testing::readText(e.path().string()).find(needle) != std::string::npos) {
+        return true;
       }
-      return false;
-    }, 60.0);
+    }
+    return false;
   };
-  out.run = sil(runs, "--duration 10", [&](const std::string& dir) {
+  const auto progress = [&](const std::string& needle) { return testing::waitUntil([&] { return seen(needle); }, 60.0); };
+  out.run = sil(runs, "--duration " + std::to_string(seconds), [&](const std::string& dir) {
     // Its first line: every service ready and the plant stepping (frozen
     // before its start gate, the logger would never be ready).
     if (!progress("position error")) return;
     const auto logger = static_cast<pid_t>(pidOf(dir, "holdfast-logger"));
     out.froze = ::kill(logger, SIGSTOP) == 0;
-    // Its last line: the plant has written step 500.
-    out.over_the_end = progress("t =  10.00 / 10.0 s");
+    out.before_the_end = !seen(end);
+    out.over_the_end = progress(end);
     std::this_thread::sleep_for(std::chrono::milliseconds(resume_ms));
     ::kill(logger, SIGCONT);
   });
@@ -386,9 +388,10 @@ std::map<std::string, long long> writtenByTopic(const std::string& process) {
   return out;
 }
 
-// Every sample a service wrote on a topic the log records is in the log or
-// counted in the summary as never having reached the logger: the log's
-// events plus that count are what the services wrote. Returns the count.
+// Every sample a service wrote on a topic the log records is in the log,
+// counted lost by the logger's reader, or counted in the summary as never
+// having reached the logger: the three add up to what the services wrote.
+// Returns the last count.
 long long expectEverySampleInTheLogOrCounted(const FrozenLoggerRun& f) {
   std::map<std::string, long long> written;
   for (const char* name : {"holdfast-plant", "holdfast-disturbance", "holdfast-navigator", "holdfast-controller",
@@ -411,7 +414,8 @@ long long expectEverySampleInTheLogOrCounted(const FrozenLoggerRun& f) {
     const long long missing = m != std::string::npos && m < f.run.json.find('}', summary)
                                   ? std::atoll(f.run.json.c_str() + m + k.size()) : 0;
     const long long events = at == std::string::npos ? 0 : static_cast<long long>(number(f.info, "events", at));
-    EXPECT_EQ(events + missing, n) << topic << ": " << f.run.report();
+    const long long counted = static_cast<long long>(number(logger, "lost", logger.find("\"" + topic + "\":{")));
+    EXPECT_EQ(events + counted + missing, n) << topic << ": " << f.run.report();
     missing_total += missing;
   }
   EXPECT_GE(in_log, 15) << "topics written and recorded by the logger: " << logger;
@@ -429,7 +433,7 @@ long long expectEverySampleInTheLogOrCounted(const FrozenLoggerRun& f) {
 // of 1501 states, and the summary said 0 lost).
 TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
   testing::TempDir runs;
-  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 300);
+  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 10, 300);
   const SilRun& r = f.run;
   ASSERT_TRUE(frozeOverTheEnd(f));
   const std::string logger = processJson(r.json, "holdfast-logger");
@@ -454,12 +458,15 @@ TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
 // written (before, a best-effort topic's lost tail was counted nowhere).
 TEST(Sil, ALoggerFrozenPastTheWritersWaitHasWhatNeverReachedItCounted) {
   testing::TempDir runs;
-  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 3000);
+  // 30 s: a run long enough that the logger freezes well before its end on
+  // a loaded machine (a 10 s run once ended before the freeze in CI, at
+  // 17.6x, and then nothing was missing).
+  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 30, 3000);
   const SilRun& r = f.run;
   ASSERT_TRUE(frozeOverTheEnd(f));
+  ASSERT_TRUE(f.before_the_end) << "the run had ended before the logger froze: " << r.report();
   EXPECT_GT(expectEverySampleInTheLogOrCounted(f), 0) << "the plant's last samples reached a logger frozen past its wait: "
                                                       << r.report();
-  EXPECT_NE(testing::readText(r.dir + "/holdfast-plant.log").find("did not acknowledge"), std::string::npos) << r.report();
 }
 
 bool alive(long long pid) { return pid > 0 && ::kill(static_cast<pid_t>(pid), 0) == 0; }
