@@ -331,6 +331,7 @@ struct FrozenLoggerRun {
   bool froze = false, over_the_end = false;
   bool before_the_end = false;  // the run had not ended when the logger froze
   std::string info;  // log info --json of its log
+  int info_exit = -1;  // and its exit code
 };
 FrozenLoggerRun runWithTheLoggerFrozen(const testing::TempDir& runs, int seconds, int resume_ms) {
   FrozenLoggerRun out;
@@ -357,17 +358,21 @@ FrozenLoggerRun runWithTheLoggerFrozen(const testing::TempDir& runs, int seconds
     std::this_thread::sleep_for(std::chrono::milliseconds(resume_ms));
     ::kill(logger, SIGCONT);
   });
-  out.info = runCommand(cli() + " log info --json " + out.run.dir + "/holdfast.lcm", false).output;
+  const auto info = runCommand(cli() + " log info --json " + out.run.dir + "/holdfast.lcm", false);
+  out.info = info.output;
+  out.info_exit = info.exit_code;
   return out;
 }
 
-// The logger was frozen over the run's end, and the run still exited 0.
+// The logger was frozen over the run's end, the run still exited 0, and
+// its log reads.
 ::testing::AssertionResult frozeOverTheEnd(const FrozenLoggerRun& f) {
   if (!f.froze) return ::testing::AssertionFailure() << "the logger was never frozen: " << f.run.report();
   if (!f.over_the_end) {
     return ::testing::AssertionFailure() << "the run never reached its last step while the logger was frozen: " << f.run.report();
   }
   if (f.run.exit_code != 0) return ::testing::AssertionFailure() << "sil exited " << f.run.exit_code << ": " << f.run.report();
+  if (f.info_exit != 0) return ::testing::AssertionFailure() << "log info exited " << f.info_exit << ": " << f.info;
   return ::testing::AssertionSuccess();
 }
 
@@ -391,7 +396,7 @@ std::map<std::string, long long> writtenByTopic(const std::string& process) {
 // Every sample a service wrote on a topic the log records is in the log,
 // counted lost by the logger's reader, or counted in the summary as never
 // having reached the logger: the three add up to what the services wrote.
-// Returns the last count.
+// Returns the summary's count, over all topics.
 long long expectEverySampleInTheLogOrCounted(const FrozenLoggerRun& f) {
   std::map<std::string, long long> written;
   for (const char* name : {"holdfast-plant", "holdfast-disturbance", "holdfast-navigator", "holdfast-controller",
