@@ -364,7 +364,7 @@ int runSil(const SilFlags& f) {
   sup.signal("holdfast-plant", SIGUSR1);
   const auto t_start = std::chrono::steady_clock::now();
   auto last_progress = t_start, last_step_change = t_start;
-  long long last_step = -1, progress_bucket = -1;
+  long long last_step = -1, progress_bucket = -1, last_progress_step = -1;
   int exit_rc = 0;
   std::vector<std::string> restarted;
   for (;;) {
@@ -377,12 +377,14 @@ int runSil(const SilFlags& f) {
       last_step_change = now;
     }
     // A progress line in place on a terminal; one line per 10 simulated
-    // seconds otherwise (CI logs).
+    // seconds otherwise (CI logs), and one at the last step.
     const bool tty = isatty(STDERR_FILENO) != 0;
     const bool tick = tty ? now - last_progress > std::chrono::milliseconds(250)
-                          : k >= 0 && k / static_cast<long long>(std::llround(10.0 / dt)) != progress_bucket;
+                          : k >= 0 && (k / static_cast<long long>(std::llround(10.0 / dt)) != progress_bucket ||
+                                       (k == total && last_progress_step != total));
     if (tick) {
       last_progress = now;
+      last_progress_step = k;
       progress_bucket = k / static_cast<long long>(std::llround(10.0 / dt));
       const model::State x = recorder->newestState();
       const model::Vec6 e = model::poseError(x.head<6>(), setup.scenario.setpoint_eta);

@@ -324,16 +324,29 @@ TEST(Sil, RecordsFromTheLoggersLogAreTheSupervisorsOwn) {
   EXPECT_EQ(number(own.json, "iae"), number(log.json, "iae"));
 }
 
-// A sil run of `seconds` with the logger frozen (SIGSTOP) from the run's
-// first progress line until `resume_ms` after its last.
+// A sil run of `seconds` with the logger frozen (SIGSTOP) until `resume_ms`
+// after the run's last progress line, from the moment every service is
+// ready (the supervisor then starts the plant: the run has not begun) or
+// from the run's first progress line (the plant stepping).
+// - Not earlier: frozen before its READY, the logger is never ready and the
+//   run never starts; frozen before the plant's, the plant never matches
+//   the logger's reader (it waits 30 s for it, then exits 1).
+// - A frozen logger's shared-memory port holds 8,192 messages (sil.xml).
+//   When a writer finds it full, Fast DDS checks the port's health, finds
+//   its listener unresponsive and drops the port ("SHM Port ... the port is
+//   marked as not ok"): what goes to it then is lost. A 10 s run frozen from
+//   its start (about 15 samples a step, and the heartbeats) lost 22 that way.
+enum class FreezeFrom { kEveryServiceReady, kFirstProgressLine };
 struct FrozenLoggerRun {
   SilRun run;
   bool froze = false, over_the_end = false;
   bool before_the_end = false;  // the run had not ended when the logger froze
+  long long resumed_us = 0;  // the wall clock (the log's arrival stamps' clock) as the logger was resumed
+  long long last_state_us = 0;  // the arrival stamp of the last step's state in the log (0: not there)
   std::string info;  // log info --json of its log
   int info_exit = -1;  // and its exit code
 };
-FrozenLoggerRun runWithTheLoggerFrozen(const testing::TempDir& runs, int seconds, int resume_ms) {
+FrozenLoggerRun runWithTheLoggerFrozen(const testing::TempDir& runs, int seconds, int resume_ms, FreezeFrom from) {
   FrozenLoggerRun out;
   char end[64];  // the supervisor's last progress line: the plant has written its last step
   std::snprintf(end, sizeof end, "t = %6.2f / %.1f s", static_cast<double>(seconds), static_cast<double>(seconds));
@@ -348,19 +361,38 @@ FrozenLoggerRun runWithTheLoggerFrozen(const testing::TempDir& runs, int seconds
   };
   const auto progress = [&](const std::string& needle) { return testing::waitUntil([&] { return seen(needle); }, 60.0); };
   out.run = sil(runs, "--duration " + std::to_string(seconds), [&](const std::string& dir) {
-    // Its first line: every service ready and the plant stepping (frozen
-    // before its start gate, the logger would never be ready).
-    if (!progress("position error")) return;
+    if (from == FreezeFrom::kEveryServiceReady) {
+      for (const char* name : {"holdfast-plant", "holdfast-disturbance", "holdfast-navigator", "holdfast-controller",
+                               "holdfast-allocator", "holdfast-logger"}) {
+        if (!testing::waitForLog(dir, name, std::string(name) + ": ready", 60.0)) return;
+      }
+    } else if (!progress("position error")) {
+      return;
+    }
     const auto logger = static_cast<pid_t>(pidOf(dir, "holdfast-logger"));
     out.froze = ::kill(logger, SIGSTOP) == 0;
     out.before_the_end = !seen(end);
     out.over_the_end = progress(end);
     std::this_thread::sleep_for(std::chrono::milliseconds(resume_ms));
+    out.resumed_us = std::chrono::duration_cast<std::chrono::microseconds>(
+                         std::chrono::system_clock::now().time_since_epoch()).count();
     ::kill(logger, SIGCONT);
   });
-  const auto info = runCommand(cli() + " log info --json " + out.run.dir + "/holdfast.lcm", false);
+  const std::string log = out.run.dir + "/holdfast.lcm";
+  const auto info = runCommand(cli() + " log info --json " + log, false);
   out.info = info.output;
   out.info_exit = info.exit_code;
+  // When the logger took the plant's state of the last step: its arrival
+  // stamp in the log (the first field of its line).
+  const std::string events = runs.path().string() + "/frozen.jsonl";
+  if (runCommand(cli() + " log export --jsonl " + events + " " + log, false).exit_code == 0) {
+    std::ifstream in(events);
+    const std::string state = std::string("\"channel\":\"") + holdfast::transport::topic::kVehicleState +
+                              "\",\"message\":{\"step\":\"" + std::to_string(seconds * 50) + "\"";  // 50 Hz
+    for (std::string line; std::getline(in, line);) {
+      if (line.find(state) != std::string::npos) out.last_state_us = std::atoll(line.c_str() + line.find(':') + 1);
+    }
+  }
   return out;
 }
 
@@ -429,8 +461,9 @@ long long expectEverySampleInTheLogOrCounted(const FrozenLoggerRun& f) {
   return missing_total;
 }
 
-// The logger frozen from the run's first step to past its last: the run
-// ends while the logger has almost none of it. The services' writers wait
+// The logger frozen from before the run's first step (every service ready)
+// to past its last: the run ends while the logger has none of it (a 5 s
+// run: its samples fit the frozen logger's port). The services' writers wait
 // for their readers' acknowledgments as they exit, and the supervisor stops
 // the logger only after them, so the log still gets every step of every
 // topic of the chain (CI once lost the last 17 navigation states of a run
@@ -438,7 +471,7 @@ long long expectEverySampleInTheLogOrCounted(const FrozenLoggerRun& f) {
 // of 1501 states, and the summary said 0 lost).
 TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
   testing::TempDir runs;
-  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 10, 300);
+  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 5, 300, FreezeFrom::kEveryServiceReady);
   const SilRun& r = f.run;
   ASSERT_TRUE(frozeOverTheEnd(f));
   const std::string logger = processJson(r.json, "holdfast-logger");
@@ -447,13 +480,20 @@ TEST(Sil, ALoggerFrozenAsTheRunEndsStillLogsEveryStep) {
                             t::kThrustCommand, t::kControllerStatus, t::kActuatorCommand, t::kAllocatorStatus}) {
     const size_t at = f.info.find(std::string("\"") + topic + "\":{");
     ASSERT_NE(at, std::string::npos) << topic << " is not in the log: " << f.info;
-    EXPECT_EQ(number(f.info, "events", at), 501) << topic;
+    EXPECT_EQ(number(f.info, "events", at), 251) << topic;
     const size_t st = logger.find(std::string("\"") + topic + "\":{");
     ASSERT_NE(st, std::string::npos) << topic << ": " << logger;
     EXPECT_EQ(number(logger, "lost", st), 0) << topic;
   }
   EXPECT_EQ(expectEverySampleInTheLogOrCounted(f), 0);
   EXPECT_EQ(number(r.json, "lost", r.json.find("\"dds\":{")), 0) << r.json;
+  // The logger took the last step's state after it was resumed: else it had
+  // it before it froze, and the run's end tested nothing (until 2026-12-25
+  // the test froze it at the first progress line, and a fast run could end
+  // before that).
+  EXPECT_GT(f.last_state_us, f.resumed_us) << (f.last_state_us == 0 ? "the last step's state is not in the log"
+                                                                     : "the logger had the last step's state before it "
+                                                                       "was resumed: the freeze did not cover the run's end");
 }
 
 // Frozen past the 2 s the writers wait for it (ParticipantOptions::exit_flush_s):
@@ -466,7 +506,7 @@ TEST(Sil, ALoggerFrozenPastTheWritersWaitHasWhatNeverReachedItCounted) {
   // 30 s: a run long enough that the logger freezes well before its end on
   // a loaded machine (a 10 s run once ended before the freeze in CI, at
   // 17.6x, and then nothing was missing).
-  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 30, 3000);
+  const FrozenLoggerRun f = runWithTheLoggerFrozen(runs, 30, 3000, FreezeFrom::kFirstProgressLine);
   const SilRun& r = f.run;
   ASSERT_TRUE(frozeOverTheEnd(f));
   ASSERT_TRUE(f.before_the_end) << "the run had ended before the logger froze: " << r.report();
