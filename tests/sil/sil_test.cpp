@@ -576,6 +576,37 @@ std::set<std::string> minus(const std::set<std::string>& a, const std::set<std::
   return out;
 }
 
+// Of `files`, those of the run in `dir`: the port files of its DDS domain,
+// and the files one of its processes has open or mapped. Not simply every
+// file that appeared while it ran: another Holdfast run on the machine (a
+// developer's tests beside CI) makes and removes its own meanwhile, and
+// those would look like the live run's files removed.
+std::set<std::string> filesOfRun(const std::string& dir, const std::set<std::string>& files) {
+  std::vector<long long> pids = servicePids(dir);
+  pids.push_back(pidOf(dir, "holdfast-sil"));
+  std::string used;  // every path its processes have open or mapped
+  for (const long long pid : pids) {
+    const std::string proc = "/proc/" + std::to_string(pid);
+    used += testing::readText(proc + "/maps");
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(proc + "/fd", ec)) {
+      used += std::filesystem::read_symlink(e.path(), ec).string() + "\n";
+    }
+  }
+  // Its domain: the plant's --domain (its command line's words end in NULs).
+  const std::string cmdline = testing::readText("/proc/" + std::to_string(pidOf(dir, "holdfast-plant")) + "/cmdline");
+  const std::string flag = std::string("--domain") + '\0';
+  const size_t at = cmdline.find(flag);
+  const int domain = at == std::string::npos ? -2 : std::atoi(cmdline.c_str() + at + flag.size());
+  std::set<std::string> out;
+  for (const auto& f : files) {
+    if (holdfast::transport::domainOfShmPort(f) == domain || used.find("/dev/shm/" + f + "\n") != std::string::npos) {
+      out.insert(f);
+    }
+  }
+  return out;
+}
+
 // No residue (issue #10): a run killed with SIGKILL leaves its segments; the
 // next run reclaims them, and never touches the files of a run still alive.
 TEST(Residue, AKilledRunsSharedMemoryIsReclaimedAndALiveRunsIsKept) {
@@ -583,10 +614,12 @@ TEST(Residue, AKilledRunsSharedMemoryIsReclaimedAndALiveRunsIsKept) {
   const std::set<std::string> before = shmFiles();
   SilRun live;
   std::set<std::string> live_files;
+  size_t appeared = 0;  // files that appeared while the live run ran, its own and any other run's
   std::thread a([&] {
-    live = sil(runs_a, "--realtime --duration 14", [&](const std::string&) {
+    live = sil(runs_a, "--realtime --duration 14", [&](const std::string& dir) {
       std::this_thread::sleep_for(std::chrono::seconds(2));
-      live_files = minus(shmFiles(), before);
+      appeared = minus(shmFiles(), before).size();
+      live_files = filesOfRun(dir, minus(shmFiles(), before));
     });
   });
   std::this_thread::sleep_for(std::chrono::seconds(4));
@@ -606,10 +639,16 @@ TEST(Residue, AKilledRunsSharedMemoryIsReclaimedAndALiveRunsIsKept) {
   }
   ASSERT_FALSE(dir_b.empty()) << "the second run did not start";
   std::this_thread::sleep_for(std::chrono::seconds(2));
-  const std::set<std::string> killed_files = minus(shmFiles(), with_live);
-  for (const auto& pid : servicePids(dir_b)) ::kill(static_cast<pid_t>(pid), SIGKILL);
-  ::kill(static_cast<pid_t>(pidOf(dir_b, "holdfast-sil")), SIGKILL);
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const std::set<std::string> killed_files = filesOfRun(dir_b, minus(shmFiles(), with_live));
+  std::vector<long long> killed = servicePids(dir_b);
+  killed.push_back(pidOf(dir_b, "holdfast-sil"));
+  for (const auto& pid : killed) ::kill(static_cast<pid_t>(pid), SIGKILL);
+  // Looked at as soon as they are gone (not after a fixed wait): another
+  // Holdfast run starting meanwhile reclaims the files, as it should, and
+  // then the check below finds nothing left (seen with 4 s runs back to back
+  // beside the test: the one thing a concurrent run still breaks here).
+  EXPECT_TRUE(testing::waitUntil([&] { return std::none_of(killed.begin(), killed.end(), alive); }, 10.0))
+      << "the killed run's processes are still there";
   ASSERT_FALSE(killed_files.empty());
   const std::set<std::string> stale = shmFiles();
   long long left = 0;
@@ -626,8 +665,8 @@ TEST(Residue, AKilledRunsSharedMemoryIsReclaimedAndALiveRunsIsKept) {
   a.join();
   ASSERT_EQ(live.exit_code, 0) << live.report();
   EXPECT_NE(live.json.find("\"complete\":true"), std::string::npos);
-  std::printf("killed run: %zu files, %lld of them stale after SIGKILL, all reclaimed; live run: %zu files kept\n",
-              killed_files.size(), left, live_files.size());
+  std::printf("killed run: %zu files, %lld of them stale after SIGKILL, all reclaimed; live run: %zu files kept (of %zu "
+              "that appeared while it ran)\n", killed_files.size(), left, live_files.size(), appeared);
 }
 
 // What /proc says of every thread of `pid`: its CPU list and its
