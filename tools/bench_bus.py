@@ -6,12 +6,15 @@ processes on a free DDS domain, the SIL's traffic without its compute.
     mode "lockstep": the plant waits for each step's answers; the result has
     step_us and realtime_factor. mode "realtime": the plant at 50 Hz; the
     result has the state -> actuator latency. Either way, every hop's latency
-    (p50/p99 in us) from the role it goes into.
+    (p50/p99 in us) from the role it goes into, and cpu_s: each role's CPU
+    time (s) over its whole life (start-up and discovery included; the
+    others' read as the plant finishes, before they are stopped).
 
 usage (by hand): bench_bus.py BIN_DIR PROFILE_XML lockstep|realtime STEPS [RT_PRIORITY]
 """
 import json
 import os
+import resource
 import shutil
 import signal
 import subprocess
@@ -59,6 +62,22 @@ def _start(bin_dir, role, domain, profiles, mode, steps, rt_priority, cpus):
     return subprocess.Popen(cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
+def _cpu_s(pid):
+    """The CPU time (user + system, s) a running process has used so far, from
+    /proc/PID/stat; None when it cannot be read."""
+    try:
+        with open("/proc/%d/stat" % pid) as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, IndexError, ValueError):
+        return None
+
+
+def _children_cpu_s():
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def _ready(p, role):
     line = p.stdout.readline()
     if not line.startswith("READY"):
@@ -77,8 +96,12 @@ def bare_bus(bin_dir, profiles, mode, steps, rt_priority=0, cpus=None):
         plant = procs["plant"]
         plant.stdin.write("go\n")
         plant.stdin.flush()
+        # The plant's CPU time: what the children reaped while it is waited
+        # for used (only the plant is reaped here).
+        before = _children_cpu_s()
         try:
             out, err = plant.communicate(timeout=max(120, steps * 0.05))
+            cpu = {"plant": _children_cpu_s() - before}
         except subprocess.TimeoutExpired:
             # The plant gives up by itself after 60 s without an answer
             # ("stalled at step ..."), so this is a process that does not
@@ -96,6 +119,7 @@ def bare_bus(bin_dir, profiles, mode, steps, rt_priority=0, cpus=None):
         result = json.loads(out.strip().splitlines()[-1])
         for role in ROLES:
             p = procs[role]
+            cpu[role] = _cpu_s(p.pid)
             p.send_signal(signal.SIGINT)
             o, e = p.communicate(timeout=30)
             lines = [l for l in o.splitlines() if l.startswith("{")]
@@ -104,6 +128,7 @@ def bare_bus(bin_dir, profiles, mode, steps, rt_priority=0, cpus=None):
             for k, v in json.loads(lines[-1]).items():
                 if k != "role":
                     result[k] = v
+        result["cpu_s"] = cpu
         return result
     finally:
         for p in procs.values():

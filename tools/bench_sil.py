@@ -10,6 +10,9 @@ Runs, with the built binaries:
     the services, and once with Fast DDS data-sharing on) and real time (50 Hz,
     3000 steps, normal scheduling and SCHED_FIFO 20, unpinned and pinned);
   * `holdfast sim` three times: the in-process compute per step;
+  * in each lockstep round, a short bare bus run (500 steps, pinned as the
+    round's last) and a short sil (10 s): each process's CPU per step, the
+    difference of its CPU time between the long and the short run;
   * lockstep `holdfast sil --no-plot --json` three times (nominal LBMPC, 60 s),
     and three times with --pin off (the services unpinned, as before);
   * `holdfast sil --realtime --duration 60` with normal scheduling and with
@@ -134,6 +137,42 @@ def stages(figures, prefix, d):
     figures["%s: step period (state stamp to state stamp), mean [us]" % prefix] = period
 
 
+# CPU per step by process, in lockstep: the difference of each process's CPU
+# time between a long run and a short one (start-up, discovery and exit
+# cancel), over the steps between them. Both buses are CPU-bound on a
+# 2-CPU machine (docs/sil.md), so what each process spends a step, beside
+# the bare bus's same process, is where Holdfast's distance from the floor
+# goes. The supervisor (with its recorder) is not in Holdfast's figures;
+# the bare bus's recorder role is.
+SHORT_STEPS = 500
+HOLDFAST_ORDER = ["plant", "navigator", "controller", "allocator", "disturbance", "logger"]
+
+
+def cpu_line(per_step, step_us):
+    total = sum(per_step.values())
+    cpus = len(os.sched_getaffinity(0))
+    return "%s; total %.0f at %.0f us a step: %.0f %% of %d CPUs" % (
+        ", ".join("%s %.0f" % kv for kv in per_step.items()), total, step_us, 100.0 * total / (cpus * step_us), cpus)
+
+
+def cpu_per_step(figures, r, bin_dir, runs, profiles, pins, long_bare, long_sil):
+    short_bare = bench_bus.bare_bus(bin_dir, profiles, "lockstep", SHORT_STEPS, cpus=pins or None)
+    bare = {}
+    for role in ["plant", "navigator", "controller", "allocator", "disturbance", "logger", "recorder"]:
+        a, b = long_bare.get("cpu_s", {}).get(role), short_bare.get("cpu_s", {}).get(role)
+        if a is not None and b is not None:
+            bare[role] = (a - b) / (STEPS - SHORT_STEPS) * 1e6
+    figures["bare bus: lockstep round %d: CPU per step by process [us] (a %d-step run less a %d-step one)" % (
+        r, STEPS, SHORT_STEPS)] = cpu_line(bare, long_bare["step_us"])
+    short_sil, _ = sil(bin_dir, runs, ["--duration", str(SHORT_STEPS * 0.02)])
+    cpu = lambda d: {p["name"][len("holdfast-"):]: p.get("cpu_s") for p in d.get("processes", [])}
+    a, b = cpu(long_sil), cpu(short_sil)
+    mine = {n: (a[n] - b[n]) / (STEPS - SHORT_STEPS) * 1e6 for n in HOLDFAST_ORDER
+            if a.get(n) is not None and b.get(n) is not None}
+    figures["lockstep round %d: CPU per step by process, Holdfast [us] (a %.0f s run less a %.0f s one; not the "
+            "supervisor)" % (r, STEPS * 0.02, SHORT_STEPS * 0.02)] = cpu_line(mine, 20000.0 / long_sil["realtime_factor"])
+
+
 def main():
     root, bin_dir = sys.argv[1], sys.argv[2]
     rt_rounds = rounds_from_environment()  # before any run: a bad value costs nothing
@@ -157,6 +196,7 @@ def main():
                 pinned.append(round_bare[-1])
             d, wall = sil(bin_dir, runs, [])
             lockstep_runs.append(d)
+            cpu_per_step(figures, i + 1, bin_dir, runs, profiles, pins, round_bare[-1], d)
             sim_s = d["sim_s"]
             rtf.append(d["realtime_factor"])
             figures["lockstep run %d: realtime_factor (stepping)" % (i + 1)] = d["realtime_factor"]
