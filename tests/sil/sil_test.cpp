@@ -618,8 +618,9 @@ TEST(Residue, AKilledRunsSharedMemoryIsReclaimedAndALiveRunsIsKept) {
   std::thread a([&] {
     live = sil(runs_a, "--realtime --duration 14", [&](const std::string& dir) {
       std::this_thread::sleep_for(std::chrono::seconds(2));
-      appeared = minus(shmFiles(), before).size();
-      live_files = filesOfRun(dir, minus(shmFiles(), before));
+      const std::set<std::string> appeared_files = minus(shmFiles(), before);
+      appeared = appeared_files.size();
+      live_files = filesOfRun(dir, appeared_files);
     });
   });
   std::this_thread::sleep_for(std::chrono::seconds(4));
