@@ -139,11 +139,12 @@ def stages(figures, prefix, d):
 
 # CPU per step by process, in lockstep: the difference of each process's CPU
 # time between a long run and a short one (start-up, discovery and exit
-# cancel), over the steps between them. Both buses are CPU-bound on a
-# 2-CPU machine (docs/sil.md), so what each process spends a step, beside
-# the bare bus's same process, is where Holdfast's distance from the floor
-# goes. The supervisor (with its recorder) is not in Holdfast's figures;
-# the bare bus's recorder role is.
+# cancel), over the steps between them. Beside the bare bus's same process,
+# it shows where Holdfast's distance from the floor goes, and the total
+# against the CPUs says how far a bus is CPU-bound (the bare bus: 90-101 %
+# of 2 CPUs in the first run; Holdfast 75-79 %: docs/sil.md). The
+# supervisor (with its recorder) is not in Holdfast's figures; the bare
+# bus's recorder role is.
 SHORT_STEPS = 500
 HOLDFAST_ORDER = ["plant", "navigator", "controller", "allocator", "disturbance", "logger"]
 
@@ -155,20 +156,21 @@ def cpu_line(per_step, step_us):
         ", ".join("%s %.0f" % kv for kv in per_step.items()), total, step_us, 100.0 * total / (cpus * step_us), cpus)
 
 
+def per_step_us(long_cpu, short_cpu, names):
+    """{name: us of CPU a step} between the short run's end and the long one's,
+    for the names both runs report."""
+    return {n: (long_cpu[n] - short_cpu[n]) / (STEPS - SHORT_STEPS) * 1e6 for n in names
+            if long_cpu.get(n) is not None and short_cpu.get(n) is not None}
+
+
 def cpu_per_step(figures, r, bin_dir, runs, profiles, pins, long_bare, long_sil):
     short_bare = bench_bus.bare_bus(bin_dir, profiles, "lockstep", SHORT_STEPS, cpus=pins or None)
-    bare = {}
-    for role in ["plant", "navigator", "controller", "allocator", "disturbance", "logger", "recorder"]:
-        a, b = long_bare.get("cpu_s", {}).get(role), short_bare.get("cpu_s", {}).get(role)
-        if a is not None and b is not None:
-            bare[role] = (a - b) / (STEPS - SHORT_STEPS) * 1e6
+    bare = per_step_us(long_bare.get("cpu_s", {}), short_bare.get("cpu_s", {}), HOLDFAST_ORDER + ["recorder"])
     figures["bare bus: lockstep round %d: CPU per step by process [us] (a %d-step run less a %d-step one)" % (
         r, STEPS, SHORT_STEPS)] = cpu_line(bare, long_bare["step_us"])
     short_sil, _ = sil(bin_dir, runs, ["--duration", str(SHORT_STEPS * 0.02)])
     cpu = lambda d: {p["name"][len("holdfast-"):]: p.get("cpu_s") for p in d.get("processes", [])}
-    a, b = cpu(long_sil), cpu(short_sil)
-    mine = {n: (a[n] - b[n]) / (STEPS - SHORT_STEPS) * 1e6 for n in HOLDFAST_ORDER
-            if a.get(n) is not None and b.get(n) is not None}
+    mine = per_step_us(cpu(long_sil), cpu(short_sil), HOLDFAST_ORDER)
     figures["lockstep round %d: CPU per step by process, Holdfast [us] (a %.0f s run less a %.0f s one; not the "
             "supervisor)" % (r, STEPS * 0.02, SHORT_STEPS * 0.02)] = cpu_line(mine, 20000.0 / long_sil["realtime_factor"])
 
