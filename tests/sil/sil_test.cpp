@@ -16,6 +16,8 @@
 #include <set>
 #include <sstream>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "common/transport/transport.h"
 #include "tests/support/files.h"
@@ -296,15 +298,39 @@ TEST(Sil, EveryServiceOnTheChainReportsItsStagesOfEveryStep) {
     EXPECT_NEAR(number(p, "n", at), 200, 1) << service << " " << stage;  // 4 s at 50 Hz, and the final state
     return number(p, "p50_us", at);  // one outlier (the final state's, say) moves a mean of 200
   };
-  const double chain[] = {p50("holdfast-plant", "trigger_written"), p50("holdfast-navigator", "sync_in"),
-                          p50("holdfast-navigator", "written"), p50("holdfast-controller", "nav_in"),
-                          p50("holdfast-controller", "solved"), p50("holdfast-allocator", "command_in"),
-                          p50("holdfast-allocator", "written"), p50("holdfast-plant", "actuator_in"),
-                          p50("holdfast-plant", "stepped")};
-  for (size_t i = 1; i < sizeof(chain) / sizeof(chain[0]); ++i) {
-    EXPECT_GE(chain[i], chain[i - 1]) << "stage " << i << " of the chain before the one ahead of it";
+  // Each stage after the one before it. Across a hop, a reader's arrival
+  // follows the writer's last stage before its write, not the "written" after
+  // it: the write returns once it has reached every reader, so the first
+  // reader can be woken before it returns (ci on ff5c647: the controller's
+  // nav_in 10 us before the navigator's written). A median is a 5 us bin's,
+  // and two stages' counts can differ by the final state's, so one bin of
+  // slack.
+  struct Stage {
+    const char* service;
+    const char* name;
+  };
+  const std::vector<std::pair<Stage, Stage>> order = {
+      {{"holdfast-navigator", "sync_in"}, {"holdfast-navigator", "woken"}},
+      {{"holdfast-navigator", "woken"}, {"holdfast-navigator", "written"}},
+      {{"holdfast-navigator", "woken"}, {"holdfast-controller", "nav_in"}},
+      {{"holdfast-controller", "nav_in"}, {"holdfast-controller", "woken"}},
+      {{"holdfast-controller", "woken"}, {"holdfast-controller", "solve_start"}},
+      {{"holdfast-controller", "solve_start"}, {"holdfast-controller", "solved"}},
+      {{"holdfast-controller", "solved"}, {"holdfast-controller", "written"}},
+      {{"holdfast-controller", "solved"}, {"holdfast-allocator", "command_in"}},
+      {{"holdfast-allocator", "command_in"}, {"holdfast-allocator", "woken"}},
+      {{"holdfast-allocator", "woken"}, {"holdfast-allocator", "written"}},
+      {{"holdfast-allocator", "woken"}, {"holdfast-plant", "actuator_in"}},
+      {{"holdfast-plant", "actuator_in"}, {"holdfast-plant", "stepped"}},
+  };
+  for (const auto& [a, b] : order) {
+    EXPECT_GE(p50(b.service, b.name) + 5.0, p50(a.service, a.name))
+        << b.service << " " << b.name << " before " << a.service << " " << a.name;
   }
-  EXPECT_GT(chain[0], 0.0);
+  // The first stages come after the state's stamp, and the chain takes time.
+  EXPECT_GT(p50("holdfast-plant", "trigger_written"), 0.0);
+  EXPECT_GT(p50("holdfast-navigator", "sync_in"), 0.0);
+  EXPECT_GT(p50("holdfast-plant", "stepped"), p50("holdfast-controller", "solved"));
 }
 
 // The fallback for a supervisor that fell behind on a loaded machine (CI saw
