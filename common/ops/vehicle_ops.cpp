@@ -184,6 +184,14 @@ void VehicleOps::restore(VehicleMode mode, FailsafeAction action, const model::V
   reference_.reset(eta_now);
 }
 
+bool VehicleOps::lateAllocatorStatus(VehicleMode heard, const OpsInput& in) {
+  if (heard != VehicleMode::kEstop || machine_.mode() == VehicleMode::kEstop) return false;
+  Command c;
+  c.kind = CommandKind::kEstop;
+  c.source = "the allocator's latch";
+  return command(c, in).applied;
+}
+
 std::vector<Event> VehicleOps::takeEvents() {
   std::vector<Event> out = machine_.takeEvents();
   for (auto& e : events_) out.push_back(std::move(e));

@@ -79,6 +79,14 @@ class VehicleOps {
   void restore(VehicleMode mode, FailsafeAction action, const model::Vec6& eta_now);
   // ...and the setpoint that was in use (already checked against the box).
   void restoreSetpoint(const model::Vec6& eta_d) { setpoint_ = eta_d; }
+  // The allocator's first status came only after the start-up wait, this
+  // controller already running in its configured mode. `heard` is that
+  // status's mode (kEstop when the allocator's own latch is set). An E-stop
+  // there is taken up, as an E-stop from "the allocator's latch" (its
+  // event), so that the two latches agree and one reset clears both; any
+  // other mode it reports is by now this controller's own echo and changes
+  // nothing. True when it E-stopped.
+  bool lateAllocatorStatus(VehicleMode heard, const OpsInput& in);
 
   std::vector<Event> takeEvents();
   const model::Vec6& activeSetpoint() const { return setpoint_; }

@@ -130,6 +130,7 @@ int runController(const ControllerNodeOptions& o) {
   ops::CommandResult last_result;
   long long refusals = 0;
   bool restored = false;
+  bool awaiting_first_status = false;  // no allocator status came in the start-up wait (below)
   std::string mode_label = "DISARMED";
   Clock::time_point setpoint_arrival = Clock::now();
   bool holding = false;
@@ -259,6 +260,10 @@ int runController(const ControllerNodeOptions& o) {
       if (realtime && heard_mode.latest() == nullptr) {
         spdlog::warn("{}: no allocator status within 3 s: starting in the configured mode", name);
       }
+      // Real time, or a lockstep restart: its first status, when it comes,
+      // may still say E-stop (below). Not at a lockstep first start: there
+      // the controller's own operator schedule decides, step for step.
+      awaiting_first_status = heard_mode.latest() == nullptr && (realtime || o.restarted);
       // A restarted controller resumes the mode the allocator last heard
       // (an E-stop stays latched across a restart), not the configured one.
       if (const auto* m = heard_mode.latest(); m != nullptr && m->mode != ops::VehicleMode::kDisarmed) {
@@ -275,6 +280,16 @@ int runController(const ControllerNodeOptions& o) {
           spdlog::warn("{}: resuming the setpoint in use ({:.2f}, {:.2f}, {:.2f} m) from the allocator's status", name, sp(0),
                        sp(1), sp(2));
         }
+      }
+    }
+    if (awaiting_first_status && heard_mode.latest() != nullptr) {
+      // The allocator's status came after the wait (its history late under
+      // load), so this controller started in its configured mode; an E-stop
+      // latched there is taken up now (the allocator's latch kept thrust at
+      // zero all the while): VehicleOps::lateAllocatorStatus.
+      awaiting_first_status = false;
+      if (vops.lateAllocatorStatus(heard_mode.latest()->mode, oi)) {
+        spdlog::warn("{}: the allocator's first status, after the start-up wait, has the E-stop latched: ESTOP", name);
       }
     }
     std::vector<ops::Event> events;

@@ -116,6 +116,37 @@ TEST(VehicleOps, AutoArmDoesNotArmAfterADisarmEither) {
   for (long long k = 1; k < 200; ++k) ASSERT_EQ(ops.step(good(timeOf(k), sp)).mode, VehicleMode::kDisarmed) << k;
 }
 
+// A restarted controller that heard no allocator status in its start-up
+// wait runs in its configured mode (here: auto-armed). The allocator's first
+// status, late, still carries its own E-stop latch: taken up, with its
+// event, and the vehicle then behaves as after any E-stop (an arm refused,
+// a reset to DISARMED). A late status of any other mode changes nothing.
+TEST(VehicleOps, ALateAllocatorStatusWithItsEstopLatchedEstopsAndNothingElseDoes) {
+  const Vec6 sp = vec(1, 0, 2);
+  VehicleOps ops(spec(), sp, kDt);
+  long long k = 0;
+  ASSERT_EQ(ops.step(good(timeOf(k++), sp)).mode, VehicleMode::kArmed);
+  for (VehicleMode m : {VehicleMode::kArmed, VehicleMode::kDisarmed, VehicleMode::kFailsafe}) {
+    EXPECT_FALSE(ops.lateAllocatorStatus(m, good(timeOf(k), sp))) << modeName(m);
+    EXPECT_EQ(ops.step(good(timeOf(k++), sp)).mode, VehicleMode::kArmed) << modeName(m);
+  }
+  ops.takeEvents();
+  EXPECT_TRUE(ops.lateAllocatorStatus(VehicleMode::kEstop, good(timeOf(k), sp)));
+  const OpsOutput o = ops.step(good(timeOf(k++), sp));
+  EXPECT_EQ(o.mode, VehicleMode::kEstop);
+  EXPECT_FALSE(o.thrust_allowed);
+  const std::vector<Event> ev = ops.takeEvents();
+  EXPECT_EQ(countEvents(ev, "failsafe", "estop: neutral output, latched until reset (from the allocator's latch)"), 1)
+      << dump(ev);
+  // Already in ESTOP: a second late status is no new E-stop.
+  EXPECT_FALSE(ops.lateAllocatorStatus(VehicleMode::kEstop, good(timeOf(k), sp)));
+  const CommandResult arm = ops.command(cmd(CommandKind::kArm, 1), good(timeOf(k), sp));
+  EXPECT_FALSE(arm.applied);
+  EXPECT_EQ(arm.refusal, Refusal::kEstopLatched);
+  EXPECT_TRUE(ops.command(cmd(CommandKind::kReset, 2), good(timeOf(k), sp)).applied);
+  for (const long long end = k + 100; k < end; ++k) ASSERT_EQ(ops.step(good(timeOf(k), sp)).mode, VehicleMode::kDisarmed) << k;
+}
+
 TEST(VehicleOps, AnArmCommandIsRefusedWhileNavigationIsUnhealthy) {
   VehicleOpsSpec s = spec();
   s.auto_arm = false;
