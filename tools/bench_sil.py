@@ -135,6 +135,21 @@ def stages(figures, prefix, d):
                      ("work", "the services' own work, DDS writes included")):
         figures["%s: %s, sum of means [us]" % (prefix, label)] = sum(v for n, v in out if kind(n) == k)
     figures["%s: step period (state stamp to state stamp), mean [us]" % prefix] = period
+    # Beside the chain: the statuses (and the link's copies) the controller
+    # and the allocator write after their commands, on the CPUs the chain
+    # goes on to. The allocator's against the next step's sync marker: above
+    # zero, it was still writing when the plant's next step began.
+    st = {p["name"]: p.get("stats", {}).get("stages") for p in d.get("processes", [])}
+    try:
+        mean = lambda svc, stage: st[svc][stage]["mean_us"]
+        for svc, what in (("holdfast-controller", "command"), ("holdfast-allocator", "actuator command")):
+            figures["%s: beside the chain: %s: status written after the %s, mean [us]" % (prefix, svc[9:], what)] = (
+                mean(svc, "status_written") - mean(svc, "written"))
+        figures["%s: beside the chain: allocator: status written, less the next step's sync marker written, mean [us]"
+                % prefix] = (mean("holdfast-allocator", "status_written") -
+                             (period + mean("holdfast-plant", "trigger_written")))
+    except (KeyError, TypeError):
+        figures["%s: beside the chain" % prefix] = "not reported"
 
 
 # CPU per step by process, in lockstep: the difference of each process's CPU

@@ -76,8 +76,10 @@ int runAllocator(const AllocatorNodeOptions& o) {
   std::array<double, 6> active_setpoint{};
   long long neutral = 0;
   // Issue #14: the step's stages, from its state's stamp (stage_times.h).
-  enum { kCommandIn, kWoken, kWritten };
-  StageTimes stages({"command_in", "woken", "written"});
+  // status_written: its status (and the link's copy) after the command, off
+  // the chain's path but on its CPU.
+  enum { kCommandIn, kWoken, kWritten, kStatusWritten };
+  StageTimes stages({"command_in", "woken", "written", "status_written"});
   const auto publish = [&](long long step, const control::ActuatorOutput& out, long long stamp) {
     // Failures scheduled up to this step take effect now; the controller hears
     // of them in this step's status and drops the column from its model.
@@ -116,6 +118,7 @@ int runAllocator(const AllocatorNodeOptions& o) {
       link_out->write(linkStatusOf(st));
       link_mode = {heard_mode, estop_latched};
     }
+    stages.mark(kStatusWritten, stamp);
     watchdog.answered(step);
   };
   const auto applyFailures = [&](long long step) {

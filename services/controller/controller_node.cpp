@@ -186,8 +186,10 @@ int runController(const ControllerNodeOptions& o) {
   };
 
   // Issue #14: the step's stages, from its state's stamp (stage_times.h).
-  enum { kNavIn, kWoken, kSolveStart, kSolved, kWritten };
-  StageTimes stages({"nav_in", "woken", "solve_start", "solved", "written"});
+  // status_written: its status (and the link's copy) after the command, off
+  // the chain's path but on its CPU.
+  enum { kNavIn, kWoken, kSolveStart, kSolved, kWritten, kStatusWritten };
+  StageTimes stages({"nav_in", "woken", "solve_start", "solved", "written", "status_written"});
   while (!stopRequested()) {
     notifier.waitUntil(Clock::now() + std::chrono::milliseconds(100));
     drainInputs();
@@ -455,6 +457,7 @@ int runController(const ControllerNodeOptions& o) {
       link_out->write(linkStatusOf(st));
       link_answer = answer;
     }
+    stages.mark(kStatusWritten, newest.state_stamp_ns());
   }
 
   JsonWriter j;

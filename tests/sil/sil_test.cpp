@@ -317,9 +317,11 @@ TEST(Sil, EveryServiceOnTheChainReportsItsStagesOfEveryStep) {
       {{"holdfast-controller", "woken"}, {"holdfast-controller", "solve_start"}},
       {{"holdfast-controller", "solve_start"}, {"holdfast-controller", "solved"}},
       {{"holdfast-controller", "solved"}, {"holdfast-controller", "written"}},
+      {{"holdfast-controller", "written"}, {"holdfast-controller", "status_written"}},
       {{"holdfast-controller", "solved"}, {"holdfast-allocator", "command_in"}},
       {{"holdfast-allocator", "command_in"}, {"holdfast-allocator", "woken"}},
       {{"holdfast-allocator", "woken"}, {"holdfast-allocator", "written"}},
+      {{"holdfast-allocator", "written"}, {"holdfast-allocator", "status_written"}},
       {{"holdfast-allocator", "woken"}, {"holdfast-plant", "actuator_in"}},
       {{"holdfast-plant", "actuator_in"}, {"holdfast-plant", "stepped"}},
   };
