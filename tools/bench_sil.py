@@ -83,7 +83,10 @@ def data_sharing_profiles(root, tmp):
 def hops(figures, prefix, d):
     for k, v in d.items():
         if isinstance(v, dict) and "->" in k and k != "state->actuator":
-            figures["%s: hop %s p50 / p99 [us]" % (prefix, k)] = "%.0f / %.0f" % (v["p50_us"], v["p99_us"])
+            # mean: from the write's start (the stamp goes in before it),
+            # to set against Holdfast's hop segments, which are means.
+            figures["%s: hop %s p50 / p99 / mean [us]" % (prefix, k)] = "%.0f / %.0f / %.0f" % (
+                v["p50_us"], v["p99_us"], v["mean_us"])
 
 
 # Holdfast's lockstep step, stage by stage (services/common/stage_times.h):

@@ -30,7 +30,10 @@ def main():
             v = d.get(h)
             # Real time is best effort: a sample may be lost, never invented.
             lo = 50 if mode == "lockstep" else 40
-            if v is None or not lo <= v["n"] <= 50 or not 0 < v["p50_us"] <= v["p99_us"]:
+            # The mean too (set against Holdfast's mean segments), reported
+            # and positive.
+            if (v is None or not lo <= v["n"] <= 50 or not 0 < v["p50_us"] <= v["p99_us"] or
+                    not 0 < v.get("mean_us", 0)):
                 failed.append("%s: hop %s: %s" % (mode, h, v))
     for f in failed:
         print("FAILED: " + f)

@@ -85,8 +85,14 @@ struct Hop {
   std::string json() {
     std::sort(us.begin(), us.end());
     const auto q = [&](double p) { return us.empty() ? 0.0 : us[std::min(us.size() - 1, static_cast<size_t>(p * us.size()))]; };
+    // The mean too: Holdfast's stage segments are means (they add up), so a
+    // hop is set against the bare bus's mean for the same hop.
+    double sum = 0.0;
+    for (double v : us) sum += v;
+    const double mean = us.empty() ? 0.0 : sum / static_cast<double>(us.size());
     char b[256];
-    std::snprintf(b, sizeof b, "\"%s\": {\"n\": %zu, \"p50_us\": %.1f, \"p99_us\": %.1f}", name.c_str(), us.size(), q(0.5), q(0.99));
+    std::snprintf(b, sizeof b, "\"%s\": {\"n\": %zu, \"p50_us\": %.1f, \"p99_us\": %.1f, \"mean_us\": %.1f}", name.c_str(),
+                  us.size(), q(0.5), q(0.99), mean);
     return b;
   }
 };
