@@ -113,14 +113,20 @@ SEGMENTS = [
 ]
 
 
+def stage_mean(d):
+    """mean(service, stage): a stage's mean [us] in one sil run's summary;
+    KeyError or TypeError when the service did not report it."""
+    st = {p["name"]: p.get("stats", {}).get("stages") for p in d.get("processes", [])}
+    return lambda svc, stage: st[svc][stage]["mean_us"]
+
+
 def stage_segments(d):
     """[(segment, mean us)] of one sil run's summary, and the step period's
     mean; None when a service did not report its stages."""
-    st = {p["name"]: p.get("stats", {}).get("stages") for p in d.get("processes", [])}
-    mean = lambda key: st[key[0]][key[1]]["mean_us"]
+    mean = stage_mean(d)
     try:
-        out = [(name, mean(b) - (mean(a) if a else 0.0)) for name, a, b in SEGMENTS]
-        return out, mean(("holdfast-plant", "step_period"))
+        out = [(name, mean(*b) - (mean(*a) if a else 0.0)) for name, a, b in SEGMENTS]
+        return out, mean("holdfast-plant", "step_period")
     except (KeyError, TypeError):
         return None
 
@@ -142,9 +148,8 @@ def stages(figures, prefix, d):
     # and the allocator write after their commands, on the CPUs the chain
     # goes on to. The allocator's against the next step's sync marker: above
     # zero, it was still writing when the plant's next step began.
-    st = {p["name"]: p.get("stats", {}).get("stages") for p in d.get("processes", [])}
+    mean = stage_mean(d)
     try:
-        mean = lambda svc, stage: st[svc][stage]["mean_us"]
         for svc, what in (("holdfast-controller", "command"), ("holdfast-allocator", "actuator command")):
             figures["%s: beside the chain: %s: status written after the %s, mean [us]" % (prefix, svc[9:], what)] = (
                 mean(svc, "status_written") - mean(svc, "written"))
